@@ -1,0 +1,117 @@
+"""Li-ion battery pack: Rint model (eqs 124-126) and two-RC dual-polarisation model (chapter 3.3).
+
+Cell tables (OCV, R0, R1, C1, R2, C2 against SOC, 25 degC) come from the parameter set and are interpolated
+piecewise-linearly; the pack is ``n_series`` x ``n_parallel`` identical cells. Sign convention: positive current
+and power discharge the battery (power out of the terminals).
+
+Current from terminal power in closed form (eq 125 solved for i): ``P = V_eff i - R0 i^2`` gives
+``i = 2 P / (V_eff + sqrt(V_eff^2 - 4 R0 P))`` (the numerically stable root). Beyond the maximum deliverable
+power (negative discriminant) or outside the current limits the model returns ``feasible = 0`` and a finite
+current (the discriminant is clamped at zero), never NaN.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from .base import ScalarModel, sym
+from .interp import pwl
+
+
+class Pack:
+    """Pack-level tables of a parameter set's ``battery`` section, as CasADi expressions of SOC."""
+
+    def __init__(self, battery: dict):
+        self.p = battery
+        self.n_s = battery["n_series"]
+        self.n_p = battery["n_parallel"]
+        self.capacity_ah = battery["cell_capacity_ah"] * self.n_p
+        self.i_discharge_max_a = battery["discharge_current_limit_a"]
+        self.i_charge_max_a = battery["charge_current_limit_a"]
+        self.v_min_v = battery["cell_voltage_min_v"] * self.n_s
+        self.v_max_v = battery["cell_voltage_max_v"] * self.n_s
+
+    def _table(self, key: str, scale: float, soc):
+        return scale * pwl(soc, self.p["soc_points"], self.p[key])
+
+    def ocv_v(self, soc):
+        return self._table("ocv_v", self.n_s, soc)
+
+    def r0_ohm(self, soc, discharging):
+        """Series resistance; ``discharging`` is a 0/1 expression (charge and discharge tables differ)."""
+        k = self.n_s / self.n_p * 1e-3
+        return ca.if_else(discharging, self._table("r0_discharge_mohm", k, soc), self._table("r0_charge_mohm", k, soc))
+
+    def rc(self, soc):
+        """(R1, C1, R2, C2) of the pack at ``soc``."""
+        k_r, k_c = self.n_s / self.n_p * 1e-3, self.n_p / self.n_s
+        return (self._table("r1_mohm", k_r, soc), self._table("c1_f", k_c, soc),
+                self._table("r2_mohm", k_r, soc), self._table("c2_f", k_c, soc))
+
+    def nominal_energy_wh(self) -> float:
+        """Capacity x mean OCV over SOC (trapezoidal on the table)."""
+        import numpy as np
+
+        soc, ocv = np.asarray(self.p["soc_points"]), np.asarray(self.p["ocv_v"])
+        return float(self.capacity_ah * self.n_s * np.trapezoid(ocv, soc))
+
+    def current(self, v_eff, r0, p_bat_w):
+        """Closed-form current for terminal power, and its feasibility (0/1)."""
+        disc = v_eff**2 - 4.0 * r0 * p_bat_w
+        i = 2.0 * p_bat_w / (v_eff + ca.sqrt(ca.fmax(disc, 0.0)))
+        feasible = ca.logic_and(ca.logic_and(disc >= 0, i <= self.i_discharge_max_a), i >= -self.i_charge_max_a)
+        return i, feasible
+
+
+def rint_model(battery: dict) -> ScalarModel:
+    """Rint model, eqs 124-126: (soc, p_bat_w) -> current, terminal voltage, loss, dSOC/dt, feasibility."""
+    pack = Pack(battery)
+    soc, p = sym("soc", "p_bat_w")
+    v_oc = pack.ocv_v(soc)
+    r0 = pack.r0_ohm(soc, p >= 0)
+    i, feasible = pack.current(v_oc, r0, p)
+    return ScalarModel("battery_rint", {"soc": soc, "p_bat_w": p},
+                       {"i_bat_a": i, "v_bat_v": v_oc - r0 * i,            # eq 124
+                        "p_loss_w": r0 * i**2,                             # eq 125: V_oc i - P_bat
+                        "p_chem_w": v_oc * i,
+                        "dsoc_dt_1_s": -i / (3600.0 * pack.capacity_ah),   # eq 126 per second
+                        "feasible": feasible})
+
+
+def two_rc_model(battery: dict) -> ScalarModel:
+    """Two-RC (dual polarisation) model over one step ``dt_s`` at constant current.
+
+    Terminal voltage V = V_OC(SOC) - R0 i - v1 - v2; each RC branch dv_k/dt = -v_k/(R_k C_k) + i/C_k is
+    advanced exactly for a current held over the step (zero-order hold). The current comes from the terminal
+    power with V_eff = V_OC - v1 - v2 at the start of the step. ``p_loss_w`` = R0 i^2 + (v1 + v2) i is the
+    power not delivered to the terminals (it includes the small, recoverable energy held in the capacitors).
+    """
+    pack = Pack(battery)
+    soc, v1, v2, p, dt = sym("soc", "v1_v", "v2_v", "p_bat_w", "dt_s")
+    v_oc = pack.ocv_v(soc)
+    r0 = pack.r0_ohm(soc, p >= 0)
+    r1, c1, r2, c2 = pack.rc(soc)
+    v_eff = v_oc - v1 - v2
+    i, feasible = pack.current(v_eff, r0, p)
+
+    def advance(v, r, c):
+        decay = ca.exp(-dt / (r * c + 1e-12))
+        return v * decay + r * i * (1.0 - decay)
+
+    return ScalarModel("battery_two_rc", {"soc": soc, "v1_v": v1, "v2_v": v2, "p_bat_w": p, "dt_s": dt},
+                       {"i_bat_a": i, "v_bat_v": v_eff - r0 * i,
+                        "v1_next_v": advance(v1, r1, c1), "v2_next_v": advance(v2, r2, c2),
+                        "p_loss_w": r0 * i**2 + (v1 + v2) * i, "p_chem_w": v_oc * i,
+                        "soc_next": soc - i * dt / (3600.0 * pack.capacity_ah),
+                        "feasible": feasible})
+
+
+def max_discharge_power_w(battery: dict) -> ScalarModel:
+    """Largest terminal power at ``soc`` (Rint): min(V_OC^2 / 4 R0, power at the current limit)."""
+    pack = Pack(battery)
+    (soc,) = sym("soc")
+    v_oc = pack.ocv_v(soc)
+    r0 = pack.r0_ohm(soc, 1)
+    i_lim = pack.i_discharge_max_a
+    return ScalarModel("battery_max_power", {"soc": soc},
+                       {"p_max_w": ca.fmin(v_oc**2 / (4 * r0), v_oc * i_lim - r0 * i_lim**2)})

@@ -1,0 +1,79 @@
+"""Longitudinal vehicle: road load (eq 134, with grade), final drive (eqs 135-136), equivalent mass, brake limit.
+
+Sign convention: positive wheel torque/power drives the vehicle; negative is braking demand.
+Rotating inertias enter the equivalent mass ``m`` of eq 134 (assumption, stated in the README): the wheels (all
+four, with tyres and discs) and every inertia that turns with the driveshaft (the EM rotor, and in the hybrid
+the CVT output inertia when clutch A is closed), each referred to the wheel by (r_FD / r_dyn)^2.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from .base import ScalarModel, sym
+
+G_M_S2 = 9.81
+
+
+def test_mass_kg(vehicle: dict) -> float:
+    """Vehicle test mass: kerb + driver + extra systems (thesis 3.5 and Table 8)."""
+    return vehicle["kerb_mass_kg"] + vehicle["driver_mass_kg"] + vehicle["extra_mass_kg"]
+
+
+def equivalent_mass_kg(vehicle: dict, final_drive: dict, driveshaft_inertia_kgm2: float) -> float:
+    """Equivalent translating mass m of eq 134: test mass + J_wheels / r^2 + J_driveshaft (r_FD / r)^2.
+
+    ``driveshaft_inertia_kgm2`` is everything that turns at the EM/driveshaft speed (EM rotor, CVT output).
+    """
+    r = vehicle["wheel_radius_m"]
+    return (test_mass_kg(vehicle) + vehicle["wheel_inertia_kgm2"] / r**2
+            + driveshaft_inertia_kgm2 * (final_drive["ratio"] / r) ** 2)
+
+
+def road_load_model(vehicle: dict, m_equivalent_kg: float) -> ScalarModel:
+    """Eq 134 with grade: wheel force, torque and power for speed v [m/s], acceleration a [m/s^2], grade [%].
+
+    F = m_eq a + 0.5 C_d A rho v^2 + m g (f_r cos(alpha) + sin(alpha)), alpha = atan(grade/100);
+    inertia uses the equivalent mass, rolling and grade the test mass.
+    """
+    v, a, grade = sym("v_mps", "a_mps2", "grade_pct")
+    m = test_mass_kg(vehicle)
+    alpha = ca.atan(grade / 100.0)
+    f_aero = 0.5 * vehicle["drag_coefficient"] * vehicle["frontal_area_m2"] * vehicle["air_density_kg_m3"] * v**2
+    f_roll = m * G_M_S2 * vehicle["rolling_resistance_coeff"] * ca.cos(alpha)
+    f_grade = m * G_M_S2 * ca.sin(alpha)
+    f_inertia = m_equivalent_kg * a
+    f_total = f_inertia + f_aero + f_roll + f_grade
+    r = vehicle["wheel_radius_m"]
+    return ScalarModel("road_load", {"v_mps": v, "a_mps2": a, "grade_pct": grade},
+                       {"f_whl_n": f_total, "t_whl_nm": f_total * r, "p_whl_w": f_total * v,
+                        "f_aero_n": f_aero, "f_roll_n": f_roll, "f_grade_n": f_grade, "f_inertia_n": f_inertia})
+
+
+def final_drive_model(vehicle: dict, final_drive: dict) -> ScalarModel:
+    """Eqs 135-136: driveshaft torque and speed from wheel torque and vehicle speed.
+
+    Motoring (T_whl >= 0): T_drs = T_whl / (r_FD eta_FD); braking: T_drs = T_whl eta_FD / r_FD.
+    """
+    t_whl, v = sym("t_whl_nm", "v_mps")
+    ratio, eta = final_drive["ratio"], final_drive["efficiency"]
+    t_drs = ca.if_else(t_whl >= 0, t_whl / (ratio * eta), t_whl * eta / ratio)
+    omega_drs = v / vehicle["wheel_radius_m"] * ratio
+    return ScalarModel("final_drive", {"t_whl_nm": t_whl, "v_mps": v},
+                       {"t_drs_nm": t_drs, "omega_drs_rad_s": omega_drs,
+                        "p_loss_w": ca.fabs(t_drs * omega_drs - t_whl * v / vehicle["wheel_radius_m"])})
+
+
+def front_brake_limit_model(vehicle: dict) -> ScalarModel:
+    """Largest braking force the front (driven) axle can transmit, with longitudinal load transfer (ch 3.4).
+
+    F_z,front = m g (share cos(alpha)) - m a h / L (a < 0 when braking moves load to the front);
+    F_brake,max = mu F_z,front.
+    """
+    a, grade = sym("a_mps2", "grade_pct")
+    m = test_mass_kg(vehicle)
+    alpha = ca.atan(grade / 100.0)
+    f_z_front = m * G_M_S2 * vehicle["front_axle_static_share"] * ca.cos(alpha) \
+        - m * a * vehicle["cg_height_m"] / vehicle["wheelbase_m"]
+    return ScalarModel("front_brake_limit", {"a_mps2": a, "grade_pct": grade},
+                       {"f_front_max_n": vehicle["tyre_road_friction"] * ca.fmax(f_z_front, 0.0)})

@@ -1,0 +1,61 @@
+# Baseline battery electric vehicle (thesis chapter 3, Table 4).
+# Every value: {value, source}. Sources: "thesis <where>", "datasheet <file>", "fit: <command>",
+# "assumption: <one-line reason>". Units are in the key names.
+architecture: bev
+description: C-segment BEV of thesis chapter 3 (Table 4), 72 kW EM, 98s1p 53 Ah pack
+vehicle:
+  kerb_mass_kg: {value: 1445, source: "thesis Table 4"}
+  driver_mass_kg: {value: 75, source: "thesis 3.5 (test mass = kerb + 75 kg driver)"}
+  extra_mass_kg: {value: 0, source: "thesis 3.5 (no extra systems in the BEV)"}
+  frontal_area_m2: {value: 2.29, source: "thesis Table 4"}
+  drag_coefficient: {value: 0.29, source: "thesis Table 4"}
+  wheel_radius_m: {value: 0.301, source: "thesis Table 4"}
+  rolling_resistance_coeff: {value: 0.009, source: "thesis Table 4"}
+  air_density_kg_m3: {value: 1.2, source: "assumption: dry air at about 20 degC and sea level; the thesis gives no value"}
+  wheel_inertia_kgm2: {value: 3.2, source: "assumption: 4 x 0.8 kgm2 for a C-segment 16-inch wheel with tyre and disc; calibrated in the baseline-BEV issue"}
+  front_axle_static_share: {value: 0.5, source: "thesis 3.4 (equal mass distribution front and rear assumed)"}
+  cg_height_m: {value: 0.55, source: "assumption: typical C-segment hatchback centre-of-gravity height"}
+  wheelbase_m: {value: 2.6, source: "assumption: typical C-segment hatchback wheelbase"}
+  tyre_road_friction: {value: 0.85, source: "thesis 3.4 (average road friction 0.8-0.9)"}
+final_drive:
+  ratio: {value: 7.93, source: "thesis 3.4 (single-speed transmission)"}
+  efficiency: {value: 0.98, source: "thesis 3.4"}
+electric_machine:
+  max_power_kw: {value: 72, source: "thesis 3.4 (80 kW machine of [110] scaled to 72 kW)"}
+  max_torque_nm: {value: 252, source: "thesis 3.4"}
+  max_speed_rpm: {value: 10390, source: "thesis 3.4"}
+  inertia_kgm2: {value: 0.0657, source: "thesis 3.4 (estimated from the EM's dimensions and mass)"}
+  loss_model: {value: parametric, source: "assumption: smooth loss model, the thesis's map [110] is not available"}
+  ref_max_power_kw: {value: 80, source: "datasheet leaf2012_motor_ratings_ornl.csv (peak_power)"}
+  ref_max_torque_nm: {value: 280, source: "datasheet leaf2012_motor_ratings_ornl.csv (peak_torque)"}
+  loss_const_w: {value: 33.4519, source: "fit: python -m fwbev_ocp.models.em_fit (Leaf 2012 motor x inverter maps)"}
+  loss_inverter_w_per_nm: {value: 1.63368, source: "fit: python -m fwbev_ocp.models.em_fit (Leaf 2012 motor x inverter maps)"}
+  loss_copper_w_per_nm2: {value: 0.0284496, source: "fit: python -m fwbev_ocp.models.em_fit (Leaf 2012 motor x inverter maps)"}
+  loss_iron_w_per_rad_s: {value: 0.530934, source: "fit: python -m fwbev_ocp.models.em_fit (Leaf 2012 motor x inverter maps)"}
+  loss_eddy_w_per_rad_s2: {value: 0.0, source: "fit: python -m fwbev_ocp.models.em_fit (Leaf 2012 motor x inverter maps)"}
+  loss_windage_w_per_rad_s3: {value: 8.60371e-07, source: "fit: python -m fwbev_ocp.models.em_fit (Leaf 2012 motor x inverter maps)"}
+  loss_power_fraction: {value: 0.0661, source: "fit: python -m fwbev_ocp.models.em_fit (Leaf 2012 motor x inverter maps)"}
+  abs_torque_smoothing_nm: {value: 1.0, source: "assumption: smooths |T| at zero torque for the NLP; changes losses by under 5 W"}
+  map_motor_csv: {value: "shared:components/leaf2012_motor_eff_motoring.csv", source: "datasheet leaf2012_motor_eff_motoring.csv (used when loss_model is map)"}
+  map_inverter_csv: {value: "shared:components/leaf2012_inverter_eff_motoring.csv", source: "datasheet leaf2012_inverter_eff_motoring.csv (used when loss_model is map)"}
+battery:
+  n_series: {value: 98, source: "thesis 3.4 (98 cells in series, 362.6 V nominal)"}
+  n_parallel: {value: 1, source: "thesis 3.4 (pack capacity 53 Ah = one cell)"}
+  cell_capacity_ah: {value: 53, source: "thesis 3.4; datasheet kokam_slpb120216216_family_datasheet.csv"}
+  cell_voltage_max_v: {value: 4.2, source: "datasheet kokam_slpb120216216_family_datasheet.csv (charge_V)"}
+  cell_voltage_min_v: {value: 2.7, source: "datasheet kokam_slpb120216216_family_datasheet.csv (cutoff_V)"}
+  discharge_current_limit_a: {value: 260, source: "thesis 3.4 (peak pulse discharge limit)"}
+  charge_current_limit_a: {value: 260, source: "assumption: no charge-pulse figure for this cell; symmetric to the discharge pulse so that regeneration is bounded by the EM, as in the thesis"}
+  soc_points: {value: [0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0], source: "assumption: table breakpoints, denser near the ends where OCV and R0 bend"}
+  ocv_v: {value: [3.35, 3.47, 3.53, 3.59, 3.63, 3.67, 3.71, 3.77, 3.85, 3.93, 4.01, 4.06, 4.12], source: "assumption: typical NMC/graphite pouch-cell OCV; 3.7 V nominal and 4.2/2.7 V limits from the datasheet"}
+  r0_discharge_mohm: {value: [3.2, 2.6, 2.3, 2.1, 2.0, 1.95, 1.9, 1.9, 1.9, 1.95, 2.0, 2.05, 2.1], source: "assumption: DC series resistance about twice the 0.9 mOhm 1 kHz impedance of the datasheet, rising at low SOC; calibrated in the baseline-BEV issue"}
+  r0_charge_mohm: {value: [3.2, 2.6, 2.3, 2.1, 2.0, 1.95, 1.9, 1.9, 1.9, 1.95, 2.0, 2.05, 2.1], source: "assumption: same as discharge (no charge-resistance data for this cell)"}
+  r1_mohm: {value: [0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8], source: "assumption: typical fast polarisation of large NMC pouch cells; calibrated in the baseline-BEV issue"}
+  c1_f: {value: [12500, 12500, 12500, 12500, 12500, 12500, 12500, 12500, 12500, 12500, 12500, 12500, 12500], source: "assumption: fast time constant R1 C1 = 10 s"}
+  r2_mohm: {value: [1.2, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2], source: "assumption: typical slow polarisation of large NMC pouch cells; calibrated in the baseline-BEV issue"}
+  c2_f: {value: [250000, 250000, 250000, 250000, 250000, 250000, 250000, 250000, 250000, 250000, 250000, 250000, 250000], source: "assumption: slow time constant R2 C2 = 300 s"}
+auxiliaries:
+  housekeeping_power_w: {value: 300, source: "thesis 3.4 (vehicle housekeeping, no HVAC)"}
+regen:
+  min_speed_kph: {value: 10, source: "thesis 3.4 (EM regeneration only above 10 km/h)"}
+  max_soc: {value: 0.9, source: "thesis 3.4 (regeneration only up to 90 % SOC)"}

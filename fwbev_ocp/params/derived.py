@@ -1,0 +1,29 @@
+"""Quantities derived from a parameter set (shown by ``python -m fwbev_ocp.params show``)."""
+
+from __future__ import annotations
+
+from ..models import flywheel, vehicle
+from ..models.battery import Pack
+from ..models.cvt import ratio_limits
+from .loader import ParamSet
+
+
+def derived(p: ParamSet) -> dict[str, float]:
+    """Test mass, equivalent mass, pack voltage/energy, and for the hybrid the flywheel capacity and CVT limits."""
+    em, fd = p["electric_machine"], p["final_drive"]
+    pack = Pack(p["battery"])
+    out = {
+        "test_mass_kg": vehicle.test_mass_kg(p["vehicle"]),
+        "equivalent_mass_kg (wheels + EM rotor)": vehicle.equivalent_mass_kg(p["vehicle"], fd, em["inertia_kgm2"]),
+        "pack_nominal_voltage_v": 3.7 * pack.n_s,
+        "pack_capacity_ah": pack.capacity_ah,
+        "pack_energy_kwh (capacity x mean OCV)": pack.nominal_energy_wh() / 1e3,
+        "em_base_speed_rpm": em["max_power_kw"] * 1e3 / em["max_torque_nm"] * 30 / 3.141592653589793,
+    }
+    if "flywheel" in p:
+        fw = p["flywheel"]
+        out["flywheel_capacity_wh (eq 8)"] = flywheel.capacity_j(fw) / 3600.0
+        w_min, w_max = flywheel.omega_limits_rad_s(fw)
+        out["flywheel_energy_at_max_wh (eq 4)"] = float(flywheel.energy_j(fw, w_max)) / 3600.0
+        out.update({f"cvt_{k} (eqs 30-35)": v for k, v in ratio_limits(p["cvt"], fw, em).items()})
+    return out

@@ -1,0 +1,172 @@
+"""Schema of the parameter sets: every allowed key, its type, unit and physical range.
+
+The unit of each key is the suffix of its name (``mass_kg``, ``speed_rpm``, ``inertia_kgm2``). A parameter set
+(a YAML file in ``data/``) must give every required key of every section it uses; a key that is not listed here is
+an error. Ranges are physical plausibility bounds, not design limits: they catch typos and unit mistakes
+(``mass_kg: 1.445`` or ``speed_rpm: 1039``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Field:
+    """One parameter: ``kind`` is ``float``, ``int``, ``bool``, ``str`` or ``floats`` (a list of numbers).
+
+    For ``floats`` the range applies to every element; ``same_length_as`` names a sibling list of the same length;
+    ``increasing`` requires a strictly increasing list.
+    """
+
+    kind: str
+    lo: float | None = None
+    hi: float | None = None
+    doc: str = ""
+    choices: tuple[str, ...] = ()
+    same_length_as: str | None = None
+    increasing: bool = False
+
+    def range_text(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(self.choices)
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "str":
+            return "a string"
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        what = "numbers each in" if self.kind == "floats" else ("an integer in" if self.kind == "int" else "a number in")
+        return f"{what} [{lo}, {hi}]"
+
+
+F = Field
+
+VEHICLE = {
+    "kerb_mass_kg": F("float", 300, 5000, "kerb mass"),
+    "driver_mass_kg": F("float", 0, 300, "test mass added for the driver"),
+    "extra_mass_kg": F("float", 0, 1000, "mass added to the kerb mass by extra systems (flywheel, CVT)"),
+    "frontal_area_m2": F("float", 0.5, 10, "frontal area A_r,veh (eq 134)"),
+    "drag_coefficient": F("float", 0.1, 1.5, "aerodynamic drag coefficient C_d (eq 134)"),
+    "wheel_radius_m": F("float", 0.15, 0.6, "dynamic rolling radius r_dyn (eq 134)"),
+    "rolling_resistance_coeff": F("float", 0.002, 0.05, "rolling resistance coefficient f_r (eq 134)"),
+    "air_density_kg_m3": F("float", 0.8, 1.5, "air density rho_air (eq 134)"),
+    "wheel_inertia_kgm2": F("float", 0, 30, "rotating inertia of all four wheels with tyres and brake discs"),
+    "front_axle_static_share": F("float", 0.2, 0.8, "static share of the weight on the front (driven) axle"),
+    "cg_height_m": F("float", 0.2, 1.5, "height of the centre of gravity, for load transfer"),
+    "wheelbase_m": F("float", 1.5, 4.5, "wheelbase, for load transfer"),
+    "tyre_road_friction": F("float", 0.1, 1.3, "tyre-road friction coefficient, front-axle brake limit"),
+}
+
+FINAL_DRIVE = {
+    "ratio": F("float", 1, 30, "final drive ratio r_FD (eqs 135-136)"),
+    "efficiency": F("float", 0.5, 1.0, "final drive efficiency eta_FD (eqs 135-136)"),
+}
+
+ELECTRIC_MACHINE = {
+    "max_power_kw": F("float", 1, 1000, "peak power of the machine"),
+    "max_torque_nm": F("float", 1, 5000, "peak torque (constant-torque region up to base speed)"),
+    "max_speed_rpm": F("float", 1000, 50000, "maximum speed"),
+    "inertia_kgm2": F("float", 0, 5, "rotor inertia"),
+    "loss_model": F("str", doc="'parametric' (loss coefficients below) or 'map' (efficiency map CSV)",
+                    choices=("parametric", "map")),
+    "ref_max_power_kw": F("float", 1, 1000, "peak power of the reference machine the losses describe"),
+    "ref_max_torque_nm": F("float", 1, 5000, "peak torque of the reference machine"),
+    "loss_const_w": F("float", 0, 5000, "constant loss (control electronics, gate drive)"),
+    "loss_inverter_w_per_nm": F("float", 0, 100, "loss proportional to |torque| (inverter conduction/switching)"),
+    "loss_copper_w_per_nm2": F("float", 0, 10, "loss proportional to torque squared (stator copper)"),
+    "loss_iron_w_per_rad_s": F("float", 0, 100, "loss proportional to speed (hysteresis)"),
+    "loss_eddy_w_per_rad_s2": F("float", 0, 1, "loss proportional to speed squared (eddy currents)"),
+    "loss_windage_w_per_rad_s3": F("float", 0, 0.01, "loss proportional to speed cubed (friction and windage)"),
+    "loss_power_fraction": F("float", 0, 0.3, "loss proportional to |T| omega (frequency-dependent copper, harmonics)"),
+    "abs_torque_smoothing_nm": F("float", 0.01, 20, "width of the smooth |T| = sqrt(T^2+e^2)-e in the losses"),
+    "map_motor_csv": F("str", doc="efficiency map CSV (loss_model 'map'): rows speed_rpm, columns torque_Nm, %"),
+    "map_inverter_csv": F("str", doc="optional inverter efficiency map on the same grid ('' for none)"),
+}
+
+BATTERY = {
+    "n_series": F("int", 1, 1000, "cells in series"),
+    "n_parallel": F("int", 1, 100, "cells in parallel"),
+    "cell_capacity_ah": F("float", 0.5, 1000, "cell capacity C_bat (eq 126)"),
+    "cell_voltage_max_v": F("float", 1, 5, "cell charge cut-off voltage"),
+    "cell_voltage_min_v": F("float", 1, 5, "cell discharge cut-off voltage"),
+    "discharge_current_limit_a": F("float", 1, 5000, "pack pulse discharge current limit i_bat,max (eq 142)"),
+    "charge_current_limit_a": F("float", 1, 5000, "pack pulse charge current limit"),
+    "soc_points": F("floats", 0, 1, "SOC breakpoints of the cell tables (0..1)", increasing=True),
+    "ocv_v": F("floats", 1, 5, "cell open-circuit voltage V_OC(SOC)", same_length_as="soc_points"),
+    "r0_discharge_mohm": F("floats", 0.01, 100, "cell series resistance when discharging", same_length_as="soc_points"),
+    "r0_charge_mohm": F("floats", 0.01, 100, "cell series resistance when charging", same_length_as="soc_points"),
+    "r1_mohm": F("floats", 0, 100, "cell fast RC branch resistance (two-RC model)", same_length_as="soc_points"),
+    "c1_f": F("floats", 1, 1e7, "cell fast RC branch capacitance (two-RC model)", same_length_as="soc_points"),
+    "r2_mohm": F("floats", 0, 100, "cell slow RC branch resistance (two-RC model)", same_length_as="soc_points"),
+    "c2_f": F("floats", 1, 1e8, "cell slow RC branch capacitance (two-RC model)", same_length_as="soc_points"),
+}
+
+AUXILIARIES = {
+    "housekeeping_power_w": F("float", 0, 10000, "constant electric housekeeping load P_aux (eq 127)"),
+}
+
+REGEN = {
+    "min_speed_kph": F("float", 0, 50, "regenerative braking only above this vehicle speed"),
+    "max_soc": F("float", 0.5, 1.0, "regenerative braking only below this SOC"),
+}
+
+FLYWHEEL = {
+    "inertia_kgm2": F("float", 0.001, 10, "J_FW, flywheel plus CVT input lumped inertia (eqs 4, 8, 131)"),
+    "speed_min_rpm": F("float", 100, 200000, "minimum operating speed omega_FW,min (eqs 8, 139)"),
+    "speed_max_rpm": F("float", 100, 200000, "maximum operating speed omega_FW,max (eqs 8, 139)"),
+    "loss_pct_per_min": F("float", 0, 50, "self-discharge rate, loss torque eq 123"),
+    "windage_enabled": F("bool", doc="add the windage drag torque of eq 9 to the loss torque"),
+    "gas_density_kg_m3": F("float", 0, 2, "density rho_g of the gas in the containment (eq 9)"),
+    "rotor_radius_m": F("float", 0.01, 2, "rotor radius r_FW (eq 9)"),
+    "drag_coeff_side": F("float", 0, 1, "side drag coefficient C_s (eq 9)"),
+    "drag_coeff_rim": F("float", 0, 1, "rim drag coefficient C_rim (eq 9)"),
+    "area_side_m2": F("float", 0, 10, "area of the sides A_s (eq 9)"),
+    "area_rim_m2": F("float", 0, 10, "area of the rim A_rim (eq 9)"),
+}
+
+CVT = {
+    "variator_ratio_min": F("float", 0.05, 10, "V_min (eq 34)"),
+    "variator_ratio_max": F("float", 0.05, 20, "V_max (eq 33)"),
+    "output_speed_min_rpm": F("float", 0, 10000, "lowest CVT output speed, reached with a slipping clutch (eq 31)"),
+    "output_inertia_kgm2": F("float", 0, 5, "lumped CVT output inertia on the driveshaft (ch 4.3.12)"),
+    "efficiency_placeholder": F("float", 0.3, 1.0, "constant efficiency until the PSCVT curves replace it"),
+    "ratio_change_full_range_s": F("float", 0.1, 60, "time the CVT needs to traverse its full ratio range"),
+    "pump_power_w": F("float", 0, 5000, "electric transmission pump load added to P_aux (ch 4.4)"),
+}
+
+CLUTCH = {
+    "max_torque_nm": F("float", 1, 5000, "torque capacity"),
+}
+
+#: sections of every parameter set
+COMMON_SECTIONS = {
+    "vehicle": VEHICLE,
+    "final_drive": FINAL_DRIVE,
+    "electric_machine": ELECTRIC_MACHINE,
+    "battery": BATTERY,
+    "auxiliaries": AUXILIARIES,
+    "regen": REGEN,
+}
+
+#: sections of the flywheel hybrid only (architecture 'hv')
+HYBRID_SECTIONS = {
+    "flywheel": FLYWHEEL,
+    "cvt": CVT,
+    "clutch_a": CLUTCH,
+    "clutch_b": CLUTCH,
+}
+
+ARCHITECTURES = ("bev", "hv")
+
+
+def sections_for(architecture: str) -> dict[str, dict[str, Field]]:
+    """The sections a parameter set of the given architecture must have."""
+    out = dict(COMMON_SECTIONS)
+    if architecture == "hv":
+        out.update(HYBRID_SECTIONS)
+    return out
+
+
+#: accepted beginnings of a value's ``source`` (an assumption needs its one-line reason after the colon)
+SOURCE_PREFIXES = ("thesis ", "datasheet ", "assumption: ", "fit: ", "override: ")

@@ -1,0 +1,221 @@
+"""Component models against hand calculations, the thesis's numbers and conservation laws."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fwbev_ocp.models import battery, clutch, cvt, electric_machine, flywheel, vehicle
+from fwbev_ocp.models import em_fit
+from fwbev_ocp.params import load
+
+RPM = math.pi / 30
+BEV, HV = load("bev"), load("hv")
+
+
+# ------------------------------------------------------------------ flywheel (eqs 4, 8, 9, 123, 131, 132)
+def test_flywheel_capacity_is_256_wh_for_the_thesis_flywheel():
+    fw = HV["flywheel"]
+    e_cap_hand = 0.5 * 0.249 * ((30000 * RPM) ** 2 - (15000 * RPM) ** 2)
+    assert flywheel.capacity_j(fw) == pytest.approx(e_cap_hand, rel=1e-12)
+    assert flywheel.capacity_j(fw) / 3600 == pytest.approx(256.0, abs=0.05)     # thesis 4.1: 0.256 kWh
+    # eq 8 second form: three quarters of the energy at maximum speed when omega_min = omega_max / 2
+    assert flywheel.capacity_j(fw) == pytest.approx(0.75 * float(flywheel.energy_j(fw, 30000 * RPM)))
+
+
+def test_soe_runs_from_zero_to_one_and_inverts():
+    fw = HV["flywheel"]
+    m = flywheel.flywheel_model(fw)
+    assert float(m.named(omega_fw_rad_s=15000 * RPM, t_out_nm=0, dt_s=1)["soe"]) == pytest.approx(0, abs=1e-12)
+    assert float(m.named(omega_fw_rad_s=30000 * RPM, t_out_nm=0, dt_s=1)["soe"]) == pytest.approx(1, abs=1e-12)
+    import casadi as ca
+
+    s = ca.SX.sym("s")
+    inv = ca.Function("inv", [s], [flywheel.omega_from_soe(fw, s)])
+    for soe in (0.0, 0.3, 0.77, 1.0):
+        w = float(inv(soe))
+        assert float(flywheel.soe(fw, w)) == pytest.approx(soe, abs=1e-12)
+
+
+def test_idle_loss_is_two_percent_per_minute():
+    fw = HV["flywheel"]
+    m = flywheel.flywheel_model(fw)
+    w = 28000 * RPM
+    e0 = float(flywheel.energy_j(fw, w))
+    for _ in range(6000):  # 60 s at 10 ms, explicit Euler of eq 131
+        w = float(m.named(omega_fw_rad_s=w, t_out_nm=0.0, dt_s=0.01)["omega_next_rad_s"])
+    assert float(flywheel.energy_j(fw, w)) / e0 == pytest.approx(0.98, rel=2e-4)
+    # eq 123 as printed: |T_loss| = 0.5 J omega |log(0.98)| / 60
+    w = 20000 * RPM
+    assert float(flywheel.loss_torque_nm(fw, w)) == pytest.approx(0.5 * 0.249 * w * -math.log(0.98) / 60)
+
+
+def test_windage_adds_eq_9():
+    fw = dict(HV["flywheel"], windage_enabled=True)
+    w = 25000 * RPM
+    geometry = fw["drag_coeff_side"] * fw["area_side_m2"] + fw["drag_coeff_rim"] * fw["area_rim_m2"]
+    extra = fw["gas_density_kg_m3"] * w**2 * fw["rotor_radius_m"] ** 3 * geometry
+    assert float(flywheel.loss_torque_nm(fw, w)) == pytest.approx(float(flywheel.loss_torque_nm(HV["flywheel"], w)) + extra)
+
+
+# ------------------------------------------------------------------ vehicle (eqs 134-136)
+def test_road_load_at_100_kph_by_hand():
+    v = BEV["vehicle"]
+    m_eq = vehicle.equivalent_mass_kg(v, BEV["final_drive"], 0.0657)
+    assert m_eq == pytest.approx(1520 + 3.2 / 0.301**2 + 0.0657 * (7.93 / 0.301) ** 2)
+    rl = vehicle.road_load_model(v, m_eq)
+    speed = 100 / 3.6
+    aero = 0.5 * 0.29 * 2.29 * 1.2 * speed**2
+    roll = 1520 * 9.81 * 0.009
+    out = rl.named(v_mps=speed, a_mps2=0.0, grade_pct=0.0)
+    assert float(out["f_whl_n"]) == pytest.approx(aero + roll, rel=1e-12)
+    assert float(out["p_whl_w"]) / 1e3 == pytest.approx(12.27, abs=0.01)     # 441.65 N x 27.78 m/s
+    assert float(out["t_whl_nm"]) == pytest.approx((aero + roll) * 0.301)
+    a = rl.named(v_mps=speed, a_mps2=1.5, grade_pct=5.0)
+    alpha = math.atan(0.05)
+    expected = aero + 1520 * 9.81 * (0.009 * math.cos(alpha) + math.sin(alpha)) + m_eq * 1.5
+    assert float(a["f_whl_n"]) == pytest.approx(expected, rel=1e-12)
+
+
+def test_final_drive_directions_and_brake_limit():
+    fd = vehicle.final_drive_model(BEV["vehicle"], BEV["final_drive"])
+    up = fd.named(t_whl_nm=800.0, v_mps=20.0)
+    down = fd.named(t_whl_nm=-800.0, v_mps=20.0)
+    assert float(up["t_drs_nm"]) == pytest.approx(800 / (7.93 * 0.98))
+    assert float(down["t_drs_nm"]) == pytest.approx(-800 * 0.98 / 7.93)
+    assert float(up["omega_drs_rad_s"]) == pytest.approx(20 / 0.301 * 7.93)
+    assert float(up["p_loss_w"]) == pytest.approx(800 / 0.301 * 20 * (1 / 0.98 - 1))
+    fb = vehicle.front_brake_limit_model(BEV["vehicle"])
+    static = 0.85 * 1520 * 9.81 * 0.5
+    assert float(fb(0.0, 0.0)) == pytest.approx(static)
+    assert float(fb(-4.0, 0.0)) == pytest.approx(static + 0.85 * 1520 * 4.0 * 0.55 / 2.6)
+
+
+# ------------------------------------------------------------------ battery (eqs 124-126, two-RC)
+def test_rint_current_solves_eq_125_and_flags_infeasible_without_nan():
+    b = BEV["battery"]
+    m = battery.rint_model(b)
+    rng = np.random.default_rng(1)
+    soc, p = rng.uniform(0.05, 1, 500), rng.uniform(-80e3, 80e3, 500)
+    out = m.named(soc=soc, p_bat_w=p)
+    v_oc = out["p_chem_w"] / np.where(out["i_bat_a"] == 0, 1, out["i_bat_a"])
+    assert np.allclose(out["v_bat_v"] * out["i_bat_a"], p, rtol=1e-10, atol=1e-6)       # terminal power
+    assert np.allclose(out["p_chem_w"], p + out["p_loss_w"], rtol=1e-12, atol=1e-6)      # eq 125 audit
+    assert np.all((v_oc > 98 * 3.3) & (v_oc < 98 * 4.2))
+    # beyond the deliverable power and beyond the current limit: infeasible, finite
+    pmax = battery.max_discharge_power_w(b)
+    for s in (0.2, 0.9):
+        p_lim = float(pmax(s))
+        assert float(m.named(soc=s, p_bat_w=0.999 * p_lim)["feasible"]) == 1
+        bad = m.named(soc=s, p_bat_w=1.01 * p_lim)
+        assert float(bad["feasible"]) == 0 and np.isfinite(bad["i_bat_a"])
+    huge = m.named(soc=0.5, p_bat_w=1e9)
+    assert float(huge["feasible"]) == 0 and np.isfinite(huge["i_bat_a"]) and np.isfinite(huge["v_bat_v"])
+    assert float(m.named(soc=0.5, p_bat_w=-120e3)["feasible"]) == 0                        # charge limit 260 A
+    # SOC rate, eq 126: 53 A for one hour empties 53 Ah
+    assert float(m.named(soc=0.5, p_bat_w=20e3)["dsoc_dt_1_s"]) == pytest.approx(
+        -float(m.named(soc=0.5, p_bat_w=20e3)["i_bat_a"]) / (3600 * 53))
+
+
+def test_two_rc_steady_state_and_step_audit():
+    b = BEV["battery"]
+    m = battery.two_rc_model(b)
+    soc, v1, v2 = 0.8, 0.0, 0.0
+    p = 3e3
+    currents = []
+    for _ in range(3000):  # 3000 s (10 slow time constants) at 1 s: both branches settle to R_k i
+        out = m.named(soc=soc, v1_v=v1, v2_v=v2, p_bat_w=p, dt_s=1.0)
+        assert float(out["p_chem_w"]) == pytest.approx(p + float(out["p_loss_w"]), rel=1e-12)
+        v1, v2 = float(out["v1_next_v"]), float(out["v2_next_v"])
+        soc_prev, soc = soc, float(out["soc_next"])
+        currents.append(float(out["i_bat_a"]))
+    i, di_dt = currents[-1], currents[-1] - currents[-2]
+    r1, tau1 = 98 * 0.8e-3, 0.8e-3 * 12500  # flat tables: 0.8 mOhm, 12500 F per cell
+    r2, tau2 = 98 * 1.2e-3, 1.2e-3 * 250000
+    # the current drifts slowly as SOC falls: each branch settles to R_k (i - tau_k di/dt)
+    assert di_dt > 0
+    assert v1 == pytest.approx(r1 * (i - (tau1 - 0.5) * di_dt), rel=2e-5)
+    assert v2 == pytest.approx(r2 * (i - (tau2 - 0.5) * di_dt), rel=2e-4)
+    assert soc_prev - soc == pytest.approx(i / (3600 * 53), rel=1e-12)
+    # one RC step is the exact exponential of a constant current
+    o = m.named(soc=0.8, v1_v=0.0, v2_v=0.0, p_bat_w=p, dt_s=10.0)
+    assert float(o["v1_next_v"]) == pytest.approx(r1 * float(o["i_bat_a"]) * (1 - math.exp(-10 / tau1)), rel=1e-9)
+
+
+# ------------------------------------------------------------------ electric machine
+def test_envelope_and_feasibility():
+    m = electric_machine.em_model(BEV["electric_machine"])
+    base = 72e3 / 252
+    assert float(m.named(t_em_nm=0, omega_em_rad_s=0.5 * base)["t_max_nm"]) == pytest.approx(252)
+    assert float(m.named(t_em_nm=0, omega_em_rad_s=2 * base)["t_max_nm"]) == pytest.approx(126)
+    assert float(m.named(t_em_nm=130, omega_em_rad_s=2 * base)["feasible"]) == 0
+    assert float(m.named(t_em_nm=-120, omega_em_rad_s=2 * base)["feasible"]) == 1
+    assert float(m.named(t_em_nm=10, omega_em_rad_s=10400 * RPM)["feasible"]) == 0
+
+
+def test_scaled_machines_share_one_efficiency_map():
+    m72 = electric_machine.em_model(BEV["electric_machine"])
+    m45 = electric_machine.em_model(HV["electric_machine"])
+    rng = np.random.default_rng(2)
+    t, w = rng.uniform(-250, 250, 300), rng.uniform(10, 1000, 300)
+    e72 = m72.named(t_em_nm=t, omega_em_rad_s=w)["efficiency"]
+    e45 = m45.named(t_em_nm=t * 45 / 72, omega_em_rad_s=w)["efficiency"]
+    np.testing.assert_allclose(e72, e45, rtol=1e-10)
+    assert HV["electric_machine"]["max_torque_nm"] == pytest.approx(280 * 45 / 80)
+
+
+def test_generating_returns_less_than_shaft_power():
+    m = electric_machine.em_model(BEV["electric_machine"])
+    mot = m.named(t_em_nm=100, omega_em_rad_s=400)
+    gen = m.named(t_em_nm=-100, omega_em_rad_s=400)
+    assert float(mot["p_em_w"]) > 40e3 > -float(gen["p_em_w"])
+    # same losses in both modes (the thesis assumes the generating map equals the motoring one)
+    assert float(mot["p_loss_w"]) == pytest.approx(float(gen["p_loss_w"]))
+
+
+def test_shipped_loss_coefficients_are_the_fit_to_the_leaf_maps(shared_dir):
+    comp = shared_dir / "components"
+    res = em_fit.fit(comp / "leaf2012_motor_eff_motoring.csv", comp / "leaf2012_inverter_eff_motoring.csv")
+    for key, value in res["coefficients"].items():
+        assert BEV["electric_machine"][key] == pytest.approx(value, rel=1e-4, abs=1e-12), key
+    assert res["rms_error_pct_points"] < 2.5
+    # the thesis's remark on its map: efficiency about 85 % below 1000 rpm (motor and inverter: 86-87 % here)
+    m = electric_machine.em_model(BEV["electric_machine"])
+    eta = m.named(t_em_nm=np.array([50.0, 100, 150]) * 0.9, omega_em_rad_s=880 * RPM)["efficiency"]
+    assert np.all((eta > 0.82) & (eta < 0.92))
+
+
+def test_map_loss_model_reproduces_the_map_at_its_nodes(shared_dir):
+    em = dict(BEV["electric_machine"], loss_model="map", max_power_kw=80, max_torque_nm=280)
+    m = electric_machine.em_model(em)
+    speed, torque, eff = electric_machine.combined_efficiency_map(
+        shared_dir / "components/leaf2012_motor_eff_motoring.csv",
+        shared_dir / "components/leaf2012_inverter_eff_motoring.csv")
+    i, j = np.nonzero(eff > 0)
+    out = m.named(t_em_nm=torque[j], omega_em_rad_s=speed[i] * RPM)
+    np.testing.assert_allclose(100 * out["efficiency"], eff[i, j], rtol=1e-9)
+
+
+# ------------------------------------------------------------------ clutch and CVT
+def test_clutch_slip_power_and_engagement():
+    c = clutch.clutch_model(HV["clutch_a"])
+    assert float(c.named(t_nm=100, omega_in_rad_s=300, omega_out_rad_s=200)["p_slip_w"]) == pytest.approx(1e4)
+    assert float(c.named(t_nm=500, omega_in_rad_s=0, omega_out_rad_s=0)["feasible"]) == 0
+    r_min = cvt.ratio_limits(HV["cvt"], HV["flywheel"], HV["electric_machine"])["r_min"]
+    assert clutch.can_engage(60.0, 1800.0, r_min) and not clutch.can_engage(59.0, 1800.0, r_min)
+
+
+def test_cvt_limits_eqs_30_to_35_and_torque_relations():
+    lim = cvt.ratio_limits(HV["cvt"], HV["flywheel"], HV["electric_machine"])
+    assert lim["r_max"] == pytest.approx(10390 / 15000) and round(lim["r_max"], 2) == 0.69     # eq 30
+    assert lim["r_min"] == pytest.approx(1000 / 30000) and round(lim["r_min"], 3) == 0.033     # eq 31
+    assert round(0.69 / 0.033, 3) == 20.909 and lim["r_t"] == pytest.approx(20.78, abs=0.005)  # eq 32
+    assert (lim["v_min"], lim["v_max"]) == (0.4, 2.4) and lim["v_t"] == pytest.approx(6.0)       # eqs 33-35
+    c = cvt.ConstantEfficiencyCVT(HV["cvt"], HV["flywheel"], HV["electric_machine"])
+    tm = c.torque_model()
+    assert float(tm.named(t_out_nm=100, r_cvt=0.3)["t_in_nm"]) == pytest.approx(100 * 0.3 / 0.9)   # eq 129
+    assert float(tm.named(t_out_nm=-100, r_cvt=0.3)["t_in_nm"]) == pytest.approx(-100 * 0.3 * 0.9)  # eq 130
+    assert float(tm.named(t_out_nm=10, r_cvt=0.8)["feasible"]) == 0
+    assert np.all(c.efficiency(np.array([0.1, 0.5]), "reverse") == 0.9)
+    with pytest.raises(ValueError):
+        c.efficiency(0.3, "sideways")

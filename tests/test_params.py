@@ -1,0 +1,115 @@
+"""Parameter sets: values from the thesis, sources on every value, strict validation, overrides."""
+
+import json
+import re
+
+import pytest
+
+from fwbev_ocp.errors import UserError
+from fwbev_ocp.params import available, load
+from fwbev_ocp.params.schema import SOURCE_PREFIXES
+from helpers import run_cli
+
+
+def test_shipped_sets_load_with_thesis_values():
+    assert available() == ["bev", "hv"]
+    bev, hv = load("bev"), load("hv")
+    assert bev["vehicle"]["kerb_mass_kg"] == 1445 and bev["vehicle"]["frontal_area_m2"] == 2.29
+    assert bev["vehicle"]["drag_coefficient"] == 0.29 and bev["vehicle"]["wheel_radius_m"] == 0.301
+    assert bev["final_drive"]["ratio"] == 7.93 and bev["final_drive"]["efficiency"] == 0.98
+    assert (bev["electric_machine"]["max_power_kw"], bev["electric_machine"]["max_torque_nm"]) == (72, 252)
+    assert bev["battery"]["n_series"] == 98 and bev["battery"]["discharge_current_limit_a"] == 260
+    # Table 8: 1560 kg = kerb + driver + 40 kg flywheel and CVT
+    v = hv["vehicle"]
+    assert v["kerb_mass_kg"] + v["driver_mass_kg"] + v["extra_mass_kg"] == 1560
+    assert hv["electric_machine"]["max_power_kw"] == 45
+    assert hv["flywheel"]["inertia_kgm2"] == 0.249 and hv["cvt"]["output_inertia_kgm2"] == 0.067
+    assert "flywheel" not in bev
+
+
+def test_every_value_has_a_source_of_an_accepted_kind():
+    for name in available():
+        p = load(name)
+        for key, _, source in p.rows():
+            assert source.startswith(SOURCE_PREFIXES), (name, key, source)
+            if source.startswith("assumption"):
+                assert len(source) > len("assumption: ") + 10, (name, key, "assumption needs a reason")
+
+
+def test_hv_inherits_bev_sources():
+    hv = load("hv")
+    assert hv.source("vehicle.kerb_mass_kg") == "thesis Table 4"
+    assert hv.source("hv.electric_machine.max_power_kw").startswith("thesis 4.4")
+
+
+def write(tmp_path, text, name="set.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def base_text():
+    from fwbev_ocp.params.loader import DATA_DIR
+
+    return (DATA_DIR / "bev.yaml").read_text()
+
+
+@pytest.mark.parametrize("edit, pattern", [
+    (("kerb_mass_kg: {value: 1445", "kerb_mass_kgg: {value: 1445"), r"set\.yaml:\d+: unknown key vehicle\.kerb_mass_kgg"),
+    (("kerb_mass_kg: {value: 1445", "kerb_mass_kg: {value: heavy"), r"set\.yaml:\d+: vehicle\.kerb_mass_kg has the wrong type.*allowed: a number in \[300, 5000\]"),
+    (("kerb_mass_kg: {value: 1445", "kerb_mass_kg: {value: 1.445"), r"set\.yaml:\d+: vehicle\.kerb_mass_kg = 1\.445 is outside the allowed range; allowed: a number in \[300, 5000\]"),
+    (("n_series: {value: 98", "n_series: {value: 98.5"), r"battery\.n_series has the wrong type.*integer"),
+    (("  ratio: {value: 7.93, source: \"thesis 3.4 (single-speed transmission)\"}\n", ""), r"set\.yaml: missing value final_drive\.ratio; allowed: a number in \[1, 30\]"),
+    (("source: \"thesis Table 4\"}", "source: \"my guess\"}"), r"vehicle\.kerb_mass_kg needs a source"),
+    (("loss_model: {value: parametric", "loss_model: {value: lookup"), r"electric_machine\.loss_model = 'lookup' is not allowed; allowed: one of parametric, map"),
+    (("ocv_v: {value: [3.35, ", "ocv_v: {value: ["), r"battery\.ocv_v has 12 values but battery\.soc_points has 13"),
+    (("regen:", "regen_x:"), r"unknown section 'regen_x'"),
+])
+def test_strict_validation_names_file_key_and_range(tmp_path, edit, pattern):
+    text = base_text()
+    assert edit[0] in text
+    path = write(tmp_path, text.replace(edit[0], edit[1], 1))
+    with pytest.raises(UserError, match=pattern):
+        load(path)
+
+
+def test_set_overrides_and_overlays(tmp_path):
+    hv = load("hv", sets=["hv.flywheel.inertia_kgm2=0.3"])
+    assert hv["flywheel"]["inertia_kgm2"] == 0.3
+    assert hv.source("flywheel.inertia_kgm2") == "override: --set hv.flywheel.inertia_kgm2"
+    overlay = write(tmp_path, "flywheel:\n  speed_max_rpm: 32000\nbattery:\n  n_series: 100\n", "over.yaml")
+    hv2 = load("hv", overlays=[overlay], sets=["hv.battery.n_series=96"])
+    assert hv2["flywheel"]["speed_max_rpm"] == 32000 and hv2["battery"]["n_series"] == 96
+    assert hv2.source("flywheel.speed_max_rpm") == "override: over.yaml"
+    with pytest.raises(UserError, match=r"--set hv\.flywheel\.inertia_kgm2=-1: flywheel\.inertia_kgm2 = -1 is outside"):
+        load("hv", sets=["hv.flywheel.inertia_kgm2=-1"])
+    with pytest.raises(UserError, match=r"names parameter set 'bev', but the set in use is 'hv'"):
+        load("hv", sets=["bev.vehicle.kerb_mass_kg=1500"])
+    with pytest.raises(UserError, match=r"unknown key flywheel\.mass_kg"):
+        load("hv", sets=["hv.flywheel.mass_kg=10"])
+    bad = write(tmp_path, "flywheel:\n  speed_max_rpm: fast\n", "bad.yaml")
+    with pytest.raises(UserError, match=r"bad\.yaml:2: flywheel\.speed_max_rpm has the wrong type"):
+        load("hv", overlays=[bad])
+    with pytest.raises(UserError, match=r"unknown section 'flywheel'"):
+        load("bev", overlays=[overlay])
+
+
+def test_cross_checks(tmp_path):
+    with pytest.raises(UserError, match=r"flywheel\.speed_min_rpm must be below flywheel\.speed_max_rpm"):
+        load("hv", sets=["hv.flywheel.speed_min_rpm=31000"])
+
+
+def test_cli_show_prints_sources_and_exits_2_on_bad_input():
+    out = run_cli("fwbev_ocp.params", "show", "hv")
+    assert out.returncode == 0, out.stderr
+    assert re.search(r"flywheel\.inertia_kgm2\s+0\.249\s+thesis 4\.1", out.stdout)
+    assert re.search(r"flywheel_capacity_wh \(eq 8\)\s+255\.99", out.stdout)
+    js = run_cli("fwbev_ocp.params", "show", "hv", "--json", "--set", "hv.cvt.pump_power_w=200")
+    data = json.loads(js.stdout)
+    assert data["values"]["cvt"]["pump_power_w"] == 200
+    bad = run_cli("fwbev_ocp.params", "show", "hv", "--set", "hv.flywheel.inertia_kgm2=abc")
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+    assert "flywheel.inertia_kgm2" in bad.stderr and "[0.001, 10]" in bad.stderr
+    unknown = run_cli("fwbev_ocp.params", "show", "nosuchset")
+    assert unknown.returncode == 2 and "unknown parameter set" in unknown.stderr
