@@ -51,6 +51,16 @@ def test_numpy_evaluator_matches_casadi_at_random_points(model, inputs):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-9, err_msg=f"{model.name}.{name}")
 
 
+@pytest.mark.parametrize("model, inputs", models()[:9], ids=lambda x: x.name if isinstance(x, ScalarModel) else "")
+def test_scalar_evaluator_matches_casadi(model, inputs):
+    for k in range(0, N, 8):
+        point = [float(x[k]) for x in inputs]
+        ours = model.scalar(*point)
+        theirs = model.function(*point)
+        theirs = theirs if isinstance(theirs, (list, tuple)) else [theirs]
+        np.testing.assert_allclose(ours, [float(t) for t in theirs], rtol=1e-12, atol=1e-9, err_msg=model.name)
+
+
 def test_generator_covers_the_operations_models_use():
     x, y = ca.SX.sym("x"), ca.SX.sym("y")
     exprs = [x + y, x - y, x * y, x / y, -x, ca.exp(x), ca.log(y), ca.sqrt(y), x**2, x**3.5 / (1 + y), ca.sin(x),

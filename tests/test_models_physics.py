@@ -98,6 +98,9 @@ def test_rint_current_solves_eq_125_and_flags_infeasible_without_nan():
     rng = np.random.default_rng(1)
     soc, p = rng.uniform(0.05, 1, 500), rng.uniform(-80e3, 80e3, 500)
     out = m.named(soc=soc, p_bat_w=p)
+    assert out["feasible"].mean() > 0.8
+    ok = out["feasible"] == 1
+    soc, p, out = soc[ok], p[ok], {k: v[ok] for k, v in out.items()}
     v_oc = out["p_chem_w"] / np.where(out["i_bat_a"] == 0, 1, out["i_bat_a"])
     assert np.allclose(out["v_bat_v"] * out["i_bat_a"], p, rtol=1e-10, atol=1e-6)       # terminal power
     assert np.allclose(out["p_chem_w"], p + out["p_loss_w"], rtol=1e-12, atol=1e-6)      # eq 125 audit

@@ -2,7 +2,8 @@
 
 ``model.function`` is the CasADi function (for the NLP: call it on SX/MX symbols);
 ``model(*arrays)`` evaluates the generated numpy code on broadcast arrays (for backward models, DP, tables);
-``model.named(**arrays)`` returns a dict of named outputs.
+``model.named(**arrays)`` returns a dict of named outputs;
+``model.scalar(*floats)`` evaluates generated plain-Python scalar code (for step-by-step loops).
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .numeric import numpy_function
+from .numeric import numpy_function, scalar_function
 
 
 class ScalarModel:
@@ -23,6 +24,14 @@ class ScalarModel:
         self.function = ca.Function(name, list(inputs.values()), list(outputs.values()),
                                     self.input_names, self.output_names)
         self._numpy = numpy_function(self.function)
+        self._scalar = None
+
+    @property
+    def scalar(self):
+        """Plain-Python scalar evaluator (floats in, tuple of floats out), generated on first use."""
+        if self._scalar is None:
+            self._scalar = scalar_function(self.function)
+        return self._scalar
 
     def __call__(self, *args):
         """Evaluate on numpy arrays (broadcast); one output -> an array, several -> a tuple of arrays."""

@@ -42,6 +42,11 @@ class Pack:
         k = self.n_s / self.n_p * 1e-3
         return ca.if_else(discharging, self._table("r0_discharge_mohm", k, soc), self._table("r0_charge_mohm", k, soc))
 
+    def r_dc_ohm(self, soc, discharging):
+        """DC resistance R0 + R1 + R2: the Rint model's r_int, so Rint and two-RC agree in steady state."""
+        r1, _, r2, _ = self.rc(soc)
+        return self.r0_ohm(soc, discharging) + r1 + r2
+
     def rc(self, soc):
         """(R1, C1, R2, C2) of the pack at ``soc``."""
         k_r, k_c = self.n_s / self.n_p * 1e-3, self.n_p / self.n_s
@@ -64,11 +69,15 @@ class Pack:
 
 
 def rint_model(battery: dict) -> ScalarModel:
-    """Rint model, eqs 124-126: (soc, p_bat_w) -> current, terminal voltage, loss, dSOC/dt, feasibility."""
+    """Rint model, eqs 124-126: (soc, p_bat_w) -> current, terminal voltage, loss, dSOC/dt, feasibility.
+
+    r_int is the cell's DC resistance R0 + R1 + R2 (the two-RC model's steady state), so both battery models
+    share one set of cell parameters and give the same loss under a constant load.
+    """
     pack = Pack(battery)
     soc, p = sym("soc", "p_bat_w")
     v_oc = pack.ocv_v(soc)
-    r0 = pack.r0_ohm(soc, p >= 0)
+    r0 = pack.r_dc_ohm(soc, p >= 0)
     i, feasible = pack.current(v_oc, r0, p)
     return ScalarModel("battery_rint", {"soc": soc, "p_bat_w": p},
                        {"i_bat_a": i, "v_bat_v": v_oc - r0 * i,            # eq 124
@@ -107,11 +116,11 @@ def two_rc_model(battery: dict) -> ScalarModel:
 
 
 def max_discharge_power_w(battery: dict) -> ScalarModel:
-    """Largest terminal power at ``soc`` (Rint): min(V_OC^2 / 4 R0, power at the current limit)."""
+    """Largest terminal power at ``soc`` (Rint): min(V_OC^2 / 4 r_int, power at the current limit)."""
     pack = Pack(battery)
     (soc,) = sym("soc")
     v_oc = pack.ocv_v(soc)
-    r0 = pack.r0_ohm(soc, 1)
+    r0 = pack.r_dc_ohm(soc, 1)
     i_lim = pack.i_discharge_max_a
     return ScalarModel("battery_max_power", {"soc": soc},
                        {"p_max_w": ca.fmin(v_oc**2 / (4 * r0), v_oc * i_lim - r0 * i_lim**2)})

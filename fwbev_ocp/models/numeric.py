@@ -7,6 +7,9 @@ program uses them directly. Vectorised numeric code (backward models, DP kernels
 construction (``tests/test_models_numeric.py`` checks it at random points for every model).
 
 The generated code broadcasts its inputs like numpy does, so a scalar model evaluates on whole arrays at once.
+:func:`scalar_function` emits the same instruction list as plain-Python scalar code (``math`` functions and
+conditional expressions) for step-by-step loops such as the forward simulation, where per-call numpy overhead
+would dominate.
 """
 
 from __future__ import annotations
@@ -37,18 +40,42 @@ _BINARY = {
 }
 
 
-def _op_table() -> dict[int, tuple[str, str]]:
+# plain-Python scalar templates (math module, floats only)
+_SCALAR_UNARY = {
+    "OP_ASSIGN": "{0}", "OP_NEG": "(-{0})", "OP_EXP": "_exp({0})", "OP_LOG": "_log({0})",
+    "OP_SQRT": "_sqrt({0})", "OP_SQ": "({0}*{0})", "OP_TWICE": "(2.0*{0})", "OP_SIN": "_sin({0})",
+    "OP_COS": "_cos({0})", "OP_TAN": "_tan({0})", "OP_ASIN": "_asin({0})", "OP_ACOS": "_acos({0})",
+    "OP_ATAN": "_atan({0})", "OP_FLOOR": "float(_floor({0}))", "OP_CEIL": "float(_ceil({0}))",
+    "OP_FABS": "abs({0})", "OP_SIGN": "(1.0 if {0} > 0 else (-1.0 if {0} < 0 else 0.0))", "OP_INV": "(1.0/{0})",
+    "OP_TANH": "_tanh({0})", "OP_SINH": "_sinh({0})", "OP_COSH": "_cosh({0})",
+    "OP_NOT": "(0.0 if {0} != 0.0 else 1.0)", "OP_LOG1P": "_log1p({0})", "OP_EXPM1": "_expm1({0})",
+    "OP_ERF": "_erf_s({0})",
+}
+_SCALAR_BINARY = {
+    "OP_ADD": "({0}+{1})", "OP_SUB": "({0}-{1})", "OP_MUL": "({0}*{1})", "OP_DIV": "({0}/{1})",
+    "OP_POW": "({0}**{1})", "OP_CONSTPOW": "({0}**{1})", "OP_FMIN": "({0} if {0} < {1} else {1})",
+    "OP_FMAX": "({0} if {0} > {1} else {1})", "OP_LT": "(1.0 if {0} < {1} else 0.0)",
+    "OP_LE": "(1.0 if {0} <= {1} else 0.0)", "OP_EQ": "(1.0 if {0} == {1} else 0.0)",
+    "OP_NE": "(1.0 if {0} != {1} else 0.0)", "OP_AND": "(1.0 if ({0} != 0.0 and {1} != 0.0) else 0.0)",
+    "OP_OR": "(1.0 if ({0} != 0.0 or {1} != 0.0) else 0.0)", "OP_IF_ELSE_ZERO": "({1} if {0} != 0.0 else 0.0)",
+    "OP_ATAN2": "_atan2({0},{1})", "OP_COPYSIGN": "_copysign({0},{1})", "OP_HYPOT": "_hypot({0},{1})",
+    "OP_FMOD": "_fmod({0},{1})",
+}
+
+
+def _op_table(unary: dict[str, str], binary: dict[str, str]) -> dict[int, tuple[str, str]]:
     table: dict[int, tuple[str, str]] = {}
-    for name, tpl in _UNARY.items():
+    for name, tpl in unary.items():
         if hasattr(ca, name):
             table[getattr(ca, name)] = ("unary", tpl)
-    for name, tpl in _BINARY.items():
+    for name, tpl in binary.items():
         if hasattr(ca, name):
             table[getattr(ca, name)] = ("binary", tpl)
     return table
 
 
-_OPS = _op_table()
+_OPS = _op_table(_UNARY, _BINARY)
+_SCALAR_OPS = _op_table(_SCALAR_UNARY, _SCALAR_BINARY)
 
 
 def _erf(x):
@@ -57,8 +84,12 @@ def _erf(x):
     return erf(x)
 
 
-def numpy_source(f: ca.Function, name: str | None = None) -> str:
-    """Python source of a numpy function equivalent to the SX function ``f`` (scalar inputs and outputs)."""
+def numpy_source(f: ca.Function, name: str | None = None, ops: dict | None = None) -> str:
+    """Python source of a function equivalent to the SX function ``f`` (scalar inputs and outputs).
+
+    ``ops`` selects the templates: numpy (default, broadcasting) or plain-Python scalar (``_SCALAR_OPS``).
+    """
+    ops = _OPS if ops is None else ops
     if not f.is_a("SXFunction"):
         raise TypeError(f"{f.name()} is not an SX function")
     for k in range(f.n_in()):
@@ -84,8 +115,8 @@ def numpy_source(f: ca.Function, name: str | None = None) -> str:
             outs[res[0]] = f"w{ins[0]}"
             lines.append(f"    o{res[0]} = w{ins[0]}")
             outs[res[0]] = f"o{res[0]}"
-        elif op in _OPS:
-            arity, tpl = _OPS[op]
+        elif op in ops:
+            arity, tpl = ops[op]
             operands = [f"w{i}" for i in (ins[:1] if arity == "unary" else ins[:2])]
             lines.append(f"    w{res[0]} = {tpl.format(*operands)}")
         else:
@@ -116,3 +147,18 @@ def numpy_function(f: ca.Function) -> Callable[..., tuple[np.ndarray, ...]]:
     evaluate.__doc__ = f"numpy evaluator generated from CasADi function {f.name()}: {f}"
     evaluate.source = src  # type: ignore[attr-defined]
     return evaluate
+
+
+def scalar_function(f: ca.Function) -> Callable[..., tuple[float, ...]]:
+    """Compile ``f`` to plain-Python scalar code: floats in, a tuple of floats out (fast per call)."""
+    import math
+
+    src = numpy_source(f, "_generated", ops=_SCALAR_OPS)
+    namespace: dict = {f"_{k}": getattr(math, k) for k in (
+        "exp", "log", "sqrt", "sin", "cos", "tan", "asin", "acos", "atan", "floor", "ceil", "tanh", "sinh",
+        "cosh", "log1p", "expm1", "atan2", "copysign", "hypot", "fmod")}
+    namespace["_erf_s"] = math.erf
+    exec(compile(src, f"<scalar:{f.name()}>", "exec"), namespace)  # noqa: S102 (our own generated code)
+    kernel = namespace["_generated"]
+    kernel.source = src  # type: ignore[attr-defined]
+    return kernel
