@@ -36,3 +36,29 @@ def run(main: Callable[[], int | None]) -> None:
         traceback.print_exc()
         sys.exit(1)
     sys.exit(0 if status is None else int(status))
+
+
+def study_parser(study: str, description: str, default_params: str) -> ArgumentParser:
+    """Parser with the options every study shares: --out, --cycles-dir, --params, --set, --overlay."""
+    ap = ArgumentParser(prog=f"python -m studies.{study}", description=description)
+    ap.add_argument("--out", default=f"results/{study}", help=f"output directory (default results/{study}/)")
+    ap.add_argument("--cycles-dir", default=None, help="standard-cycle directory (default $FWBEV_CYCLES)")
+    ap.add_argument("--params", default=default_params, help=f"parameter set name or YAML file (default {default_params})")
+    ap.add_argument("--set", action="append", default=[], metavar="SET.section.key=VALUE",
+                    help="override one parameter (repeatable)")
+    ap.add_argument("--overlay", action="append", default=[], metavar="FILE", help="overlay parameter file (repeatable)")
+    return ap
+
+
+class Progress:
+    """One line per finished item on stderr: ``[k/n] label (elapsed s)``."""
+
+    def __init__(self, total: int, what: str):
+        import time
+
+        self.total, self.what, self.k, self.t0, self._time = total, what, 0, time.perf_counter(), time.perf_counter
+
+    def step(self, label: str) -> None:
+        self.k += 1
+        print(f"[{self.k}/{self.total}] {self.what} {label} ({self._time() - self.t0:.1f} s)", file=sys.stderr,
+              flush=True)

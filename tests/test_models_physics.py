@@ -62,7 +62,8 @@ def test_windage_adds_eq_9():
 def test_road_load_at_100_kph_by_hand():
     v = BEV["vehicle"]
     m_eq = vehicle.equivalent_mass_kg(v, BEV["final_drive"], 0.0657)
-    assert m_eq == pytest.approx(1520 + 3.2 / 0.301**2 + 0.0657 * (7.93 / 0.301) ** 2)
+    j_wheels = v["wheel_inertia_kgm2"]
+    assert m_eq == pytest.approx(1520 + j_wheels / 0.301**2 + 0.0657 * (7.93 / 0.301) ** 2)
     rl = vehicle.road_load_model(v, m_eq)
     speed = 100 / 3.6
     aero = 0.5 * 0.29 * 2.29 * 1.2 * speed**2
@@ -179,9 +180,15 @@ def test_generating_returns_less_than_shaft_power():
 def test_shipped_loss_coefficients_are_the_fit_to_the_leaf_maps(shared_dir):
     comp = shared_dir / "components"
     res = em_fit.fit(comp / "leaf2012_motor_eff_motoring.csv", comp / "leaf2012_inverter_eff_motoring.csv")
-    for key, value in res["coefficients"].items():
-        assert BEV["electric_machine"][key] == pytest.approx(value, rel=1e-4, abs=1e-12), key
     assert res["rms_error_pct_points"] < 2.5
+    calibrated = {"loss_inverter_w_per_nm", "loss_power_fraction"}   # then refitted to Table 20
+    for key, value in res["coefficients"].items():
+        source = BEV.source(f"electric_machine.{key}")
+        if key in calibrated:
+            assert source.startswith("fit: python -m fwbev_ocp.vehicles.calibration"), key
+        else:
+            assert source.startswith("fit: python -m fwbev_ocp.models.em_fit"), key
+            assert BEV["electric_machine"][key] == pytest.approx(value, rel=1e-4, abs=1e-12), key
     # the thesis's remark on its map: efficiency about 85 % below 1000 rpm (motor and inverter: 86-87 % here)
     m = electric_machine.em_model(BEV["electric_machine"])
     eta = m.named(t_em_nm=np.array([50.0, 100, 150]) * 0.9, omega_em_rad_s=880 * RPM)["efficiency"]

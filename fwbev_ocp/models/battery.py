@@ -60,6 +60,11 @@ class Pack:
         soc, ocv = np.asarray(self.p["soc_points"]), np.asarray(self.p["ocv_v"])
         return float(self.capacity_ah * self.n_s * np.trapezoid(ocv, soc))
 
+    def max_power(self, v_eff, r0):
+        """Largest terminal power: at the discharge current limit, or at the maximum-power point V^2 / 4R."""
+        i_lim = ca.fmin(self.i_discharge_max_a, v_eff / (2.0 * r0))
+        return v_eff * i_lim - r0 * i_lim**2
+
     def current(self, v_eff, r0, p_bat_w):
         """Closed-form current for terminal power, and its feasibility (0/1)."""
         disc = v_eff**2 - 4.0 * r0 * p_bat_w
@@ -84,7 +89,8 @@ def rint_model(battery: dict) -> ScalarModel:
                         "p_loss_w": r0 * i**2,                             # eq 125: V_oc i - P_bat
                         "p_chem_w": v_oc * i,
                         "dsoc_dt_1_s": -i / (3600.0 * pack.capacity_ah),   # eq 126 per second
-                        "feasible": feasible})
+                        "feasible": feasible,
+                        "p_max_w": pack.max_power(v_oc, pack.r_dc_ohm(soc, 1))})
 
 
 def two_rc_model(battery: dict) -> ScalarModel:
@@ -112,7 +118,8 @@ def two_rc_model(battery: dict) -> ScalarModel:
                         "v1_next_v": advance(v1, r1, c1), "v2_next_v": advance(v2, r2, c2),
                         "p_loss_w": r0 * i**2 + (v1 + v2) * i, "p_chem_w": v_oc * i,
                         "soc_next": soc - i * dt / (3600.0 * pack.capacity_ah),
-                        "feasible": feasible})
+                        "feasible": feasible,
+                        "p_max_w": pack.max_power(v_eff, pack.r0_ohm(soc, 1))})
 
 
 def max_discharge_power_w(battery: dict) -> ScalarModel:

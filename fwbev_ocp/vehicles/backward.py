@@ -1,0 +1,88 @@
+"""Quasi-static backward model of the BEV (thesis chapter 3.4; the baseline of the DP benchmark, chapter 5.6).
+
+Per step of the cycle (``DriveCycle.steps``: mean speed, constant acceleration), vectorised over the cycle:
+
+1. wheel force, torque and power from eq 134 (equivalent mass with wheel and EM rotor inertia, grade);
+2. motoring (T_whl >= 0): driveshaft/EM torque T_whl / (r_FD eta_FD) (eq 135), at most the EM's envelope;
+3. braking (T_whl < 0): regeneration is possible above ``regen.min_speed_kph``; the EM takes the smallest of
+   the braking demand, its generating torque limit referred to the wheel (T_max(omega) r_FD / eta_FD, eq 136)
+   and the front-axle brake limit with load transfer; friction brakes take the rest. Without regeneration the
+   EM carries no torque;
+4. EM electric power from the loss model (eqs 127-128); the inverter is off (no loss) at standstill;
+5. battery terminal power = EM + auxiliaries; the battery (Rint or two-RC) runs step by step, where
+   regeneration also needs SOC below ``regen.max_soc`` and the battery management caps the power at the
+   discharge current limit (260 A) or the maximum-power point.
+
+Where the EM envelope or the battery cap the traction (US06's hardest accelerations), the EM gives what it can
+and the step is counted (``em_limited``, ``power_limited``); ``p_whl_w`` stays the cycle's demand and
+``p_shortfall_w`` is what was not delivered (a backward model cannot fall behind the cycle).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..cycles import DriveCycle
+from .battery_run import run_battery
+from .bev import BEV
+
+
+def em_torque_for_power(bev: BEV, p_em_w: np.ndarray, omega: np.ndarray, t_hi: np.ndarray) -> np.ndarray:
+    """Motoring torque in [0, t_hi] at which the EM draws ``p_em_w`` (bisection; P_em rises with torque)."""
+    lo, hi = np.zeros_like(t_hi), t_hi.copy()
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        too_much = bev.em(mid, omega)[0] > p_em_w
+        hi = np.where(too_much, mid, hi)
+        lo = np.where(too_much, lo, mid)
+    return lo
+
+
+def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: float = 0.9,
+                      battery_model: str = "rint") -> dict[str, np.ndarray]:
+    """Backward simulation of ``cycle``; returns the per-step trace (see :mod:`fwbev_ocp.vehicles.metrics`)."""
+    s = cycle.steps(dt_s)
+    v, a, grade, dt = s["v_mps"], s["a_mps2"], s["grade_pct"], s["dt_s"]
+    _, t_whl, p_whl = bev.road_load(v, a, grade)[:3]
+    omega = bev.omega_em_rad_s(v)
+    r, ratio, eta = bev.wheel_radius_m, bev.fd_ratio, bev.fd_efficiency
+    t_max = bev.em.named(t_em_nm=0.0 * v, omega_em_rad_s=omega)["t_max_nm"]
+
+    motoring = t_whl >= 0
+    t_em_demand = np.where(motoring, t_whl / (ratio * eta), 0.0)                   # eq 135
+    em_limited = t_em_demand > t_max * (1 + 1e-9)
+    t_em_motoring = np.minimum(t_em_demand, t_max)
+    regen_possible = (~motoring) & (v > bev.regen_min_speed_mps)
+    t_whl_regen_max = np.minimum(t_max * ratio / eta, bev.front_brake_limit(a, grade) * r)
+    t_em_regen = np.where(regen_possible, -np.minimum(-t_whl, t_whl_regen_max), 0.0) * eta / ratio   # eq 136
+    inverter_on = ~((v == 0.0) & (a == 0.0))
+
+    def em_power(t_em):
+        p_em, p_loss = bev.em(t_em, omega)[:2]
+        on = inverter_on | (t_em != 0.0)
+        return p_em * on, p_loss * on
+
+    p_em_plain, _ = em_power(t_em_motoring)
+    p_em_regen, _ = em_power(t_em_motoring + t_em_regen)
+    bat = run_battery(bev, p_em_plain + bev.p_aux_w, dt, soc0, battery_model,
+                      p_regen_w=p_em_regen + bev.p_aux_w, regen_possible=regen_possible, limit_power=True)
+    capped = bat["power_limited"]
+    if capped.any():
+        t_em_motoring[capped] = em_torque_for_power(bev, bat["p_bat_w"][capped] - bev.p_aux_w, omega[capped],
+                                                    t_em_motoring[capped])
+    active = bat["regen_active"]
+    t_em = np.where(active, t_em_motoring + t_em_regen, t_em_motoring)
+    p_em, p_em_loss = em_power(t_em)
+    t_whl_em = np.where(motoring, t_em * ratio * eta, np.where(active, t_em * ratio / eta, 0.0))
+    p_whl_em = t_whl_em / r * v
+    trace = {
+        "t_s": s["t_s"], "dt_s": dt, "v_mps": v, "a_mps2": a, "grade_pct": grade,
+        "p_whl_w": p_whl, "p_shortfall_w": np.where(motoring, p_whl - p_whl_em, 0.0),
+        "p_friction_w": np.where(motoring, 0.0, p_whl - p_whl_em),                 # <= 0: dissipated
+        "t_em_nm": t_em, "omega_em_rad_s": omega, "p_em_mech_w": t_em * omega, "p_em_w": p_em,
+        "p_em_loss_w": p_em_loss, "p_gear_loss_w": np.abs(t_em * omega - p_whl_em),
+        "p_aux_w": np.full_like(v, bev.p_aux_w), "em_limited": em_limited | capped, "regen_active": active,
+    }
+    trace.update({k: bat[k] for k in ("soc", "p_bat_w", "i_bat_a", "v_bat_v", "p_bat_loss_w", "p_chem_w",
+                                      "feasible", "soc_end", "power_limited")})
+    return trace

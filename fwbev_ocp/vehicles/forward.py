@@ -1,0 +1,158 @@
+"""Forward dynamic model of the BEV (thesis chapter 3.4-3.5): driver, EM, brake blending, two-RC battery.
+
+Explicit time stepping at ``dt_s`` (default 10 ms, the thesis's maximum step). Each step:
+
+1. the driver (:class:`~fwbev_ocp.vehicles.driver.PIDriver`) turns the target speed of the cycle and the
+   measured speed into a wheel-force command;
+2. accelerator (command >= 0): EM torque = command / (r_FD eta_FD), limited by the EM envelope and by the
+   battery (discharge current limit or maximum-power point, as a battery management system would);
+3. brake (command < 0): the EM regenerates above ``regen.min_speed_kph`` and below ``regen.max_soc`` with the
+   smallest of the demand, its generating limit and the front-axle brake limit with load transfer; friction
+   brakes take the rest; at standstill the brakes hold the car;
+4. the battery (two-RC by default) supplies EM + auxiliaries; the vehicle accelerates with
+   m_eq dv/dt = F_wheel - F_road (eq 134 solved for the acceleration).
+
+The trace has the backward model's fields plus ``v_ref_mps``, the road-load power and the kinetic energy, so the
+energy audit closes against physics (kinetic energy change + road losses) rather than against the wheel power.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..cycles import DriveCycle
+from .bev import BEV
+from .driver import PIDriver
+
+
+def _em_torque_for_power(em_scalar, p_target_w: float, omega: float, t_hi: float) -> float:
+    lo, hi = 0.0, t_hi
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if em_scalar(mid, omega)[0] > p_target_w:
+            hi = mid
+        else:
+            lo = mid
+    return lo
+
+
+def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: float = 0.9,
+                     battery_model: str = "two_rc", driver: PIDriver | None = None,
+                     full_load: bool = False, t_end_s: float | None = None) -> dict[str, np.ndarray]:
+    """Simulate the vehicle following ``cycle`` (or, with ``full_load``, flooring the accelerator)."""
+    driver = driver or PIDriver.for_mass(bev.m_equivalent_kg)
+    t_cycle, v_cycle = cycle.time_s - cycle.time_s[0], cycle.speed_mps
+    g_cycle = cycle.grade_or_zero()
+    t_end = cycle.duration_s if t_end_s is None else t_end_s
+    n = int(round(t_end / dt_s))
+    r, ratio, eta = bev.wheel_radius_m, bev.fd_ratio, bev.fd_efficiency
+    m_eq = bev.m_equivalent_kg
+    road, brake_lim, em = bev.road_load.scalar, bev.front_brake_limit.scalar, bev.em.scalar
+    battery = bev.rint.scalar if battery_model == "rint" else bev.two_rc.scalar
+    p_aux = bev.p_aux_w
+    regen_v, regen_soc = bev.regen_min_speed_mps, bev.regen_max_soc
+    keys = ("t_s", "v_mps", "v_ref_mps", "a_mps2", "grade_pct", "p_whl_w", "p_road_w", "p_friction_w", "t_em_nm",
+            "omega_em_rad_s", "p_em_mech_w", "p_em_w", "p_em_loss_w", "p_gear_loss_w", "p_bat_w", "i_bat_a",
+            "v_bat_v", "p_bat_loss_w", "p_chem_w", "soc", "feasible", "regen_active", "em_limited",
+            "power_limited", "accel_pedal", "brake_pedal")
+    rec = {k: [0.0] * n for k in keys}
+    v, soc, v1, v2 = 0.0, float(soc0), 0.0, 0.0
+    seg = 0
+    for k in range(n):
+        t = k * dt_s
+        while seg < len(t_cycle) - 2 and t >= t_cycle[seg + 1]:
+            seg += 1
+        span = t_cycle[seg + 1] - t_cycle[seg]
+        slope = (v_cycle[seg + 1] - v_cycle[seg]) / span
+        v_ref = v_cycle[seg] + slope * (t - t_cycle[seg])
+        grade = g_cycle[seg] + (g_cycle[seg + 1] - g_cycle[seg]) * (t - t_cycle[seg]) / span
+        omega = v / r * ratio
+        em0 = em(0.0, omega)
+        t_max = em0[2]
+        f_road = road(v, 0.0, grade)[0]                 # aero + rolling + grade at the actual speed
+        error = v_ref - v
+        f_cmd = math.inf if full_load else driver.command_n(road(v_ref, slope, grade)[0], error)
+        t_em, f_friction, regen, limited, power_limited = 0.0, 0.0, False, False, False
+        if f_cmd >= 0:
+            t_em = f_cmd * r / (ratio * eta)
+            if t_em > t_max:
+                t_em, limited = t_max, True
+        elif v > 0:
+            demand = -f_cmd
+            if v > regen_v and soc < regen_soc:
+                a_est = -demand / m_eq
+                f_regen_max = min(t_max * ratio / eta / r, brake_lim(a_est, grade)[0])
+                f_regen = min(demand, f_regen_max)
+                t_em, regen = -f_regen * r * eta / ratio, True
+                f_friction = demand - f_regen
+            else:
+                f_friction = demand
+        on = v > 0 or t_em != 0.0
+        e = em(t_em, omega) if t_em != 0.0 else em0
+        p_em, p_em_loss = (e[0], e[1]) if on else (0.0, 0.0)
+        p_bat = p_em + p_aux
+        out = battery(soc, p_bat) if battery_model == "rint" else battery(soc, v1, v2, p_bat, dt_s)
+        p_max = out[-1]
+        if p_bat > p_max:
+            p_bat = p_max * (1 - 1e-9)
+            t_em = _em_torque_for_power(em, p_bat - p_aux, omega, t_em)
+            e = em(t_em, omega)
+            p_em, p_em_loss = e[0], e[1]
+            p_bat = p_em + p_aux
+            out = battery(soc, p_bat) if battery_model == "rint" else battery(soc, v1, v2, p_bat, dt_s)
+            power_limited = True
+        # wheel force delivered by the powertrain (motoring: eq 135 inverted; regen: eq 136 inverted)
+        f_em = t_em * ratio * eta / r if t_em >= 0 else t_em * ratio / eta / r
+        f_wheel = f_em - f_friction
+        a = (f_wheel - f_road) / m_eq
+        if v <= 0.0 and a < 0.0:                        # brakes hold the car at standstill
+            a, f_friction = 0.0, 0.0
+            f_wheel = f_road if f_em <= f_road else f_wheel
+        driver.integrate(error, dt_s, saturated=limited or power_limited)
+        values = (t, v, v_ref, a, grade, f_wheel * v, f_road * v, -f_friction * v, t_em, omega, t_em * omega, p_em,
+                  p_em_loss, abs(t_em * omega - f_em * v), p_bat)
+        for key, val in zip(keys[:15], values):
+            rec[key][k] = val
+        if battery_model == "rint":
+            i, vb, loss, chem, dsoc, feas, _ = out
+            soc_next = soc + dsoc * dt_s
+        else:
+            i, vb, v1, v2, loss, chem, soc_next, feas, _ = out
+        for key, val in zip(keys[15:], (i, vb, loss, chem, soc, feas, regen, limited, power_limited,
+                                        min(1.0, max(0.0, t_em / t_max)) if t_max > 0 else 0.0,
+                                        f_friction / (m_eq * 9.81))):
+            rec[key][k] = val
+        soc = soc_next
+        v = max(0.0, v + a * dt_s)
+    trace = {k: np.asarray(val, dtype=float) for k, val in rec.items()}
+    for key in ("regen_active", "em_limited", "power_limited"):
+        trace[key] = trace[key].astype(bool)
+    trace["dt_s"] = np.full(n, dt_s)
+    trace["p_aux_w"] = np.full(n, p_aux)
+    trace["soc_end"] = np.array(soc)
+    trace["v_end_mps"] = np.array(v)
+    ke = 0.5 * m_eq * np.append(trace["v_mps"], v) ** 2
+    trace["kinetic_Wh"] = np.array((ke[-1] - ke[0]) / 3600.0)
+    return trace
+
+
+def tracking_error(trace: dict[str, np.ndarray]) -> dict[str, float]:
+    """RMS and largest speed error (km/h) of the driver."""
+    err = (trace["v_mps"] - trace["v_ref_mps"]) * 3.6
+    return {"tracking_rms_kph": float(np.sqrt(np.mean(err**2))), "tracking_max_kph": float(np.max(np.abs(err)))}
+
+
+def acceleration_time_s(bev: BEV, v_target_kph: float = 100.0, soc0: float = 0.9, dt_s: float = 0.01,
+                        battery_model: str = "two_rc", t_max_s: float = 60.0) -> float:
+    """Full-load acceleration time from standstill to ``v_target_kph`` (interpolated between steps)."""
+    flat = DriveCycle("full_load", np.array([0.0, t_max_s]), np.array([0.0, 0.0]))
+    trace = simulate_forward(bev, flat, dt_s, soc0, battery_model, full_load=True)
+    v = trace["v_mps"] * 3.6
+    above = np.flatnonzero(v >= v_target_kph)
+    if above.size == 0:
+        return float("inf")
+    k = above[0]
+    t0, t1, v0, v1 = trace["t_s"][k - 1], trace["t_s"][k], v[k - 1], v[k]
+    return float(t0 + (v_target_kph - v0) / (v1 - v0) * (t1 - t0))
