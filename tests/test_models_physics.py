@@ -134,8 +134,9 @@ def test_two_rc_steady_state_and_step_audit():
         soc_prev, soc = soc, float(out["soc_next"])
         currents.append(float(out["i_bat_a"]))
     i, di_dt = currents[-1], currents[-1] - currents[-2]
-    r1, tau1 = 98 * 0.8e-3, 0.8e-3 * 12500  # flat tables: 0.8 mOhm, 12500 F per cell
-    r2, tau2 = 98 * 1.2e-3, 1.2e-3 * 250000
+    assert len(set(b["r1_mohm"])) == len(set(b["c1_f"])) == len(set(b["r2_mohm"])) == len(set(b["c2_f"])) == 1
+    r1, tau1 = 98 * b["r1_mohm"][0] * 1e-3, b["r1_mohm"][0] * 1e-3 * b["c1_f"][0]   # flat tables
+    r2, tau2 = 98 * b["r2_mohm"][0] * 1e-3, b["r2_mohm"][0] * 1e-3 * b["c2_f"][0]
     # the current drifts slowly as SOC falls: each branch settles to R_k (i - tau_k di/dt)
     assert di_dt > 0
     assert v1 == pytest.approx(r1 * (i - (tau1 - 0.5) * di_dt), rel=2e-5)
