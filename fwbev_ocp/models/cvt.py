@@ -3,9 +3,9 @@
 Ratio ``r = omega_out / omega_in`` (driveshaft over flywheel speed). Direction ``forward`` is power from the
 flywheel to the driveline (flywheel discharging), ``reverse`` from the driveline into the flywheel.
 
-:class:`ConstantEfficiencyCVT` is the foundation's placeholder (``cvt.efficiency_placeholder``, 90 %); the
-transmission issue replaces it by the PSCVT curves behind the same interface: ``efficiency(r, direction)`` for
-numpy and ``efficiency_sx(r, forward)`` for CasADi (``forward`` a 0/1 expression).
+:class:`CVT` is the interface: ``efficiency(r, direction)`` for numpy and ``efficiency_sx(r, forward)`` for CasADi
+(``forward`` a 0/1 expression). :class:`ConstantEfficiencyCVT` is a placeholder (``cvt.efficiency_placeholder``);
+:class:`fwbev_ocp.transmission.vehicle_cvt.PSCVT` gives the three-regime PSCVT curves of chapter 4.3.
 """
 
 from __future__ import annotations
@@ -26,21 +26,18 @@ def ratio_limits(cvt: dict, flywheel: dict, em: dict) -> dict[str, float]:
     return {"r_min": r_min, "r_max": r_max, "r_t": r_max / r_min, "v_min": v_min, "v_max": v_max, "v_t": v_max / v_min}
 
 
-class ConstantEfficiencyCVT:
-    """Placeholder CVT with the same efficiency in both directions and at every ratio."""
+class CVT:
+    """Interface of a vehicle CVT: ratio limits, output inertia, ``efficiency`` (numpy), ``efficiency_sx``."""
 
     def __init__(self, cvt: dict, flywheel: dict, em: dict):
-        self.eta = cvt["efficiency_placeholder"]
         self.limits = ratio_limits(cvt, flywheel, em)
         self.output_inertia_kgm2 = cvt["output_inertia_kgm2"]
 
-    def efficiency(self, r, direction: str):
-        if direction not in DIRECTIONS:
-            raise ValueError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
-        return np.full(np.shape(r), self.eta, dtype=float)
+    def efficiency(self, r, direction: str):  # pragma: no cover - interface
+        raise NotImplementedError
 
-    def efficiency_sx(self, r, forward):
-        return self.eta + 0.0 * r + 0.0 * forward
+    def efficiency_sx(self, r, forward):  # pragma: no cover - interface
+        raise NotImplementedError
 
     def torque_model(self) -> ScalarModel:
         """(t_out_nm, r_cvt) -> flywheel-side torque, eqs 129-130.
@@ -55,3 +52,23 @@ class ConstantEfficiencyCVT:
         feasible = ca.logic_and(r >= lim["r_min"] * (1 - 1e-9), r <= lim["r_max"] * (1 + 1e-9))
         return ScalarModel("cvt_torque", {"t_out_nm": t_out, "r_cvt": r},
                            {"t_in_nm": t_in, "efficiency": eta, "feasible": feasible})
+
+    @staticmethod
+    def _check(direction: str) -> None:
+        if direction not in DIRECTIONS:
+            raise ValueError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
+
+
+class ConstantEfficiencyCVT(CVT):
+    """Placeholder CVT with the same efficiency in both directions and at every ratio."""
+
+    def __init__(self, cvt: dict, flywheel: dict, em: dict):
+        super().__init__(cvt, flywheel, em)
+        self.eta = cvt["efficiency_placeholder"]
+
+    def efficiency(self, r, direction: str):
+        self._check(direction)
+        return np.full(np.shape(r), self.eta, dtype=float)
+
+    def efficiency_sx(self, r, forward):
+        return self.eta + 0.0 * r + 0.0 * forward

@@ -1,0 +1,43 @@
+"""The CVT of the hybrid vehicle: a three-regime PSCVT (chapter 4.3.7.2, 4.3.12) behind the vehicle CVT interface.
+
+Designed from the parameter set's ratio limits (eqs 30-35, unrounded: r_min = 1000/30000, r_max = 10390/15000),
+component efficiencies of eqs 118-120, basic ratio R = 0.25 (any valid R gives the same curves). The efficiency
+is the exact stage-wise expression: continuous in r, with kinks at the two synchronous regime shifts, where the
+variator reverses direction (smooth within each regime; the NLP controller sees the kinks as such).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from ..models.cvt import CVT
+from .design import Requirement
+from .three_regime import Efficiencies, ThreeRegimePSCVT
+
+TRANSMISSIONS = {"oc3": "three-regime PSCVT, output-coupled for the forward power flow (thesis's final choice)",
+                 "ic3": "three-regime PSCVT, input-coupled for the forward power flow"}
+
+
+class PSCVT(CVT):
+    """Vehicle CVT with three-regime PSCVT efficiency in both power-flow directions."""
+
+    def __init__(self, cvt: dict, flywheel: dict, em: dict, kind: str = "oc3", basic_ratio: float = 0.25,
+                 efficiencies: Efficiencies = Efficiencies()):
+        super().__init__(cvt, flywheel, em)
+        if kind not in TRANSMISSIONS:
+            raise ValueError(f"transmission must be one of {', '.join(TRANSMISSIONS)}, got {kind!r}")
+        lim = self.limits
+        req = Requirement(lim["r_min"], lim["r_max"], lim["v_min"], lim["v_max"])
+        self.kind = kind
+        self.design = ThreeRegimePSCVT(req, kind[:2], basic_ratio, efficiencies)
+
+    def efficiency(self, r, direction: str):
+        self._check(direction)
+        return self.design.efficiency(r, direction)
+
+    def efficiency_sx(self, r, forward):
+        """Inline SX expression (no function calls, so the numpy generator can follow it)."""
+        layout = r if self.kind == "ic3" else 1.0 / r
+        into_9_forward = self.kind == "ic3"
+        return ca.if_else(forward, self.design.efficiency_expr(layout, into_9_forward),
+                          self.design.efficiency_expr(layout, not into_9_forward))

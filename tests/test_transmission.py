@@ -1,0 +1,161 @@
+"""PSCVT design solvers against Tables 11-14, and the three-regime efficiency in both directions."""
+
+import numpy as np
+import pytest
+
+from fwbev_ocp.params import load
+from fwbev_ocp.transmission.design import THESIS, DesignError, Requirement, single_regime, three_regime, \
+    two_regime, two_regime_negative
+from fwbev_ocp.transmission.pgs import basic_ratios, efficiency_case1, equilibrium_torques, speed_3
+from fwbev_ocp.transmission.three_regime import Efficiencies, ThreeRegimePSCVT
+from fwbev_ocp.transmission.vehicle_cvt import PSCVT
+
+#: the printed R values of Tables 11-14, and the exact Table 10 values for D_r/D_s = 3: the thesis computed
+#: some entries with the rounded R (-0.33, 1.33) and others with the exact one (-1/3, 4/3)
+R_PRINTED = [0.25, 4, -0.33, -3, 0.75, 1.33]
+R_EXACT = [0.25, 4, -1 / 3, -3, 0.75, 4 / 3]
+
+
+def value(text):
+    """A printed gear ratio: '1:x' is 1/x, 'x:1' is x."""
+    left, right = (float(t) for t in text.replace(" ", "").split(":"))
+    return left / right
+
+
+def close(ours, printed_text, unit_of_last_digit):
+    """Equal to the printed precision (one unit of the last printed digit: the thesis truncates or rounds)."""
+    left, right = printed_text.replace(" ", "").split(":")
+    shown = right if left == "1" else left
+    ours_shown = 1 / ours if left == "1" else ours
+    return abs(ours_shown - float(shown)) <= unit_of_last_digit * 1.01
+
+
+def check(solve, case, key, printed_text, transform=lambda x: x):
+    """The entry matches with the printed or with the exact R of its case."""
+    values = [transform(solve(r)[key]) for r in (R_PRINTED[case], R_EXACT[case])]
+    assert any(close(v, printed_text, unit(printed_text)) for v in values), (case, key, values, printed_text)
+
+
+def unit(text):
+    shown = text.replace(" ", "").split(":")
+    s = shown[1] if shown[0] == "1" else shown[0]
+    return 10 ** -(len(s.split(".")[1]) if "." in s else 0)
+
+
+TABLE11 = {"G_m": ["1: -2.54", "1: -40.6", "1:3.35", "1:30.4", "1: -7.62", "1: -13.5"],
+           "G_v": ["1:2.28", "1: -9.13", "1:4.04", "1:12.18", "1.31:1", "1: -1.004"]}
+TABLE12 = {"G_m": ["3.28:1", "1:4.86", "-2.46:1", "1: -3.65", "1.09:1", "1:1.62"],
+           "G_v": ["1: -2.28", "1: 9.13", "1: -4.05", "1: -12.18", "1.31:1", "1:1.01"]}
+TABLE13 = {"G_14": [0.0221, -0.0055, 0.0125, 0.0042, 0.0664, -0.0498],
+           "G_15": [0.164, 0.0103, -0.123, -0.0137, 0.0547, 0.0308]}
+TABLE14 = {"G_m": ["1: -1.26", "1:5.04", "1.057:1", "1:2.83", "1: -11.34", "1:15.12"],
+           "G_star": ["-3.97:1", "1:1.006", "-2.23:1", "1: -1.341", "-11.9:1", "8.94:1"]}
+
+
+def test_table_10_basic_ratios():
+    r = basic_ratios(3.0)
+    assert [round(r[k], 2) for k in ("R1", "R2", "R3", "R4", "R5", "R6")] == [0.25, 4, -0.33, -3, 0.75, 1.33]
+    # every definition describes the same set: R2 = 1/R1, R3 = R1/(R1-1), ...
+    assert r["R2"] * r["R1"] == pytest.approx(1) and r["R5"] == pytest.approx(1 - r["R1"])
+
+
+def test_lossless_pgs_balances_power():
+    for r in R_PRINTED:
+        n1, n2 = 3000.0, 1200.0
+        n3 = speed_3(r, n1, n2)
+        t1, t2 = equilibrium_torques(r, 50.0)
+        assert t1 + t2 + 50.0 == pytest.approx(0)                         # eq 19
+        assert t1 * n1 + t2 * n2 + 50.0 * n3 == pytest.approx(0, abs=1e-6)   # eq 20
+        assert efficiency_case1(r, n1, n2, n3, 1.0, 1.0) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("case", range(6))
+def test_tables_11_and_12_single_regime(case):
+    for key in ("G_m", "G_v"):
+        check(lambda r: single_regime(THESIS, r, "positive"), case, key, TABLE11[key][case])
+        # Table 12 prints +1.31:1 for case 5's G_v; eqs 45-46 give -1.31 (a sign lost in the thesis)
+        sign = abs if (case == 4 and key == "G_v") else (lambda x: x)
+        check(lambda r: single_regime(THESIS, r, "negative"), case, key, TABLE12[key][case], sign)
+
+
+@pytest.mark.parametrize("case", range(6))
+def test_table_13_three_regime(case):
+    for key in ("G_14", "G_15"):
+        printed = TABLE13[key][case]
+        digits = len(str(printed).split(".")[1])
+        values = [three_regime(THESIS, r)[key] for r in (R_PRINTED[case], R_EXACT[case])]
+        assert any(abs(v - printed) <= 1.01 * 10**-digits for v in values), (case, key, values, printed)
+
+
+@pytest.mark.parametrize("case", range(6))
+def test_table_14_two_regime_negative_recirculation(case):
+    assert two_regime_negative(THESIS, R_PRINTED[case])["G_v"] == pytest.approx(0.033 / 0.4)   # eq 82, any R
+    for key in ("G_m", "G_star"):
+        check(lambda r: two_regime_negative(THESIS, r), case, key, TABLE14[key][case])
+
+
+def test_two_regime_without_recirculation_only_covers_the_variator_range():
+    with pytest.raises(DesignError, match="r_t = V_t"):
+        two_regime(THESIS, 0.25)
+    req = Requirement(0.1, 0.6, 0.4, 2.4)          # r_t = 6 = V_t: a design exists (eq 55)
+    g = two_regime(req, 0.25)
+    r = 0.25
+    assert (1 - r) * g["G_2"] + r * 0.4 * g["G_1"] == pytest.approx(0.1)                    # eq 53
+    assert r * g["G_1"] * g["G_3"] + g["G_2"] * g["G_3"] * (1 - r) / 0.4 == pytest.approx(0.6)  # eq 54
+
+
+def test_three_regime_requirement_beyond_vt_squared_has_no_design():
+    with pytest.raises(DesignError, match="outside"):
+        three_regime(Requirement(0.01, 0.69, 0.4, 2.4), 0.25)
+
+
+@pytest.mark.parametrize("coupling", ["ic", "oc"])
+def test_three_regime_kinematics_cover_the_range_with_synchronous_shifts(coupling):
+    t = ThreeRegimePSCVT(THESIS, coupling)
+    (lo, s1), (s1b, s2), (s2b, hi) = t.stage_limits()
+    lr = t.layout_req
+    assert (lo, hi) == pytest.approx((lr.r_min, lr.r_max))
+    assert s1 == pytest.approx(s1b) and s2 == pytest.approx(s2b)
+    r = np.linspace(lo, hi, 200)
+    stage, v = t.stage_and_variator(r)
+    assert np.all((v >= lr.v_min - 1e-9) & (v <= lr.v_max + 1e-9))
+    for s in (1, 2, 3):
+        np.testing.assert_allclose(t.layout_ratio(v[stage == s], s), r[stage == s], rtol=1e-12)
+
+
+@pytest.mark.parametrize("coupling", ["ic", "oc"])
+def test_efficiency_is_one_without_losses_and_independent_of_the_design_case(coupling):
+    r = np.linspace(0.034, 0.69, 300)
+    lossless = ThreeRegimePSCVT(THESIS, coupling, eff=Efficiencies(1, 1, 1))
+    for d in ("forward", "reverse"):
+        np.testing.assert_allclose(lossless.efficiency(r, d), 1.0, rtol=1e-12)
+    curves = [ThreeRegimePSCVT(THESIS, coupling, basic_ratio=R) for R in (0.25, 4.0, -1 / 3, -3.0, 0.75, 4 / 3)]
+    for d in ("forward", "reverse"):
+        ref = curves[0].efficiency(r, d)
+        assert np.all((ref > 0.85) & (ref < 0.95))
+        for c in curves[1:]:
+            np.testing.assert_allclose(c.efficiency(r, d), ref, rtol=1e-10)
+
+
+def test_ic_and_oc_curves_mirror_each_other():
+    # Fig. 72: taking OC for the forward flow reverses where along r the efficiency is high
+    ic, oc = ThreeRegimePSCVT(THESIS, "ic"), ThreeRegimePSCVT(THESIS, "oc")
+    r = np.array([0.04, 0.6])
+    assert ic.efficiency(r, "forward")[0] > ic.efficiency(r, "forward")[1]
+    assert oc.efficiency(r, "forward")[0] < oc.efficiency(r, "forward")[1]
+
+
+def test_vehicle_cvt_torque_model_uses_the_curves():
+    hv = load("hv")
+    cvt = PSCVT(hv["cvt"], hv["flywheel"], hv["electric_machine"], "oc3")
+    tm = cvt.torque_model()
+    for r in (0.05, 0.2, 0.5):
+        eta_f = float(cvt.efficiency(r, "forward"))
+        eta_r = float(cvt.efficiency(r, "reverse"))
+        assert float(tm.named(t_out_nm=100.0, r_cvt=r)["t_in_nm"]) == pytest.approx(100 * r / eta_f)   # eq 129
+        assert float(tm.named(t_out_nm=-100.0, r_cvt=r)["t_in_nm"]) == pytest.approx(-100 * r * eta_r)  # eq 130
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    f = ca.Function("f", [x], [cvt.efficiency_sx(x, 1)])
+    assert float(f(0.3)) == pytest.approx(float(cvt.efficiency(0.3, "forward")))
