@@ -1,6 +1,11 @@
-"""Generic finite-horizon dynamic programming engine (knows nothing about vehicles).
+"""Generic finite-horizon dynamic programming (knows nothing about vehicles).
 
-Planned contents (DP benchmark issue): stages, state grids, backward recursion of the cost-to-go with a
-vectorised stage-cost callback, infeasibility diagnostics, terminal constraints and costs, forward pass and
-feedback policy. This package is empty until that issue lands.
+``DP(grid, transition, n_controls, stage_data, params).solve(x0, j_terminal)`` runs the backward recursion on a
+uniform 1-D grid with a user-supplied numba transition and returns the optimal trajectory, the cost-to-go and
+the grid policy. See :mod:`dp.engine`.
 """
+
+from .engine import DP, Infeasible, Solution
+from .grid import UniformGrid
+
+__all__ = ["DP", "Infeasible", "Solution", "UniformGrid"]

@@ -1,0 +1,187 @@
+"""Finite-horizon deterministic dynamic programming on a uniform 1-D state grid (numba kernels).
+
+The problem: states x on a grid, stages k = 0..N-1, controls u = 0..n_controls[k]-1 at each stage, a transition
+``transition(k, x, stage_data_k, params, x_next, cost)`` (a numba-jitted function supplied by the user) that
+fills ``x_next[u]`` and ``cost[u]`` for every control of stage k at state x (an infeasible control gets
+cost = inf; computing all controls of a state in one call lets the model share the work that depends on the
+state only), and a terminal cost J_N on the grid (inf where the final state is not allowed; a finite penalty
+that grows linearly away from the target interpolates exactly). Backward recursion::
+
+    J_k(x_i) = min_u  cost(k, x_i, u) + J_{k+1}(x_next(k, x_i, u))
+
+with J_{k+1} interpolated linearly between grid points (a next state that falls on a grid point is exact; one
+outside the grid is infeasible). Inside the grid an infeasible neighbour counts as the finite penalty ``big``
+(default 1e9) in the interpolation: a state a fraction w of a grid step from the edge of the feasible set costs
+about w big, so the optimiser keeps away from the edge without the feasible set shrinking by a grid point at
+every decision-free stage (as it would if any infeasible neighbour made the interpolation infeasible). A
+cost-to-go of big/2 or more means infeasible; the forward pass then raises :class:`Infeasible`. Stages with one control are the decision-free
+stages (their cost is one evaluation per state). The engine stores J_k for every stage (float64, or float32 to
+halve the memory) so that the forward pass can re-optimise at the true, off-grid state; it also returns the
+grid policy u*(k, i) for feedback use. The engine knows nothing about what x, u or the cost mean.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .grid import UniformGrid
+
+INF = np.inf
+
+
+@nb.njit(cache=True, inline="always")
+def _interp(j_next, lo, step, n, x, big):
+    """Linear interpolation of j_next at x; inf outside the grid, infeasible neighbours count as ``big``."""
+    s = (x - lo) / step
+    if s < -1e-9 or s > n - 1 + 1e-9:
+        return INF
+    i = int(np.floor(s))
+    if i >= n - 1:
+        i = n - 2
+    if i < 0:
+        i = 0
+    w = s - i
+    if w < 1e-12:
+        return min(j_next[i], big)
+    if w > 1.0 - 1e-12:
+        return min(j_next[i + 1], big)
+    a, b = min(j_next[i], big), min(j_next[i + 1], big)
+    return a + w * (b - a)
+
+
+_KERNELS: dict = {}
+
+
+def make_backward(transition):
+    """A jitted backward recursion specialised for ``transition`` (compiled once per transition function)."""
+    if ("backward", transition) in _KERNELS:
+        return _KERNELS[("backward", transition)]
+
+    @nb.njit(parallel=True, cache=False)
+    def backward(x, n_controls, stage_data, params, j_terminal, j_all, policy, big):
+        n = x.size
+        n_stages = n_controls.size
+        lo, step = x[0], x[1] - x[0]
+        u_max = 1
+        for k in range(n_stages):
+            u_max = max(u_max, n_controls[k])
+        j_all[n_stages, :] = j_terminal
+        j_next = np.empty(n)
+        for k in range(n_stages - 1, -1, -1):
+            for i in range(n):
+                j_next[i] = j_all[k + 1, i]
+            data = stage_data[k]
+            nu = n_controls[k]
+            for i in nb.prange(n):
+                xn = np.empty(u_max)
+                c = np.empty(u_max)
+                transition(k, x[i], data, params, xn, c)
+                best = INF
+                best_u = -1
+                for u in range(nu):
+                    if c[u] == INF:
+                        continue
+                    total = c[u] + _interp(j_next, lo, step, n, xn[u], big)
+                    if total < best:
+                        best = total
+                        best_u = u
+                j_all[k, i] = best
+                policy[k, i] = best_u
+        return 0
+
+    _KERNELS[("backward", transition)] = backward
+    return backward
+
+
+def make_step(transition):
+    """A jitted one-stage optimiser at an arbitrary (off-grid) state: (best u, x_next, cost, cost-to-go)."""
+    if ("step", transition) in _KERNELS:
+        return _KERNELS[("step", transition)]
+
+    @nb.njit(cache=False)
+    def step(k, xk, x, n_controls, stage_data, params, j_next, big):
+        n = x.size
+        lo, st = x[0], x[1] - x[0]
+        nu = n_controls[k]
+        xn = np.empty(max(nu, 1))
+        c = np.empty(max(nu, 1))
+        transition(k, xk, stage_data[k], params, xn, c)
+        best, best_u, best_x, best_c = INF, -1, np.nan, INF
+        for u in range(nu):
+            if c[u] == INF:
+                continue
+            total = c[u] + _interp(j_next, lo, st, n, xn[u], big)
+            if total < best:
+                best, best_u, best_x, best_c = total, u, xn[u], c[u]
+        return best_u, best_x, best_c, best
+
+    _KERNELS[("step", transition)] = step
+    return step
+
+
+@dataclass
+class Solution:
+    """Result of :func:`solve`: the trajectory from x0 and, on the grid, J_k and the policy."""
+
+    x: np.ndarray            # states x_0..x_N along the optimal trajectory (off-grid values)
+    u: np.ndarray            # controls u_0..u_{N-1}
+    stage_cost: np.ndarray   # cost of each stage along the trajectory
+    total_cost: float        # sum of stage costs (exact along the trajectory)
+    j0: float                # cost-to-go J_0(x0) of the backward pass (includes interpolation)
+    cost_to_go: np.ndarray   # J_k on the grid, shape (N+1, n)
+    policy: np.ndarray       # argmin control on the grid, shape (N, n), -1 where infeasible
+
+
+class Infeasible(Exception):
+    """No control sequence from x0 reaches an allowed final state; ``stage`` is the first stage that fails."""
+
+    def __init__(self, message: str, stage: int, states: np.ndarray):
+        super().__init__(message)
+        self.stage = stage
+        self.states = states
+
+
+class DP:
+    """A DP problem: grid, per-stage control counts and data, parameters, jitted transition."""
+
+    def __init__(self, grid: UniformGrid, transition, n_controls: np.ndarray, stage_data: np.ndarray,
+                 params: np.ndarray, store: str = "float64", big: float = 1e9):
+        self.grid = grid
+        self.transition = transition
+        self.n_controls = np.ascontiguousarray(n_controls, dtype=np.int64)
+        self.stage_data = np.ascontiguousarray(stage_data, dtype=np.float64)
+        self.params = np.ascontiguousarray(params, dtype=np.float64)
+        self.dtype = np.float32 if store == "float32" else np.float64
+        self.big = float(big)
+        self._backward = make_backward(transition)
+        self._step = make_step(transition)
+
+    def solve(self, x0: float, j_terminal: np.ndarray) -> Solution:
+        x = self.grid.values
+        n_stages = self.n_controls.size
+        j_all = np.empty((n_stages + 1, x.size), dtype=self.dtype)
+        policy = np.empty((n_stages, x.size), dtype=np.int32)
+        self._backward(x, self.n_controls, self.stage_data, self.params, np.asarray(j_terminal, dtype=self.dtype),
+                       j_all, policy, self.big)
+        return self.forward(x0, j_all, policy)
+
+    def forward(self, x0: float, j_all: np.ndarray, policy: np.ndarray) -> Solution:
+        """Re-optimise each stage at the true state using J_{k+1}: exact costs along the trajectory."""
+        x = self.grid.values
+        n_stages = self.n_controls.size
+        xs = np.empty(n_stages + 1)
+        us = np.empty(n_stages, dtype=np.int64)
+        costs = np.empty(n_stages)
+        xs[0] = x0
+        j0 = float(np.interp(x0, x, j_all[0].astype(np.float64)))
+        for k in range(n_stages):
+            u, xn, c, best = self._step(k, xs[k], x, self.n_controls, self.stage_data, self.params,
+                                        j_all[k + 1].astype(np.float64), self.big)
+            if u < 0 or not best < 0.5 * self.big:
+                bad = np.flatnonzero(~(j_all[k] < 0.5 * self.big))
+                raise Infeasible(f"no feasible continuation from stage {k} (state {xs[k]:.6g})", k, bad)
+            xs[k + 1], us[k], costs[k] = xn, u, c
+        return Solution(xs, us, costs, float(costs.sum()), j0, j_all, policy)

@@ -1,0 +1,146 @@
+"""The DP benchmark of the hybrid (thesis chapter 5): start-SOE choice, SOC fixed point, optimal run, summary.
+
+:func:`run_benchmark` solves one cycle:
+
+1. if asked, a start-SOE sweep (0-100 % in 10 % steps, Fig. 77) on a coarse grid picks the start SOE with the
+   least charge (the thesis picks the lowest feasible one: the same in its cases);
+2. a solve on a coarse grid at constant start SOC gives the SOC trajectory; the final solve at the requested
+   resolution uses it (the battery SOC is iterated to a fixed point, ``soc_iterations`` solves in all);
+3. the optimal control sequence is replayed through the step model with the battery integrated on its own; the
+   replayed charge must equal the DP's cost (checked and reported as ``replay_cost_rel_diff``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dp import DP, Infeasible, UniformGrid
+from ..cycles import DriveCycle
+from ..errors import UserError
+from . import hv_dp
+from .hv import HV
+
+TERMINAL_PENALTY = 1e6   # As per unit SOE away from the start SOE (eq 138 as a stiff linear penalty)
+
+
+@dataclass
+class HVResult:
+    summary: dict
+    trace: dict
+    audit: dict
+    sweep: list = field(default_factory=list)
+    timing_s: float = 0.0
+
+
+def _grid(step_pct: float) -> UniformGrid:
+    n = int(round(100.0 / step_pct)) + 1
+    return UniformGrid(0.0, 1.0, n)
+
+
+def solve_once(hv: HV, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings: hv_dp.Settings,
+               step_pct: float | None = None):
+    """One DP solve at a given SOC trajectory; returns (solution, stages, data, params)."""
+    grid = _grid(step_pct or settings.soe_step_pct)
+    st, data, n_controls, params = hv_dp.build(hv, cycle, soc, settings)
+    prob = DP(grid, hv_dp.transition, n_controls, data, params, settings.store)
+    j_terminal = TERMINAL_PENALTY * np.abs(grid.values - soe0)
+    return prob.solve(soe0, j_terminal), st, data, params
+
+
+def describe_infeasibility(hv: HV, st, exc: Infeasible) -> str:
+    k = exc.stage
+    t = k * st.dt
+    return (f"the hybrid cannot follow the cycle: at t = {t:.1f} s ({st.v[k] * 3.6:.1f} km/h, "
+            f"{st.a[k]:.2f} m/s2) the driveshaft needs {st.t_drs[k]:.0f} Nm; the EM gives at most "
+            f"{float(hv.em.named(t_em_nm=0.0, omega_em_rad_s=st.w_drs[k])['t_max_nm']):.0f} Nm and the flywheel "
+            "cannot supply the rest (empty, or clutch A cannot engage)")
+
+
+def run_benchmark(hv: HV, cycle: DriveCycle, soc0: float, soe0: float | None, settings: hv_dp.Settings,
+                  sweep_step_pct: float = 0.5) -> HVResult:
+    t0 = time.perf_counter()
+    n = cycle.steps(settings.dt_s)["v_mps"].size
+    soc = np.full(n, soc0)
+    sweep = []
+    if soe0 is None:
+        for s in np.round(np.arange(0.0, 1.0001, 0.1), 3):
+            try:
+                sol = solve_once(hv, cycle, float(s), soc, settings, sweep_step_pct)[0]
+                sweep.append({"start_soe_pct": 100 * s, "charge_Ah": sol.total_cost / 3600, "feasible": True})
+            except Infeasible:
+                sweep.append({"start_soe_pct": 100 * s, "charge_Ah": float("nan"), "feasible": False})
+        feasible = [r for r in sweep if r["feasible"]]
+        if not feasible:
+            raise UserError(f"{cycle.name}: no start SOE from 0 to 100 % lets the hybrid follow the cycle")
+        soe0 = min(feasible, key=lambda r: r["charge_Ah"])["start_soe_pct"] / 100
+    for it in range(max(1, settings.soc_iterations)):
+        last = it == max(1, settings.soc_iterations) - 1
+        try:
+            sol, st, data, params = solve_once(hv, cycle, soe0, soc, settings,
+                                               None if last else max(settings.soe_step_pct, 0.05))
+        except Infeasible as exc:
+            raise UserError(f"{cycle.name}: {describe_infeasibility(hv, hv_dp.stages(hv, cycle, settings.dt_s), exc)}")
+        trace = hv_dp.replay(hv, st, data, params, sol.x, sol.u, soc0)
+        soc = trace["soc"]
+    audit = hv_dp.hv_audit(trace)
+    summary = hv_summary(trace, soc0, soe0)
+    summary["dp_cost_As"] = sol.total_cost
+    summary["replay_cost_As"] = float(np.sum(trace["i_bat_a"] * trace["dt_s"]))
+    summary["replay_cost_rel_diff"] = (summary["replay_cost_As"] - sol.total_cost) / sol.total_cost
+    summary["audit_residual_rel"] = audit["residual_rel"]
+    return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
+
+
+def hv_summary(trace: dict, soc0: float, soe0: float) -> dict:
+    dt = trace["dt_s"]
+
+    def wh(p):
+        return float(np.sum(p * dt) / 3600.0)
+
+    distance_km = float(np.sum(trace["v_mps"] * dt) / 1e3)
+    e_term, e_loss = wh(trace["p_bat_w"]), wh(trace["p_bat_loss_w"])
+    p_mech, p_em = trace["p_em_mech_w"], trace["p_em_w"]
+    em_out = wh(np.where(p_mech > 0, p_mech, 0.0))
+    em_loss = wh(trace["p_em_loss_w"])
+    p_fw = trace["p_fw_out_w"]
+    p_cvt_out = p_fw - trace["p_cvt_loss_w"]           # CVT's other side
+    cvt_in = wh(np.where(p_fw > 0, p_fw, -p_cvt_out))
+    cvt_out = wh(np.where(p_fw > 0, p_cvt_out, -p_fw))
+    into_fw = wh(trace["p_into_fw_w"])
+    duration = float(np.sum(dt))
+    return {
+        "start_soc_pct": 100 * soc0, "start_soe_pct": 100 * soe0, "final_soe_pct": 100 * float(trace["soe_next"][-1]),
+        "distance_km": distance_km, "motoring_energy_Wh": wh(np.maximum(trace["p_whl_w"], 0.0)),
+        "cycle_energy_Wh": e_term + e_loss, "terminal_energy_Wh": e_term,
+        "energy_Wh_per_km": (e_term + e_loss) / distance_km, "battery_losses_Wh": e_loss,
+        "rt_battery_efficiency_pct": 100 * e_term / (e_term + e_loss), "em_losses_Wh": em_loss,
+        "em_efficiency_pct": 100 * em_out / (em_out + em_loss) if em_out > 0 else float("nan"),
+        "cvt_losses_Wh": wh(trace["p_cvt_loss_w"]),
+        "cvt_efficiency_pct": 100 * cvt_out / cvt_in if cvt_in > 0 else float("nan"),
+        "fw_losses_Wh": wh(trace["p_fw_loss_w"]), "clutch_losses_Wh": wh(trace["p_slip_w"]),
+        "friction_brake_Wh": -wh(trace["p_friction_w"]), "aux_losses_Wh": wh(trace["p_aux_w"]),
+        "peak_current_A": float(np.max(np.abs(trace["i_bat_a"]))),
+        "peak_battery_power_kW": float(np.max(np.abs(trace["p_bat_w"])) / 1e3),
+        "avg_battery_power_kW": e_term / (duration / 3600) / 1e3,
+        "fw_energy_from_em_pct": 100 * wh(trace["p_em_to_fw_w"]) / into_fw if into_fw > 0 else 0.0,
+    }
+
+
+def bev_summary(summary: dict, soc0: float) -> dict:
+    """The BEV baseline's figures under the benchmark's key names."""
+    return {
+        "start_soc_pct": 100 * soc0, "start_soe_pct": None, "final_soe_pct": None,
+        "distance_km": summary["distance_km"], "motoring_energy_Wh": summary["motoring_energy_Wh"],
+        "cycle_energy_Wh": summary["cycle_energy_chem_Wh"], "terminal_energy_Wh": summary["energy_Wh"],
+        "energy_Wh_per_km": summary["cycle_energy_chem_Wh"] / summary["distance_km"],
+        "battery_losses_Wh": summary["battery_losses_Wh"],
+        "rt_battery_efficiency_pct": summary["rt_battery_efficiency_pct"], "em_losses_Wh": summary["em_losses_Wh"],
+        "em_efficiency_pct": summary["em_efficiency_pct"], "cvt_losses_Wh": None, "cvt_efficiency_pct": None,
+        "fw_losses_Wh": None, "clutch_losses_Wh": None, "friction_brake_Wh": summary["friction_brake_Wh"],
+        "aux_losses_Wh": summary["aux_losses_Wh"], "peak_current_A": summary["peak_current_A"],
+        "peak_battery_power_kW": summary["peak_battery_power_kW"], "avg_battery_power_kW": summary["avg_power_kW"],
+        "fw_energy_from_em_pct": None,
+    }

@@ -1,0 +1,89 @@
+"""The generic DP engine against an analytic optimum and brute-force enumeration."""
+
+import itertools
+
+import numba as nb
+import numpy as np
+import pytest
+
+from dp import DP, Infeasible, UniformGrid
+
+
+@nb.njit
+def lq_transition(k, x, data, params, x_next, cost):
+    # x_{k+1} = x + u, u = u_min + j du; stage cost q x^2 + r u^2
+    n = int(params[0])
+    for j in range(n):
+        u = params[1] + j * params[2]
+        x_next[j] = x + u
+        cost[j] = params[3] * x * x + params[4] * u * u
+
+
+def test_linear_quadratic_matches_riccati():
+    grid = UniformGrid(-2.0, 2.0, 4001)          # step 0.001, controls on the same step: on-grid transitions
+    n_u = 2001
+    params = np.array([n_u, -1.0, 0.001, 1.0, 1.0])
+    n_stages = 30
+    prob = DP(grid, lq_transition, np.full(n_stages, n_u), np.zeros((n_stages, 1)), params)
+    sol = prob.solve(1.0, np.zeros(grid.n))
+    p = 0.0
+    for _ in range(n_stages):                     # scalar Riccati recursion, terminal weight 0
+        p = 1.0 + p - p * p / (1.0 + p)
+    assert sol.total_cost == pytest.approx(p * 1.0**2, rel=2e-6)
+    assert sol.j0 == pytest.approx(sol.total_cost, rel=1e-12)     # on-grid: no interpolation error
+    assert np.all(np.diff(np.abs(sol.x)) <= 1e-12)                # the state decays monotonically
+
+
+@nb.njit
+def table_transition(k, x, data, params, x_next, cost):
+    # controls move to grid point (i + u - 2); costs from the stage table data[i * 5 + u] (inf: forbidden)
+    n = int(params[0])
+    i = int(round((x - params[1]) / params[2]))
+    for u in range(5):
+        j = i + u - 2
+        x_next[u] = params[1] + j * params[2]
+        cost[u] = data[i * 5 + u] if 0 <= j < n else np.inf
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_tiny_problem_matches_brute_force_enumeration(seed):
+    rng = np.random.default_rng(seed)
+    n, n_stages = 9, 5
+    grid = UniformGrid(0.0, 8.0, n)
+    data = rng.uniform(0, 10, (n_stages, n * 5))
+    data[rng.uniform(size=data.shape) < 0.2] = np.inf
+    terminal = rng.uniform(0, 5, n)
+    terminal[rng.uniform(size=n) < 0.3] = np.inf
+    params = np.array([n, 0.0, 1.0])
+    prob = DP(grid, table_transition, np.full(n_stages, 5), data, params)
+    i0 = 4
+    best = np.inf
+    for seq in itertools.product(range(5), repeat=n_stages):
+        i, total = i0, 0.0
+        for k, u in enumerate(seq):
+            j = i + u - 2
+            if not 0 <= j < n or not np.isfinite(data[k, i * 5 + u]):
+                total = np.inf
+                break
+            total += data[k, i * 5 + u]
+            i = j
+        best = min(best, total + terminal[i] if np.isfinite(total) else np.inf)
+    if np.isfinite(best):
+        sol = prob.solve(float(i0), terminal)
+        assert sol.total_cost + terminal[int(round(sol.x[-1]))] == pytest.approx(best, abs=1e-12)
+        assert sol.j0 == pytest.approx(best, abs=1e-12)
+    else:
+        with pytest.raises(Infeasible):
+            prob.solve(float(i0), terminal)
+
+
+def test_infeasible_problem_names_the_stage():
+    n, n_stages = 5, 3
+    grid = UniformGrid(0.0, 4.0, n)
+    data = np.ones((n_stages, n * 5))
+    data[1, :] = np.inf                            # nothing is allowed at stage 1
+    prob = DP(grid, table_transition, np.full(n_stages, 5), data, np.array([n, 0.0, 1.0]))
+    with pytest.raises(Infeasible) as info:
+        prob.solve(2.0, np.zeros(n))
+    assert info.value.stage == 0 and "stage 0" in str(info.value)
+    assert prob.n_controls.size == n_stages

@@ -1,0 +1,102 @@
+"""The hybrid's DP model: kernel tables against the CasADi models, energy audit, replay, mode rules."""
+
+import numpy as np
+import pytest
+
+from fwbev_ocp.cycles import load as load_cycle
+from fwbev_ocp.params import load
+from fwbev_ocp.vehicles import hv_dp
+from fwbev_ocp.vehicles.hv import HV
+from fwbev_ocp.vehicles.hv_benchmark import run_benchmark, solve_once
+from helpers import run_cli
+
+COARSE = hv_dp.Settings(soe_step_pct=0.5, soc_iterations=1)
+MEDIUM = hv_dp.Settings(soe_step_pct=0.05, soc_iterations=1)
+
+
+@pytest.fixture(scope="module")
+def hv():
+    return HV(load("hv"))
+
+
+@pytest.fixture(scope="module")
+def au(hv, cycles_dir):
+    cyc = load_cycle("artemis_urban", cycles_dir)
+    return cyc, run_benchmark(hv, cyc, 0.8825, 0.1, MEDIUM)
+
+
+def test_cvt_efficiency_table_matches_the_model(hv):
+    cyc = load_cycle("builtin:ece15")
+    st, data, nc, params = hv_dp.build(hv, cyc, np.full(cyc.steps(0.1)["v_mps"].size, 0.9), COARSE)
+    rng = np.random.default_rng(3)
+    lim = hv.cvt.limits
+    for r in rng.uniform(lim["r_min"], lim["r_max"], 200):
+        for fwd, d in ((True, "forward"), (False, "reverse")):
+            assert hv_dp._eta(params, r, fwd) == pytest.approx(float(hv.cvt.efficiency(r, d)), abs=1e-4)
+
+
+def test_charge_tables_match_the_casadi_models(hv, cycles_dir):
+    cyc = load_cycle("us06", cycles_dir)
+    soc = np.linspace(0.9, 0.85, cyc.steps(0.1)["v_mps"].size)
+    st, data, nc, params = hv_dp.build(hv, cyc, soc, COARSE)
+    rng = np.random.default_rng(4)
+    motoring = np.flatnonzero(st.mode == hv_dp.MODE_MOTORING)
+    for k in rng.choice(motoring, 40):
+        u = int(rng.integers(0, int(data[k, hv_dp.C_NEM]) - 1))
+        t_em = min(u * 2.0, data[k, hv_dp.C_TMAX])
+        p_em = float(hv.em.function(t_em, st.w_drs[k])[0])
+        i = float(hv.rint.function(soc[k], p_em + hv.p_aux_w)[0])
+        assert data[k, hv_dp.C_CHARGE + u] == pytest.approx(i * 0.1, rel=1e-12)
+
+
+def test_audit_closes_and_the_terminal_constraint_holds(au):
+    _, res = au
+    assert abs(res.audit["residual_rel"]) < 1e-9
+    assert abs(res.summary["final_soe_pct"] - res.summary["start_soe_pct"]) < 0.02   # eq 138, grid 0.05 %
+    s = res.summary
+    assert s["fw_losses_Wh"] > 0 and s["cvt_losses_Wh"] > 0 and 80 < s["cvt_efficiency_pct"] < 95
+
+
+def test_replay_reproduces_the_dp_cost(hv, au):
+    cyc, _ = au
+    soc = np.full(cyc.steps(0.1)["v_mps"].size, 0.8825)
+    sol, st, data, params = solve_once(hv, cyc, 0.1, soc, COARSE)
+    trace = hv_dp.replay(hv, st, data, params, sol.x, sol.u, 0.8825)
+    step_cost = np.array([hv_dp.flows(k, sol.x[k], int(sol.u[k]), data[k], params)[1] for k in range(sol.u.size)])
+    assert np.sum(step_cost) == pytest.approx(sol.total_cost, rel=1e-12)
+    np.testing.assert_allclose(trace["soe_next"][:-1], sol.x[1:-1], rtol=0, atol=1e-12)
+    # the battery integrated on its own (SOC falling) costs a little more than at the constant table SOC
+    assert 0 < np.sum(trace["i_bat_a"] * 0.1) / sol.total_cost - 1 < 0.02
+
+
+def test_mode_rules(au):
+    _, res = au
+    tr = res.trace
+    standstill = tr["mode"] == hv_dp.MODE_STANDSTILL
+    braking = tr["mode"] == hv_dp.MODE_BRAKING
+    assert np.all(tr["t_em_nm"][braking | standstill] == 0)      # the EM idles when braking (chapter 5.4)
+    assert np.all(tr["t_em_nm"] >= 0)                             # the flywheel never charges the battery
+    assert np.all(tr["engaged"][standstill] == 0)
+    r = tr["r_cvt"][tr["engaged"] > 0]
+    lim = (0.0333333, 0.6927)
+    assert np.all((r >= lim[0] * (1 - 1e-6)) & (r <= lim[1]))
+    assert np.all(np.abs(np.diff(tr["r_cvt"])[np.isfinite(np.diff(tr["r_cvt"]))]) <= (0.6927 - 0.0333) / 2 * 0.1 + 1e-6)
+
+
+def test_cycle_the_hybrid_cannot_follow_exits_2(tmp_path, cycles_dir):
+    out = run_cli("studies.benchmark", "--cycles", "us06", "--start-soe-pct", "0", "--soe-step-pct", "1",
+                  "--set", "hv.electric_machine.max_power_kw=5", "--set", "hv.electric_machine.max_torque_nm=20",
+                  "--soc-iterations", "1", "--out", str(tmp_path), "--cycles-dir", str(cycles_dir))
+    assert out.returncode == 2, out.stderr
+    assert "cannot follow the cycle" in out.stderr and "t = " in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.slow
+def test_grid_convergence_on_us06(hv, cycles_dir):
+    """Halving the SOE step and the time step changes the energy by less than 0.1 % (0.01 % base grid)."""
+    cyc = load_cycle("us06", cycles_dir)
+    base = run_benchmark(hv, cyc, 0.863, 0.5, hv_dp.Settings(soe_step_pct=0.01)).summary["cycle_energy_Wh"]
+    fine = run_benchmark(hv, cyc, 0.863, 0.5, hv_dp.Settings(soe_step_pct=0.005)).summary["cycle_energy_Wh"]
+    short = run_benchmark(hv, cyc, 0.863, 0.5, hv_dp.Settings(dt_s=0.05, soe_step_pct=0.01)).summary["cycle_energy_Wh"]
+    assert abs(fine / base - 1) < 1e-3
+    assert abs(short / base - 1) < 1e-3
