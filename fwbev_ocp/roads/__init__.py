@@ -1,0 +1,1 @@
+"""Road-usage analysis on real GPS trips (thesis chapter 4.2): import, cleaning, grade, per-trip energy figures."""

@@ -1,0 +1,112 @@
+"""Road-usage analysis: trip import against the dataset's own statistics, cleaning rules, grade, CLI."""
+
+import csv
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from fwbev_ocp.params import load
+from fwbev_ocp.roads.analysis import ke_wh, max_rise, trip_metrics
+from fwbev_ocp.roads.grade import grade_from_elevation
+from fwbev_ocp.roads.trips import Trip, TripFileError, clean, read_cmap_vehicle, read_generic
+from fwbev_ocp.vehicles.hv import HV
+from helpers import run_cli
+
+
+@pytest.fixture(scope="module")
+def cmap(shared_dir):
+    return shared_dir / "trips" / "cmap"
+
+
+def test_imported_trips_reproduce_the_dataset_distances_and_durations(cmap):
+    n = 0
+    for d in sorted(p for p in cmap.iterdir() if p.is_dir()):
+        rows = list(csv.DictReader((d / "trips.csv").open()))
+        trips = read_cmap_vehicle(d)
+        assert len(trips) == len(rows)
+        for t, r in zip(trips, rows):
+            miles = np.sum(0.5 * (t.speed_kph[1:] + t.speed_kph[:-1]) * np.diff(t.time_s)) / 3600 / 1.609344
+            assert miles == pytest.approx(float(r["distance_total"]), rel=1e-6, abs=1e-6), t.name
+            assert t.speed_kph.max() / 1.609344 == pytest.approx(float(r["max_speed"]), rel=1e-6), t.name
+            n += 1
+    assert n == 241
+
+
+def test_cleaning_rules():
+    t = np.array([0, 1, 1, 2, 3, 4, 5, 6, 7, 80, 81, 82, 200, 201, 202, 203.0])
+    v = np.array([0, 10, 11, 20, 250, 30, 90, 32, 34, 30, 20, 0, 0, 0, 5, 10.0])
+    parts = clean(Trip("x", t, v))
+    # repeated sample (t=1) dropped, impossible 250 km/h dropped, the 90 km/h spike dropped,
+    # the 73 s gap in motion splits the trip, the 118 s gap between two standstills is filled
+    assert len(parts) == 2
+    a, b = parts
+    assert a.time_s[-1] == 7 and np.all(np.diff(a.time_s) == 1)
+    assert a.speed_kph[1] == 10 and a.speed_kph[4] == pytest.approx(30) and a.speed_kph[5] == pytest.approx(31)
+    assert b.time_s[-1] == 203 - 80 and b.speed_kph[-1] == 10
+    assert any("spike" in n for n in a.notes) and any("impossible" in n for n in a.notes)
+
+
+def test_grade_is_recovered_on_a_synthetic_road_and_capped_at_13_pct():
+    rng = np.random.default_rng(5)
+    d = np.linspace(0, 3000, 3001)
+    true = np.where(d < 1500, 0.04, -0.06)
+    z = np.concatenate([[0], np.cumsum(true[1:] * np.diff(d))]) + rng.normal(0, 1.0, d.size)
+    g = grade_from_elevation(d, z)
+    inside = (np.abs(d - 1500) > 200) & (d > 200) & (d < 2800)
+    assert np.abs(g[inside] - true[inside]).max() < 0.01
+    steep = grade_from_elevation(d, 0.25 * d)
+    assert np.allclose(steep, 0.13)
+
+
+def test_trip_metrics_on_an_analytic_trip():
+    hv = HV(load("hv"))
+    t = np.arange(0, 61.0)
+    v = np.interp(t, [0, 10, 40, 50, 60], [0, 36, 36, 0, 0])      # 1 m/s2 up and down, 30 s at 10 m/s
+    m, events = trip_metrics(Trip("a", t, v), hv.road_load, 1560.0)
+    assert m["distance_km"] == pytest.approx(0.4)
+    assert m["max_dke_11s_Wh"] == pytest.approx(float(ke_wh(1560, 36)))
+    assert events.size == 1
+    # braking energy = kinetic energy (equivalent mass) minus what the road takes during the stop
+    p = hv.road_load(np.arange(9.5, 0, -1.0), -np.ones(10), np.zeros(10))[2]
+    assert events[0] == pytest.approx(-p.sum() / 3600)
+    assert max_rise(np.array([3.0, 1.0, 2.0, 5.0]), 2) == pytest.approx(4.0)
+
+
+def test_study_cli_reports_and_skips_malformed_files(tmp_path, cmap):
+    trips = tmp_path / "trips"
+    shutil.copytree(cmap / "4033363_3", trips / "4033363_3")
+    shutil.copytree(cmap / "4105836_2", trips / "broken")
+    day = next((trips / "broken").glob("2*.csv"))
+    lines = day.read_text().splitlines()
+    day.write_text("\n".join(lines[:50] + ["2007-05-31 10:00:00,12"]) + "\n")   # truncated row
+    out = tmp_path / "out"
+    r = run_cli("studies.road_data", "--trips", str(trips), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    keys = {"n_trips_raw", "n_trips_kept", "total_distance_km", "n_braking_events", "braking_energy_kWh",
+            "n_events_over_0p2kWh", "energy_events_over_0p2kWh_kWh", "share_trips_dke11s_over_ke100_pct",
+            "ke_100kph_Wh", "has_grade", "verdict"}
+    assert keys <= set(s)
+    assert s["n_files_skipped"] == 1 and "line 51" in s["skipped"][0]
+    assert s["ke_100kph_Wh"] == pytest.approx(167.2, abs=0.1)        # thesis 4.2: about 167 Wh
+    for fig in range(47, 55):
+        assert list(out.glob(f"fig{fig}_*.png")), fig
+    gen = tmp_path / "gen"
+    gen.mkdir()
+    (gen / "a.csv").write_text("time_s,speed_kph,elevation_m\n" + "".join(
+        f"{k},{50 if 5 < k < 200 else 0},{0.05 * 50 / 3.6 * k:.3f}\n" for k in range(210)))
+    r2 = run_cli("studies.road_data", "--trips", str(gen), "--format", "generic", "--out", str(tmp_path / "o2"))
+    assert r2.returncode == 0, r2.stderr
+    s2 = json.loads((tmp_path / "o2" / "summary.json").read_text())
+    assert s2["has_grade"] is True and s2["n_trips_kept"] == 1
+    bad = run_cli("studies.road_data", "--trips", str(tmp_path / "nope"), "--out", str(out))
+    assert bad.returncode == 2 and "not a directory" in bad.stderr
+
+
+def test_generic_reader_names_the_bad_line(tmp_path):
+    p = tmp_path / "t.csv"
+    p.write_text("time_s,speed_kph\n0,0\n1,abc\n")
+    with pytest.raises(TripFileError, match=r"t\.csv: line 3: speed_kph 'abc' is not a number"):
+        read_generic(p)
