@@ -30,12 +30,13 @@ import numpy as np
 from .grid import UniformGrid
 
 INF = np.inf
+PARALLEL_MIN_STATES = 2000
 
 
 @nb.njit(cache=True, inline="always")
-def _interp(j_next, lo, step, n, x, big):
+def _interp(j_next, lo, inv_step, n, x, big):
     """Linear interpolation of j_next at x; inf outside the grid, infeasible neighbours count as ``big``."""
-    s = (x - lo) / step
+    s = (x - lo) * inv_step
     if s < -1e-9 or s > n - 1 + 1e-9:
         return INF
     i = int(np.floor(s))
@@ -55,44 +56,52 @@ def _interp(j_next, lo, step, n, x, big):
 _KERNELS: dict = {}
 
 
-def make_backward(transition):
-    """A jitted backward recursion specialised for ``transition`` (compiled once per transition function)."""
-    if ("backward", transition) in _KERNELS:
-        return _KERNELS[("backward", transition)]
+def make_backward(transition, parallel: bool = True):
+    """A jitted backward recursion specialised for ``transition`` (compiled once per transition function).
 
-    @nb.njit(parallel=True, cache=False)
+    ``parallel`` spreads the states of each stage over the cores; for small grids the serial kernel is faster
+    (the per-stage thread launch then costs more than the stage).
+    """
+    key = ("backward", transition, parallel)
+    if key in _KERNELS:
+        return _KERNELS[key]
+
+    @nb.njit(parallel=parallel, cache=False)
     def backward(x, n_controls, stage_data, params, j_terminal, j_all, policy, big):
         n = x.size
         n_stages = n_controls.size
-        lo, step = x[0], x[1] - x[0]
+        lo, inv_step = x[0], 1.0 / (x[1] - x[0])
         u_max = 1
         for k in range(n_stages):
             u_max = max(u_max, n_controls[k])
         j_all[n_stages, :] = j_terminal
         j_next = np.empty(n)
+        n_chunks = 64 if parallel else 1
+        chunk_size = (n + n_chunks - 1) // n_chunks
         for k in range(n_stages - 1, -1, -1):
             for i in range(n):
                 j_next[i] = j_all[k + 1, i]
             data = stage_data[k]
             nu = n_controls[k]
-            for i in nb.prange(n):
+            for chunk in nb.prange(n_chunks):          # scratch buffers once per chunk, not per state
                 xn = np.empty(u_max)
                 c = np.empty(u_max)
-                transition(k, x[i], data, params, xn, c)
-                best = INF
-                best_u = -1
-                for u in range(nu):
-                    if c[u] == INF:
-                        continue
-                    total = c[u] + _interp(j_next, lo, step, n, xn[u], big)
-                    if total < best:
-                        best = total
-                        best_u = u
-                j_all[k, i] = best
-                policy[k, i] = best_u
+                for i in range(chunk * chunk_size, min(n, (chunk + 1) * chunk_size)):
+                    transition(k, x[i], data, params, xn, c)
+                    best = INF
+                    best_u = -1
+                    for u in range(nu):
+                        if c[u] == INF:
+                            continue
+                        total = c[u] + _interp(j_next, lo, inv_step, n, xn[u], big)
+                        if total < best:
+                            best = total
+                            best_u = u
+                    j_all[k, i] = best
+                    policy[k, i] = best_u
         return 0
 
-    _KERNELS[("backward", transition)] = backward
+    _KERNELS[key] = backward
     return backward
 
 
@@ -104,7 +113,7 @@ def make_step(transition):
     @nb.njit(cache=False)
     def step(k, xk, x, n_controls, stage_data, params, j_next, big):
         n = x.size
-        lo, st = x[0], x[1] - x[0]
+        lo, inv_st = x[0], 1.0 / (x[1] - x[0])
         nu = n_controls[k]
         xn = np.empty(max(nu, 1))
         c = np.empty(max(nu, 1))
@@ -113,7 +122,7 @@ def make_step(transition):
         for u in range(nu):
             if c[u] == INF:
                 continue
-            total = c[u] + _interp(j_next, lo, st, n, xn[u], big)
+            total = c[u] + _interp(j_next, lo, inv_st, n, xn[u], big)
             if total < best:
                 best, best_u, best_x, best_c = total, u, xn[u], c[u]
         return best_u, best_x, best_c, best
@@ -156,7 +165,7 @@ class DP:
         self.params = np.ascontiguousarray(params, dtype=np.float64)
         self.dtype = np.float32 if store == "float32" else np.float64
         self.big = float(big)
-        self._backward = make_backward(transition)
+        self._backward = make_backward(transition, parallel=grid.n >= PARALLEL_MIN_STATES)
         self._step = make_step(transition)
 
     def solve(self, x0: float, j_terminal: np.ndarray) -> Solution:

@@ -151,8 +151,9 @@ def transition(k, soe, data, params, soe_next, cost):
         for u in range(1, nu):
             cost[u] = INF
         return
-    eta_f = _eta(params, r, True)
-    eta_r = _eta(params, r, False)
+    inv_eta_f_dt = dt / _eta(params, r, True)
+    eta_r_dt = _eta(params, r, False) * dt
+    inv_ecap = 1.0 / ecap
     p_loss_dt = e - e_coast
     t_drs = data[C_TDRS]
     clutch = params[P_CLUTCH]
@@ -176,12 +177,11 @@ def transition(k, soe, data, params, soe_next, cost):
             cost[u] = INF
             continue
         p_cvt = t_cvt * w_drs
-        p_fw = p_cvt / eta_f if p_cvt > 0.0 else p_cvt * eta_r
-        e_next = e - p_fw * dt - p_loss_dt
+        e_next = e - p_loss_dt - (p_cvt * inv_eta_f_dt if p_cvt > 0.0 else p_cvt * eta_r_dt)
         if e_next <= 0.0 or (e_next <= e_engage and (e_next < e_rate_lo or e_next > e_rate_hi)):
             cost[u] = INF
             continue
-        soe_next[u] = (e_next - emin) / ecap
+        soe_next[u] = (e_next - emin) * inv_ecap
         cost[u] = c
 
 
