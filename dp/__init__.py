@@ -9,3 +9,7 @@ from .engine import DP, Infeasible, Solution
 from .grid import UniformGrid
 
 __all__ = ["DP", "Infeasible", "Solution", "UniformGrid"]
+
+from .engine2d import DP2  # noqa: E402
+
+__all__.append("DP2")

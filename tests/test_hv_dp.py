@@ -100,3 +100,38 @@ def test_grid_convergence_on_us06(hv, cycles_dir):
     short = run_benchmark(hv, cyc, 0.863, 0.5, hv_dp.Settings(dt_s=0.05, soe_step_pct=0.01)).summary["cycle_energy_Wh"]
     assert abs(fine / base - 1) < 1e-3
     assert abs(short / base - 1) < 1e-3
+
+
+def test_two_state_engine_equals_one_state_when_the_second_is_inert(hv, cycles_dir):
+    from dp import DP2, UniformGrid
+    from fwbev_ocp.vehicles.hv_benchmark import TERMINAL_PENALTY
+
+    cyc = load_cycle("builtin:ece15")
+    n = cyc.steps(0.1)["v_mps"].size
+    one = solve_once(hv, cyc, 0.2, np.full(n, 0.85), COARSE)[0]
+    st, data, nc, params = hv_dp.build_soc_grid(hv, cyc, np.full(3, 0.85), COARSE)
+    params[hv_dp.Q_CAP] = 1e30                      # the SOC does not move
+    params[hv_dp.Q_SOCLO], params[hv_dp.Q_SOCSTEP] = 0.8, 0.05   # three identical rows labelled 0.8, 0.85, 0.9
+    g1, g2 = UniformGrid(0, 1, 201), UniformGrid(0.8, 0.9, 3)
+    two = DP2(g1, g2, hv_dp.transition_soc, nc, data, params).solve(
+        (0.2, 0.85), TERMINAL_PENALTY * np.abs(g1.values - 0.2)[:, None] * np.ones(3))
+    assert two.total_cost == pytest.approx(one.total_cost, rel=1e-12)
+
+
+@pytest.mark.slow
+def test_soc_as_a_second_state_agrees_with_the_soc_fixed_point_on_artemis_urban(hv, cycles_dir):
+    from dp import DP2, UniformGrid
+    from fwbev_ocp.vehicles.hv_benchmark import TERMINAL_PENALTY
+
+    cyc = load_cycle("artemis_urban", cycles_dir)
+    settings = hv_dp.Settings(soe_step_pct=0.5, soc_iterations=3)
+    fixed_point = run_benchmark(hv, cyc, 0.8825, 0.1, settings).summary["cycle_energy_Wh"]
+    soc_grid = np.linspace(0.8325, 0.8875, 12)
+    st, data, nc, params = hv_dp.build_soc_grid(hv, cyc, soc_grid, settings)
+    g1, g2 = UniformGrid(0, 1, 201), UniformGrid(soc_grid[0], soc_grid[-1], soc_grid.size)
+    sol = DP2(g1, g2, hv_dp.transition_soc, nc, data, params).solve(
+        (0.1, 0.8825), TERMINAL_PENALTY * np.abs(g1.values - 0.1)[:, None] * np.ones(soc_grid.size))
+    st1, data1, nc1, params1 = hv_dp.build(hv, cyc, sol.x[:-1, 1], settings)
+    trace = hv_dp.replay(hv, st1, data1, params1, sol.x[:, 0], sol.u, 0.8825)
+    two_state = hv_dp.hv_audit(trace)["chemistry_Wh"]
+    assert abs(two_state / fixed_point - 1) < 5e-4

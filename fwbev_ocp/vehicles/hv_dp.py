@@ -357,3 +357,44 @@ def hv_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     chem = wh(trace["p_chem_w"])
     total = sum(terms.values())
     return {"chemistry_Wh": chem, **terms, "sum_Wh": total, "residual_rel": (chem - total) / abs(chem)}
+
+
+# ---------------------------------------------------------------------- SOC as a second (coarse) state
+Q_NSOC, Q_WIDTH, Q_SOCLO, Q_SOCSTEP, Q_CAP = range(5)
+
+
+@nb.njit(cache=True)
+def transition_soc(k, soe, soc, data, params, soe_next, soc_next, cost):
+    """Two-state version: the charge tables of the bracketing SOC grid points are blended linearly in SOC."""
+    q = params[:5]
+    p1 = params[5:]
+    n_soc, width = int(q[Q_NSOC]), int(q[Q_WIDTH])
+    s = (soc - q[Q_SOCLO]) / q[Q_SOCSTEP]
+    j = min(max(int(np.floor(s)), 0), n_soc - 2)
+    w = min(max(s - j, 0.0), 1.0)
+    transition(k, soe, data[j * width:(j + 1) * width], p1, soe_next, cost)
+    nu = cost.size
+    for u in range(nu):
+        soc_next[u] = cost[u]
+    transition(k, soe, data[(j + 1) * width:(j + 2) * width], p1, soe_next, cost)
+    for u in range(nu):
+        c0, c1 = soc_next[u], cost[u]
+        if c0 == INF or c1 == INF:
+            cost[u] = INF
+            continue
+        c = (1.0 - w) * c0 + w * c1
+        cost[u] = c
+        soc_next[u] = soc - c / q[Q_CAP]
+
+
+def build_soc_grid(hv: HV, cycle: DriveCycle, soc_grid: np.ndarray, settings: Settings):
+    """Stage data for :func:`transition_soc`: the 1-D stage rows at every SOC grid point, side by side."""
+    n = cycle.steps(settings.dt_s)["v_mps"].size
+    rows = []
+    for soc in soc_grid:
+        st, data, n_controls, params = build(hv, cycle, np.full(n, soc), settings)
+        rows.append(data)
+    width = max(r.shape[1] for r in rows)
+    rows = [np.pad(r, ((0, 0), (0, width - r.shape[1])), constant_values=INF) for r in rows]
+    q = np.array([soc_grid.size, width, soc_grid[0], soc_grid[1] - soc_grid[0], 3600.0 * hv.pack.capacity_ah])
+    return st, np.concatenate(rows, axis=1), n_controls, np.concatenate([q, params])
