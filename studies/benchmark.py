@@ -5,7 +5,9 @@
 
 Writes ``summary.json`` (``summary["cycles"][cycle]["bev"|"hv"][key]``, ``["hv_vs_bev_energy_pct"]``,
 ``summary["timing_s"][cycle]``, ``summary["settings"]``), ``table20.csv``, ``trajectory_<cycle>.csv`` and
-Figs. 77 (start-SOE sweep), 79 (speed and SOE), 80 (driveshaft and EM torque), 81 (energy economy) as PNG.
+Figs. 77 (start-SOE sweep), 79 (speed and SOE), 80 (driveshaft and EM torque), 81 (energy economy) as PNG;
+with ``--compare-launch`` Fig. 78 and ``summary["explorations"]["launch"]``, with ``--compare-transmissions``
+``summary["explorations"]["transmissions"]`` (charge in Ah per transmission).
 """
 
 from __future__ import annotations
@@ -117,6 +119,12 @@ def main() -> None:
                     help="start SOC 0..1 (default: Table 20's for its cycles, 0.9 otherwise)")
     ap.add_argument("--soc-iterations", type=int, default=2, help="solves for the SOC fixed point (default 2)")
     ap.add_argument("--bev-params", default="bev", help="parameter set of the BEV baseline (default bev)")
+    ap.add_argument("--compare-launch", action="store_true",
+                    help="also solve with the flywheel launching through the slipping clutch (Fig. 78)")
+    ap.add_argument("--compare-transmissions", action="store_true",
+                    help="also solve with every available transmission (chapter 5.5)")
+    ap.add_argument("--explore-soe-step-pct", type=float, default=0.05,
+                    help="SOE grid step of the comparison solves (default 0.05 %%)")
     args = ap.parse_args()
     if not 0.001 <= args.soe_step_pct <= 10:
         raise UserError(f"--soe-step-pct {args.soe_step_pct}: allowed range [0.001, 10]")
@@ -141,7 +149,7 @@ def main() -> None:
     cycles = {name: load_cycle(name, args.cycles_dir) for name in args.cycles}
     out = Path(args.out)
     progress = Progress(2 * len(cycles), "benchmark")
-    results, traces, sweeps, timing = {}, {}, {}, {}
+    results, traces, sweeps, timing, explorations = {}, {}, {}, {}, {}
     for name, cycle in cycles.items():
         soc0 = args.soc_start if args.soc_start is not None else TABLE20.get(name, {}).get("soc_start", 0.9)
         base = bev_summary(bev_metrics(simulate_backward(bev, cycle, args.dt, soc0, "rint")), soc0)
@@ -151,14 +159,31 @@ def main() -> None:
         results[name] = {"bev": base, "hv": res.summary,
                          "hv_vs_bev_energy_pct": 100 * (res.summary["cycle_energy_Wh"] / base["cycle_energy_Wh"] - 1)}
         traces[name], sweeps[name], timing[name] = res.trace, res.sweep, res.timing_s
-        atomic_write_csv(out / f"trajectory_{name}.csv", trajectory_rows(res.trace))
+        safe = name.replace(":", "_").replace("/", "_")
+        atomic_write_csv(out / f"trajectory_{safe}.csv", trajectory_rows(res.trace))
+        explore = Settings(dt_s=args.dt, soe_step_pct=args.explore_soe_step_pct,
+                           em_torque_step_nm=args.em_torque_step_nm, launch=args.launch,
+                           soc_iterations=args.soc_iterations)
+        start = res.summary["start_soe_pct"] / 100
+        if args.compare_launch:
+            charge = {}
+            for launch in ("em", "flywheel"):
+                st = Settings(**{**explore.__dict__, "launch": launch})
+                charge[launch] = run_benchmark(hv, cycle, soc0, start, st).summary["dp_cost_As"] / 3600
+            explorations.setdefault("launch", {})[name] = {
+                "charge_Ah_em_launch": charge["em"], "charge_Ah_flywheel_launch": charge["flywheel"],
+                "increase_pct": 100 * (charge["flywheel"] / charge["em"] - 1)}
+        if args.compare_transmissions:
+            explorations.setdefault("transmissions", {})[name] = {
+                kind: run_benchmark(HV(params, kind), cycle, soc0, start, explore).summary["dp_cost_As"] / 3600
+                for kind in sorted(TRANSMISSIONS)}
     summary = {"cycles": results, "timing_s": timing,
                "settings": {"dt_s": args.dt, "soe_step_pct": args.soe_step_pct,
                             "em_torque_step_nm": args.em_torque_step_nm, "transmission": args.transmission,
                             "launch": args.launch, "start_soe": args.start_soe_pct,
                             "soc_iterations": args.soc_iterations, "params": params.name,
                             "parameter_files": params.files},
-               "start_soe_sweep": sweeps}
+               "start_soe_sweep": sweeps, "explorations": explorations}
     atomic_write_json(out / "summary.json", summary)
     rows = []
     for key in TABLE20_ROWS:
@@ -169,6 +194,13 @@ def main() -> None:
         rows.append(row)
     atomic_write_csv(out / "table20.csv", rows)
     figures(out, results, traces, sweeps)
+    if "launch" in explorations:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        names = list(explorations["launch"])
+        ax.bar(names, [explorations["launch"][n]["increase_pct"] for n in names])
+        ax.set_ylabel("charge increase, flywheel vs EM launch [%]")
+        ax.set_title("Fig. 78: cycle charge, flywheel launch vs EM launch")
+        atomic_savefig(fig, out / "fig78_launch_comparison.png")
     for name, r in results.items():
         print(f"{name}: BEV {r['bev']['energy_Wh_per_km']:.1f} Wh/km, HV {r['hv']['energy_Wh_per_km']:.1f} Wh/km "
               f"({r['hv_vs_bev_energy_pct']:+.2f} %), start SOE {r['hv']['start_soe_pct']:.0f} %, "

@@ -135,3 +135,31 @@ def test_soc_as_a_second_state_agrees_with_the_soc_fixed_point_on_artemis_urban(
     trace = hv_dp.replay(hv, st1, data1, params1, sol.x[:, 0], sol.u, 0.8825)
     two_state = hv_dp.hv_audit(trace)["chemistry_Wh"]
     assert abs(two_state / fixed_point - 1) < 5e-4
+
+
+def test_benchmark_cli_outputs(tmp_path):
+    out = tmp_path / "b"
+    r = run_cli("studies.benchmark", "--cycles", "builtin:ece15", "--soe-step-pct", "0.5", "--start-soe-pct", "20",
+                "--soc-iterations", "1", "--compare-launch", "--compare-transmissions", "--explore-soe-step-pct",
+                "0.5", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    import json
+
+    s = json.loads((out / "summary.json").read_text())
+    keys = {"start_soc_pct", "start_soe_pct", "final_soe_pct", "motoring_energy_Wh", "cycle_energy_Wh",
+            "energy_Wh_per_km", "battery_losses_Wh", "rt_battery_efficiency_pct", "em_losses_Wh",
+            "em_efficiency_pct", "cvt_losses_Wh", "cvt_efficiency_pct", "fw_losses_Wh", "clutch_losses_Wh",
+            "friction_brake_Wh", "aux_losses_Wh", "peak_current_A", "peak_battery_power_kW", "avg_battery_power_kW",
+            "fw_energy_from_em_pct"}
+    cyc = s["cycles"]["builtin:ece15"]
+    assert keys <= set(cyc["hv"]) and keys <= set(cyc["bev"])
+    assert cyc["hv_vs_bev_energy_pct"] == pytest.approx(
+        100 * (cyc["hv"]["cycle_energy_Wh"] / cyc["bev"]["cycle_energy_Wh"] - 1))
+    assert set(s["explorations"]["transmissions"]["builtin:ece15"]) == {"ic3", "oc3"}
+    for f in ("table20.csv", "trajectory_builtin_ece15.csv", "fig78_launch_comparison.png", "fig79_speed_and_soe.png",
+              "fig80_driveshaft_and_em_torque.png", "fig81_energy_economy.png"):
+        assert (out / f).exists(), f
+    header = (out / "trajectory_builtin_ece15.csv").read_text().splitlines()[0]
+    assert header == "time_s,speed_kph,t_drs_nm,t_em_nm,t_cvt_nm,r_cvt,soe_pct,soc_pct,i_bat_a,mode,clutch_a"
+    bad = run_cli("studies.benchmark", "--soe-step-pct", "0", "--out", str(out))
+    assert bad.returncode == 2 and "--soe-step-pct" in bad.stderr
