@@ -47,8 +47,8 @@ MODE_STANDSTILL, MODE_MOTORING, MODE_BRAKING = 0, 1, 2
 # stage_data columns
 C_MODE, C_TDRS, C_WDRS, C_WNEXT, C_OPEN, C_NEM, C_DT, C_TMAX, C_AUX, C_CTMAX, C_CHARGE = range(11)
 # params entries
-P_DT, P_J, P_EMIN, P_ECAP, P_LOSS, P_RMIN, P_RMAX, P_RATE, P_AUX, P_CLUTCH, P_FWLAUNCH, P_NTAB = range(12)
-P_TABLE = 12
+P_DT, P_J, P_EMIN, P_ECAP, P_LOSS, P_RMIN, P_RMAX, P_RATE, P_CLUTCH, P_FWLAUNCH, P_NTAB = range(11)
+P_TABLE = 11
 ETA_TABLE_N = 4001
 INF = np.inf
 
@@ -70,6 +70,34 @@ def _eta(params, r, forward):
     return params[base + i] * (1.0 - w) + params[base + i + 1] * w
 
 
+@nb.njit(cache=True, inline="always")
+def _engaged_control(mode, u, data):
+    """(T_EM, T_CVT at the driveshaft, charge) of engaged control u >= 1."""
+    if mode == MODE_MOTORING:
+        t_em = min((u - 1) * data[C_DT], data[C_TMAX])
+        return t_em, data[C_TDRS] - t_em, data[C_CHARGE + u - 1]
+    return 0.0, max(-u * data[C_DT], data[C_TDRS]), data[C_AUX]
+
+
+@nb.njit(cache=True, inline="always")
+def _rate_window(params, data, r):
+    """Ratio-rate limit |r_next - r| <= rate dt as an interval of the next flywheel energy.
+
+    r_next = w_next / sqrt(2 E_next / J)  <=>  E_next = J w_next^2 / (2 r_next^2); the limit applies when the
+    next step is engageable (r_next >= r_min, i.e. E_next <= e_engage). Returns (e_engage, e_lo, e_hi).
+    """
+    rate = params[P_RATE] * params[P_DT] * (1.0 + 1e-9)
+    k_next = 0.5 * params[P_J] * data[C_WNEXT] ** 2
+    e_hi = k_next / (r - rate) ** 2 if r > rate else INF
+    return k_next / params[P_RMIN] ** 2, k_next / (r + rate) ** 2, e_hi
+
+
+@nb.njit(cache=True, inline="always")
+def _engaged_ok(e_next, window):
+    e_engage, e_lo, e_hi = window
+    return e_next > 0.0 and not (e_next <= e_engage and (e_next < e_lo or e_next > e_hi))
+
+
 @nb.njit(cache=True)
 def flows(k, soe, u, data, params):
     """One step: (soe_next, cost, t_em, t_cvt, p_fw_out, p_slip, engaged) for control u at state soe."""
@@ -79,11 +107,11 @@ def flows(k, soe, u, data, params):
     p_loss = closs * w * w
     mode = int(data[C_MODE])
     t_drs, w_drs = data[C_TDRS], data[C_WDRS]
-    n_em = int(data[C_NEM])
     if mode == MODE_STANDSTILL or (mode == MODE_BRAKING and u == 0):
         return (e - p_loss * dt - emin) / ecap, data[C_OPEN], 0.0, 0.0, 0.0, 0.0, 0.0
     r = w_drs / w
     engageable = r >= params[P_RMIN] * (1.0 - 1e-9) and r <= params[P_RMAX] * (1.0 + 1e-9)
+    p_slip = 0.0
     if mode == MODE_MOTORING and u == 0:
         if engageable or (params[P_FWLAUNCH] == 0.0 and t_drs <= data[C_TMAX] * (1.0 + 1e-12)):
             # clutch A open, the EM alone (infinite cost when it cannot)
@@ -102,26 +130,13 @@ def flows(k, soe, u, data, params):
         return (e_next - emin) / ecap, cost, t_em, t_clutch, p_fw, p_slip, 0.0
     if not engageable:
         return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
-    if mode == MODE_MOTORING:
-        t_em = min((u - 1) * data[C_DT], data[C_TMAX])
-        t_cvt = t_drs - t_em
-        cost = data[C_CHARGE + u - 1]
-    else:
-        t_em = 0.0
-        t_cvt = max(-u * data[C_DT], t_drs)
-        cost = data[C_AUX]
+    t_em, t_cvt, cost = _engaged_control(mode, u, data)
     if abs(t_cvt) > params[P_CLUTCH] or cost == INF:
         return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
     p_cvt = t_cvt * w_drs
-    if p_cvt > 0.0:
-        p_fw = p_cvt / _eta(params, r, True)
-    else:
-        p_fw = p_cvt * _eta(params, r, False)
+    p_fw = p_cvt / _eta(params, r, True) if p_cvt > 0.0 else p_cvt * _eta(params, r, False)
     e_next = e - (p_fw + p_loss) * dt
-    if e_next <= 0.0:
-        return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
-    r_next = data[C_WNEXT] / math.sqrt(2.0 * e_next / jfw)
-    if r_next >= params[P_RMIN] and abs(r_next - r) > params[P_RATE] * dt * (1.0 + 1e-9):
+    if not _engaged_ok(e_next, _rate_window(params, data, r)):
         return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
     return (e_next - emin) / ecap, cost, t_em, t_cvt, p_fw, p_slip, 1.0
 
@@ -155,30 +170,16 @@ def transition(k, soe, data, params, soe_next, cost):
     eta_r_dt = _eta(params, r, False) * dt
     inv_ecap = 1.0 / ecap
     p_loss_dt = e - e_coast
-    t_drs = data[C_TDRS]
     clutch = params[P_CLUTCH]
-    # ratio-rate limit |r_next - r| <= rate dt as an interval of the next energy (no square root per control):
-    # r_next = w_next / sqrt(2 E_next / J)  <=>  E_next = J w_next^2 / (2 r_next^2); it applies when the next
-    # step is engageable (r_next >= r_min, i.e. E_next <= e_engage)
-    rate = params[P_RATE] * dt * (1.0 + 1e-9)
-    k_next = 0.5 * jfw * data[C_WNEXT] ** 2
-    e_engage = k_next / params[P_RMIN] ** 2
-    e_rate_lo = k_next / (r + rate) ** 2
-    e_rate_hi = k_next / (r - rate) ** 2 if r > rate else INF
+    window = _rate_window(params, data, r)
     for u in range(1, nu):
-        if mode == MODE_MOTORING:
-            t_em = min((u - 1) * data[C_DT], data[C_TMAX])
-            t_cvt = t_drs - t_em
-            c = data[C_CHARGE + u - 1]
-        else:
-            t_cvt = max(-u * data[C_DT], t_drs)
-            c = data[C_AUX]
+        t_em, t_cvt, c = _engaged_control(mode, u, data)
         if c == INF or abs(t_cvt) > clutch:
             cost[u] = INF
             continue
         p_cvt = t_cvt * w_drs
         e_next = e - p_loss_dt - (p_cvt * inv_eta_f_dt if p_cvt > 0.0 else p_cvt * eta_r_dt)
-        if e_next <= 0.0 or (e_next <= e_engage and (e_next < e_rate_lo or e_next > e_rate_hi)):
+        if not _engaged_ok(e_next, window):
             cost[u] = INF
             continue
         soe_next[u] = (e_next - emin) * inv_ecap
@@ -278,7 +279,7 @@ def build(hv: HV, cycle: DriveCycle, soc: np.ndarray, settings: Settings):
     lim = hv.cvt.limits
     r_tab = np.linspace(lim["r_min"], lim["r_max"], ETA_TABLE_N)
     params = np.concatenate([[settings.dt_s, hv.fw["inertia_kgm2"], hv.e_min_j, hv.e_cap_j, hv.loss_coeff,
-                              lim["r_min"], lim["r_max"], hv.ratio_rate_per_s, float(np.mean(aux)),
+                              lim["r_min"], lim["r_max"], hv.ratio_rate_per_s,
                               hv.clutch_a_max_nm, float(fw_launch), ETA_TABLE_N],
                              hv.cvt.efficiency(r_tab, "forward"), hv.cvt.efficiency(r_tab, "reverse")])
     return st, data, n_controls, params
