@@ -71,12 +71,12 @@ def _eta(params, r, forward):
 
 
 @nb.njit(cache=True, inline="always")
-def _engaged_control(mode, u, data):
-    """(T_EM, T_CVT at the driveshaft, charge) of engaged control u >= 1."""
-    if mode == MODE_MOTORING:
-        t_em = min((u - 1) * data[C_DT], data[C_TMAX])
-        return t_em, data[C_TDRS] - t_em, data[C_CHARGE + u - 1]
-    return 0.0, max(-u * data[C_DT], data[C_TDRS]), data[C_AUX]
+def _engaged_torques(motoring, u, t_drs, d_t, t_max):
+    """(T_EM, T_CVT at the driveshaft) of engaged control u >= 1 (motoring: EM torque levels; braking: absorbed)."""
+    if motoring:
+        t_em = min((u - 1) * d_t, t_max)
+        return t_em, t_drs - t_em
+    return 0.0, max(-u * d_t, t_drs)
 
 
 @nb.njit(cache=True, inline="always")
@@ -93,8 +93,7 @@ def _rate_window(params, data, r):
 
 
 @nb.njit(cache=True, inline="always")
-def _engaged_ok(e_next, window):
-    e_engage, e_lo, e_hi = window
+def _engaged_ok(e_next, e_engage, e_lo, e_hi):
     return e_next > 0.0 and not (e_next <= e_engage and (e_next < e_lo or e_next > e_hi))
 
 
@@ -130,13 +129,16 @@ def flows(k, soe, u, data, params):
         return (e_next - emin) / ecap, cost, t_em, t_clutch, p_fw, p_slip, 0.0
     if not engageable:
         return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
-    t_em, t_cvt, cost = _engaged_control(mode, u, data)
+    motoring = mode == MODE_MOTORING
+    t_em, t_cvt = _engaged_torques(motoring, u, t_drs, data[C_DT], data[C_TMAX])
+    cost = data[C_CHARGE + u - 1] if motoring else data[C_AUX]
     if abs(t_cvt) > params[P_CLUTCH] or cost == INF:
         return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
     p_cvt = t_cvt * w_drs
     p_fw = p_cvt / _eta(params, r, True) if p_cvt > 0.0 else p_cvt * _eta(params, r, False)
     e_next = e - (p_fw + p_loss) * dt
-    if not _engaged_ok(e_next, _rate_window(params, data, r)):
+    e_engage, e_lo, e_hi = _rate_window(params, data, r)
+    if not _engaged_ok(e_next, e_engage, e_lo, e_hi):
         return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
     return (e_next - emin) / ecap, cost, t_em, t_cvt, p_fw, p_slip, 1.0
 
@@ -171,15 +173,18 @@ def transition(k, soe, data, params, soe_next, cost):
     inv_ecap = 1.0 / ecap
     p_loss_dt = e - e_coast
     clutch = params[P_CLUTCH]
-    window = _rate_window(params, data, r)
+    e_engage, e_lo, e_hi = _rate_window(params, data, r)
+    motoring = mode == MODE_MOTORING
+    t_drs, d_t, t_max, aux = data[C_TDRS], data[C_DT], data[C_TMAX], data[C_AUX]
     for u in range(1, nu):
-        t_em, t_cvt, c = _engaged_control(mode, u, data)
+        t_em, t_cvt = _engaged_torques(motoring, u, t_drs, d_t, t_max)
+        c = data[C_CHARGE + u - 1] if motoring else aux
         if c == INF or abs(t_cvt) > clutch:
             cost[u] = INF
             continue
         p_cvt = t_cvt * w_drs
         e_next = e - p_loss_dt - (p_cvt * inv_eta_f_dt if p_cvt > 0.0 else p_cvt * eta_r_dt)
-        if not _engaged_ok(e_next, window):
+        if not _engaged_ok(e_next, e_engage, e_lo, e_hi):
             cost[u] = INF
             continue
         soe_next[u] = (e_next - emin) * inv_ecap
