@@ -159,3 +159,71 @@ def test_vehicle_cvt_torque_model_uses_the_curves():
     x = ca.SX.sym("x")
     f = ca.Function("f", [x], [cvt.efficiency_sx(x, 1)])
     assert float(f(0.3)) == pytest.approx(float(cvt.efficiency(0.3, "forward")))
+
+
+@pytest.mark.parametrize("coupling", ["ic", "oc"])
+def test_single_regime_efficiency_lossless_and_case_independent(coupling):
+    from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT
+
+    r = np.linspace(0.034, 0.69, 200)
+    lossless = SingleRegimePSCVT(THESIS, coupling, eff=Efficiencies(1, 1, 1))
+    for d in ("forward", "reverse"):
+        np.testing.assert_allclose(lossless.efficiency(r, d), 1.0, rtol=1e-12)
+    ref = SingleRegimePSCVT(THESIS, coupling)
+    for big_r in (4.0, -1 / 3, -3.0, 0.75, 4 / 3):
+        other = SingleRegimePSCVT(THESIS, coupling, basic_ratio=big_r)
+        np.testing.assert_allclose(other.efficiency(r, "forward"), ref.efficiency(r, "forward"), rtol=1e-10)
+        np.testing.assert_allclose(other.variator_power_ratio(r), ref.variator_power_ratio(r), rtol=1e-10)
+    assert np.all(ref.variator_power_ratio(r) > 1)            # positive recirculation (Table 9)
+    three = ThreeRegimePSCVT(THESIS, coupling)
+    assert np.all((three.variator_power_ratio(r) > 0) & (three.variator_power_ratio(r) < 1))   # no recirculation
+    assert np.all(three.efficiency(r, "forward") > ref.efficiency(r, "forward") - 1e-9)
+
+
+def test_sizing_on_a_linear_profile_by_hand():
+    from fwbev_ocp.transmission.sizing import size_flywheel
+
+    hv_ = HV_PARAMS()
+    dt = 0.01
+    t = np.arange(0, 10.0 + dt / 2, dt)
+    v = t * (100 / 3.6) / 10.0
+    out = size_flywheel(hv_, v, dt)
+    v_mid, a = 0.5 * (v[1:] + v[:-1]), np.diff(v) / dt
+    f = hv_.m_equivalent_kg * a + 0.5 * 0.29 * 2.29 * hv_.params["vehicle"]["air_density_kg_m3"] * v_mid**2 \
+        + 1560 * 9.81 * 0.009
+    assert out["energy_required_kWh"] == pytest.approx(np.sum(f * v_mid) * dt / 3.6e6, rel=1e-9)
+    assert out["flywheel_capacity_kWh"] == pytest.approx(out["energy_required_kWh"] / 0.75)
+    w_min, w_max = 15000 * np.pi / 30, 30000 * np.pi / 30
+    assert 0.5 * out["inertia_kgm2"] * (w_max**2 - w_min**2) / 3.6e6 == pytest.approx(out["flywheel_capacity_kWh"])
+
+
+def HV_PARAMS():
+    from fwbev_ocp.vehicles.hv import HV
+
+    return HV(load("hv"))
+
+
+def test_transmission_study_cli(tmp_path):
+    import json
+
+    from helpers import run_cli
+
+    design = tmp_path / "d.yaml"
+    design.write_text("configuration: three_regime\ncoupling: ic\nbasic_ratio: 0.25\nr_min: 0.05\nr_max: 0.69\n")
+    out = tmp_path / "t"
+    r = run_cli("studies.transmission", "--design", str(design), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s["gear_ratios"]) == {"table11", "table12", "table13", "table14"}
+    assert s["gear_ratios"]["table13"]["0.25"]["G_14"] == pytest.approx(0.0221, abs=1e-4)
+    assert set(s["table19_max_variator_power_kW"]) == {"ic_1", "ic_2_dd_first", "ic_2_dd_second", "ic_3", "oc_1",
+                                                       "oc_2_dd_first", "oc_2_dd_second", "oc_3"}
+    assert s["table19_max_variator_power_kW"]["oc_3"] < s["table19_max_variator_power_kW"]["oc_1"]
+    assert set(s["sizing"]) >= {"bev_accel_0_100_s", "energy_required_kWh", "flywheel_capacity_kWh", "inertia_kgm2",
+                                "peak_power_kW"}
+    assert 0.15 < s["sizing"]["energy_required_kWh"] < 0.3 and "user_design" in s
+    for f in (58, 61, 65, 71, 72):
+        assert list(out.glob(f"fig{f}_*.png")), f
+    design.write_text("configuration: three_regime\nr_min: 0.001\nr_max: 0.69\n")
+    bad = run_cli("studies.transmission", "--design", str(design), "--out", str(out))
+    assert bad.returncode == 2 and "no design" in bad.stderr and "Traceback" not in bad.stderr

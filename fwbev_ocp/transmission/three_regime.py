@@ -147,3 +147,13 @@ class ThreeRegimePSCVT:
             object.__setattr__(self, "_model", self.efficiency_model())
         fwd, rev = self._model(r_cvt)
         return fwd if direction == "forward" else rev
+
+    def variator_power_ratio(self, r_cvt):
+        """Lossless P_v/P_i: the share of the power through the variator branch (a V / r in stages 1 and 3,
+        V_max b / (V r) in stage 2), below 1 everywhere (no recirculation)."""
+        r_layout = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
+        a, b = self.ab
+        lr = self.layout_req
+        stage, v = self.stage_and_variator(r_layout)
+        r = np.clip(r_layout, lr.r_min, lr.r_max)
+        return np.where(stage == 1, a * v / r, np.where(stage == 2, lr.v_max * b / v / r, lr.v_t * a * v / r))

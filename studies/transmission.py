@@ -1,0 +1,187 @@
+"""PSCVT design and efficiency (thesis 4.3, Tables 11-14, 19), flywheel sizing (4.1).
+
+``python -m studies.transmission [--design FILE] [--out DIR]``
+
+Writes ``summary.json`` (``gear_ratios`` with ``table11``..``table14``, ``dual_mode``, ``table19_max_variator_power_kW``,
+``table19_max_variator_torque_Nm``, ``sizing``), ``curves.csv`` (P_v/P_i and efficiency against r for the
+implemented configurations, both directions) and Figs. 58, 61, 65, 71, 72. Configurations not yet implemented
+(two-regime with negative recirculation, dual mode of appendix 8, variator torques) are reported as null.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+from fwbev_ocp.cli import Progress, run, study_parser  # noqa: E402
+from fwbev_ocp.cycles import DriveCycle  # noqa: E402
+from fwbev_ocp.errors import UserError  # noqa: E402
+from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # noqa: E402
+from fwbev_ocp.params import load as load_params  # noqa: E402
+from fwbev_ocp.transmission.design import THESIS, DesignError, Requirement, single_regime, three_regime, \
+    two_regime_negative  # noqa: E402
+from fwbev_ocp.transmission.pgs import basic_ratios  # noqa: E402
+from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT  # noqa: E402
+from fwbev_ocp.transmission.sizing import flywheel_launch, size_flywheel  # noqa: E402
+from fwbev_ocp.transmission.three_regime import Efficiencies, ThreeRegimePSCVT  # noqa: E402
+from fwbev_ocp.vehicles.bev import BEV  # noqa: E402
+from fwbev_ocp.vehicles.forward import simulate_forward  # noqa: E402
+from fwbev_ocp.vehicles.hv import HV  # noqa: E402
+
+TABLE19_KEYS = ["ic_1", "ic_2_dd_first", "ic_2_dd_second", "ic_3", "oc_1", "oc_2_dd_first", "oc_2_dd_second", "oc_3"]
+CONFIGS = {"single_regime": SingleRegimePSCVT, "three_regime": ThreeRegimePSCVT}
+
+
+def bev_profile(bev: BEV, dt: float) -> tuple[np.ndarray, float]:
+    flat = DriveCycle("full_load", np.array([0.0, 60.0]), np.array([0.0, 0.0]))
+    tr = simulate_forward(bev, flat, dt, 0.9, "two_rc", full_load=True)
+    v = tr["v_mps"]
+    k = int(np.flatnonzero(v * 3.6 >= 100.0)[0])
+    return v[: k + 1], k * dt
+
+
+def read_design(path: str):
+    try:
+        d = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise UserError(f"--design {path}: cannot read ({exc})") from None
+    allowed = {"configuration", "coupling", "basic_ratio", "r_min", "r_max", "v_min", "v_max", "efficiencies"}
+    if not isinstance(d, dict) or set(d) - allowed:
+        raise UserError(f"--design {path}: keys must be among {', '.join(sorted(allowed))}")
+    if d.get("configuration") not in CONFIGS:
+        raise UserError(f"--design {path}: configuration must be one of {', '.join(CONFIGS)}")
+    eff = d.get("efficiencies", {}) or {}
+    for k, v in eff.items():
+        if k not in ("pgs", "variator", "fixed_gear") or not isinstance(v, (int, float)) or not 0 < v <= 1:
+            raise UserError(f"--design {path}: efficiencies.{k} = {v!r}: allowed pgs/variator/fixed_gear in (0, 1]")
+    try:
+        req = Requirement(float(d.get("r_min", THESIS.r_min)), float(d.get("r_max", THESIS.r_max)),
+                          float(d.get("v_min", THESIS.v_min)), float(d.get("v_max", THESIS.v_max)))
+        design = CONFIGS[d["configuration"]](req, d.get("coupling", "oc"), float(d.get("basic_ratio", 0.25)),
+                                             Efficiencies(**eff))
+        design.gears  # noqa: B018 (solve now so that a bad design fails here)
+    except (DesignError, ValueError, TypeError) as exc:
+        raise UserError(f"--design {path}: no design: {exc}") from None
+    return design
+
+
+def main() -> None:
+    ap = study_parser("transmission", __doc__.split("\n")[0], "hv")
+    ap.add_argument("--design", default=None, help="YAML file of your own design (configuration, coupling, "
+                    "basic_ratio, r_min, r_max, v_min, v_max, efficiencies)")
+    ap.add_argument("--bev-params", default="bev")
+    args = ap.parse_args()
+    out = Path(args.out)
+    progress = Progress(3, "transmission")
+    hv = HV(load_params(args.params, sets=args.set, overlays=args.overlay))
+    rs = basic_ratios(3.0)
+    gear = {"table11": {}, "table12": {}, "table13": {}, "table14": {}}
+    for r in rs.values():
+        key = f"{r:.4g}"
+        gear["table11"][key] = single_regime(THESIS, r, "positive")
+        gear["table12"][key] = single_regime(THESIS, r, "negative")
+        gear["table13"][key] = three_regime(THESIS, r)
+        gear["table14"][key] = two_regime_negative(THESIS, r)
+    progress.step("gear ratios")
+    dt = 0.01
+    v, t100 = bev_profile(BEV(load_params(args.bev_params)), dt)
+    sizing = {"bev_accel_0_100_s": t100, **size_flywheel(hv, v, dt)}
+    req = Requirement(hv.cvt.limits["r_min"], hv.cvt.limits["r_max"], hv.cvt.limits["v_min"], hv.cvt.limits["v_max"])
+    designs = {"ic_1": SingleRegimePSCVT(req, "ic"), "oc_1": SingleRegimePSCVT(req, "oc"),
+               "ic_3": ThreeRegimePSCVT(req, "ic"), "oc_3": ThreeRegimePSCVT(req, "oc")}
+    if args.design:
+        designs["user"] = read_design(args.design)
+    launches = {k: flywheel_launch(hv, d, v, dt) for k, d in designs.items()}
+    progress.step("0-100 km/h on flywheel power")
+    table19 = {k: (launches[k]["max_variator_power_kW"] if k in launches else None) for k in TABLE19_KEYS}
+    summary = {"gear_ratios": gear,
+               "dual_mode": {"r_max_variator_only": None, "r_max_pscvt": None, "r_t_variator_only": None,
+                             "r_t_pscvt": None, "note": "appendix 8 not implemented yet"},
+               "table19_max_variator_power_kW": table19,
+               "table19_max_variator_torque_Nm": {k: None for k in TABLE19_KEYS},
+               "table19_note": "variator power from the lossless split P_v/P_i times the CVT input power; "
+                               "two-regime designs and variator torques not implemented yet",
+               "flywheel_launch": launches, "sizing": sizing}
+    if args.design:
+        summary["user_design"] = {"gears": designs["user"].gears, **launches["user"]}
+    atomic_write_json(out / "summary.json", summary)
+    r = np.linspace(req.r_min * 1.001, req.r_max, 300)
+    rows = []
+    for k, d in designs.items():
+        pv = d.variator_power_ratio(r)
+        ef, er = d.efficiency(r, "forward"), d.efficiency(r, "reverse")
+        rows += [{"design": k, "r_cvt": float(x), "pv_over_pi": float(p), "eta_forward": float(a), "eta_reverse": float(b)}
+                 for x, p, a, b in zip(r, pv, ef, er)]
+    atomic_write_csv(out / "curves.csv", rows)
+    figures(out, designs, r)
+    progress.step("figures")
+    print(f"sizing: {sizing['energy_required_kWh']:.3f} kWh at the wheels over the BEV's {t100:.2f} s 0-100 km/h, "
+          f"capacity {sizing['flywheel_capacity_kWh']:.3f} kWh, inertia {sizing['inertia_kgm2']:.3f} kgm2, "
+          f"peak input {sizing['peak_power_kW']:.0f} kW; wrote {out}")
+
+
+def figures(out: Path, designs: dict, r: np.ndarray) -> None:
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    v = np.linspace(0.4, 2.4, 100)
+    for big_r in (-0.5, 0.25, 0.5, 1.5):
+        rr = big_r + v * (1 - big_r)                                    # eq 25
+        a1.plot(v, rr, label=f"R = {big_r}")
+        a2.plot(rr, 1 - big_r / rr, label=f"R = {big_r}")               # eq 27
+    a1.set_xlabel("variator ratio V [-]"), a1.set_ylabel("PSCVT ratio r [-]"), a1.legend(), a1.grid(alpha=0.3)
+    a2.set_xlabel("PSCVT ratio r [-]"), a2.set_ylabel("P_v / P_i [-]"), a2.grid(alpha=0.3)
+    fig.suptitle("Fig. 58: IC PSCVT, lossless: ratio and variator power share")
+    atomic_savefig(fig, out / "fig58_ic_pscvt_lossless.png")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for rec in ("positive", "negative"):
+        g = single_regime(THESIS, 0.25, rec)
+        vv = np.linspace(0.4, 2.4, 200)
+        rr = 0.25 * g["G_m"] + vv * g["G_v"] * 0.75
+        ax.plot(rr, np.abs(g["G_v"] * vv / (g["G_v"] * vv + 0.25 * g["G_m"] / 0.75)), label=f"{rec} recirculation")
+    ax.set_xlabel("PSCVT ratio r [-]"), ax.set_ylabel("|P_v / P_i| [-]"), ax.legend(), ax.grid(alpha=0.3)
+    ax.set_title("Fig. 61: variator power share, single regime (eq 42)")
+    atomic_savefig(fig, out / "fig61_recirculation_power.png")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    t3 = ThreeRegimePSCVT(THESIS, "ic")
+    for s_ in (1, 2, 3):
+        vv = np.linspace(0.4, 2.4, 100)
+        ax.plot(vv, t3.layout_ratio(vv, s_), label=f"three regime, stage {s_}")
+    g1 = single_regime(THESIS, 0.25, "positive")
+    ax.plot(v, 0.25 * g1["G_m"] + v * g1["G_v"] * 0.75, "k--", label="single regime")
+    g2 = two_regime_negative(THESIS, 0.25)
+    ax.plot(v, v * g2["G_v"], "m:", label="two regime, DD stage (eq 79)")
+    ax.plot(v, g2["G_star"] * (0.25 * g2["G_m"] + v * g2["G_v"] * 0.75), "m-.", label="two regime, stage 2 (eq 80)")
+    ax.set_xlabel("variator ratio V [-]"), ax.set_ylabel("PSCVT ratio r [-]"), ax.legend(fontsize=7)
+    ax.set_ylim(0, 0.75), ax.grid(alpha=0.3)
+    ax.set_title("Fig. 65: PSCVT ratio vs variator ratio")
+    atomic_savefig(fig, out / "fig65_ratio_vs_variator.png")
+    plt.close(fig)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    for k in ("ic_1", "ic_3"):
+        d = designs[k]
+        a1.plot(r, d.variator_power_ratio(r), label=k)
+        for direction, ls in (("forward", "-"), ("reverse", "--")):
+            a2.plot(r, 100 * d.efficiency(r, direction), ls, label=f"{k} {direction}")
+    a1.set_xlabel("r_CVT [-]"), a1.set_ylabel("P_v / P_i [-]"), a1.legend(), a1.grid(alpha=0.3)
+    a2.set_xlabel("r_CVT [-]"), a2.set_ylabel("efficiency [%]"), a2.legend(fontsize=7), a2.grid(alpha=0.3)
+    fig.suptitle("Fig. 71: variator power share and efficiency, both power-flow directions")
+    atomic_savefig(fig, out / "fig71_power_share_and_efficiency.png")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k in ("ic_3", "oc_3"):
+        ax.plot(r, 100 * designs[k].efficiency(r, "forward"), label=f"{k} forward")
+    ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
+    ax.set_title("Fig. 72: three-regime efficiency with IC or OC for the forward flow")
+    atomic_savefig(fig, out / "fig72_ic_vs_oc.png")
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    run(main)
