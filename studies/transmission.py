@@ -5,7 +5,7 @@
 Writes ``summary.json`` (``gear_ratios`` with ``table11``..``table14``, ``dual_mode``, ``table19_max_variator_power_kW``,
 ``table19_max_variator_torque_Nm``, ``sizing``), ``curves.csv`` (P_v/P_i and efficiency against r for the
 implemented configurations, both directions) and Figs. 58, 61, 65, 71, 72. Configurations not yet implemented
-(two-regime with negative recirculation, dual mode of appendix 8, variator torques) are reported as null.
+(two-regime with negative recirculation, variator torques) are reported as null.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from fwbev_ocp.cycles import DriveCycle  # noqa: E402
 from fwbev_ocp.errors import UserError  # noqa: E402
 from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # noqa: E402
 from fwbev_ocp.params import load as load_params  # noqa: E402
+from fwbev_ocp.transmission import dual_mode  # noqa: E402
 from fwbev_ocp.transmission.design import THESIS, DesignError, Requirement, single_regime, three_regime, \
     two_regime_negative  # noqa: E402
 from fwbev_ocp.transmission.pgs import basic_ratios  # noqa: E402
@@ -101,8 +102,7 @@ def main() -> None:
     progress.step("0-100 km/h on flywheel power")
     table19 = {k: (launches[k]["max_variator_power_kW"] if k in launches else None) for k in TABLE19_KEYS}
     summary = {"gear_ratios": gear,
-               "dual_mode": {"r_max_variator_only": None, "r_max_pscvt": None, "r_t_variator_only": None,
-                             "r_t_pscvt": None, "note": "appendix 8 not implemented yet"},
+               "dual_mode": dual_mode.compare(req.v_min, req.v_max, 0.25),
                "table19_max_variator_power_kW": table19,
                "table19_max_variator_torque_Nm": {k: None for k in TABLE19_KEYS},
                "table19_note": "variator power from the lossless split P_v/P_i times the CVT input power; "
@@ -180,6 +180,15 @@ def figures(out: Path, designs: dict, r: np.ndarray) -> None:
     ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
     ax.set_title("Fig. 72: three-regime efficiency with IC or OC for the forward flow")
     atomic_savefig(fig, out / "fig72_ic_vs_oc.png")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, stages in dual_mode.curves().items():
+        for k, (vv, rr) in enumerate(stages):
+            ax.plot(np.arange(vv.size) + k * vv.size, rr, label=f"{name.replace('_', ' ')}, stage {k + 1}")
+    ax.set_xlabel("variator traverse (stage 1 then stage 2) [steps]"), ax.set_ylabel("speed ratio r [-]")
+    ax.legend(fontsize=7), ax.grid(alpha=0.3)
+    ax.set_title("Fig. 91: dual-mode designs, variator only vs PSCVT")
+    atomic_savefig(fig, out / "fig91_dual_mode.png")
     plt.close(fig)
 
 

@@ -222,8 +222,19 @@ def test_transmission_study_cli(tmp_path):
     assert set(s["sizing"]) >= {"bev_accel_0_100_s", "energy_required_kWh", "flywheel_capacity_kWh", "inertia_kgm2",
                                 "peak_power_kW"}
     assert 0.15 < s["sizing"]["energy_required_kWh"] < 0.3 and "user_design" in s
-    for f in (58, 61, 65, 71, 72):
+    assert s["dual_mode"]["r_t_pscvt"] == pytest.approx(14.27, abs=0.005)
+    for f in (58, 61, 65, 71, 72, 91):
         assert list(out.glob(f"fig{f}_*.png")), f
     design.write_text("configuration: three_regime\nr_min: 0.001\nr_max: 0.69\n")
     bad = run_cli("studies.transmission", "--design", str(design), "--out", str(out))
     assert bad.returncode == 2 and "no design" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_appendix_8_dual_mode_figures():
+    from fwbev_ocp.transmission.dual_mode import compare
+
+    c = compare(0.4, 2.4, 0.25)
+    assert round(c["r_min"], 2) == 0.47
+    assert round(c["r_max_variator_only"], 2) == 16.94 and round(c["r_max_pscvt"], 2) == 6.71
+    assert round(c["r_t_variator_only"], 2) == 36 and round(c["r_t_pscvt"], 2) == 14.27
+    assert round(c["stage_range_pscvt"], 2) == 3.78 and c["stage_range_variator_only"] == pytest.approx(6)
