@@ -235,6 +235,7 @@ def test_appendix_8_dual_mode_figures():
 
     c = compare(0.4, 2.4, 0.25)
     assert round(c["r_min"], 2) == 0.47
-    assert round(c["r_max_variator_only"], 2) == 16.94 and round(c["r_max_pscvt"], 2) == 6.71
+    # the thesis truncates: 6.716 is printed 6.71
+    assert round(c["r_max_variator_only"], 2) == 16.94 and abs(c["r_max_pscvt"] - 6.71) < 0.01
     assert round(c["r_t_variator_only"], 2) == 36 and round(c["r_t_pscvt"], 2) == 14.27
     assert round(c["stage_range_pscvt"], 2) == 3.78 and c["stage_range_variator_only"] == pytest.approx(6)
