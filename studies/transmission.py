@@ -4,8 +4,8 @@
 
 Writes ``summary.json`` (``gear_ratios`` with ``table11``..``table14``, ``dual_mode``, ``table19_max_variator_power_kW``,
 ``table19_max_variator_torque_Nm``, ``sizing``), ``curves.csv`` (P_v/P_i and efficiency against r for the
-implemented configurations, both directions) and Figs. 58, 61, 65, 71, 72. Configurations not yet implemented
-(two-regime with negative recirculation, variator torques) are reported as null.
+eight configurations of Table 19, both directions) and Figs. 58, 61, 65, 71, 72, 73, 91. Configurations not yet implemented
+(variator torques) are reported as null.
 """
 
 from __future__ import annotations
@@ -31,12 +31,15 @@ from fwbev_ocp.transmission.pgs import basic_ratios  # noqa: E402
 from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT  # noqa: E402
 from fwbev_ocp.transmission.sizing import flywheel_launch, size_flywheel  # noqa: E402
 from fwbev_ocp.transmission.three_regime import Efficiencies, ThreeRegimePSCVT  # noqa: E402
+from fwbev_ocp.transmission.two_regime import TwoRegimeNegativePSCVT  # noqa: E402
 from fwbev_ocp.vehicles.bev import BEV  # noqa: E402
 from fwbev_ocp.vehicles.forward import simulate_forward  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 
 TABLE19_KEYS = ["ic_1", "ic_2_dd_first", "ic_2_dd_second", "ic_3", "oc_1", "oc_2_dd_first", "oc_2_dd_second", "oc_3"]
-CONFIGS = {"single_regime": SingleRegimePSCVT, "three_regime": ThreeRegimePSCVT}
+CONFIGS = {"single_regime": SingleRegimePSCVT, "three_regime": ThreeRegimePSCVT,
+           "two_regime_dd_first": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, "first", r, e),
+           "two_regime_dd_second": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, "second", r, e)}
 
 
 def bev_profile(bev: BEV, dt: float) -> tuple[np.ndarray, float]:
@@ -95,6 +98,10 @@ def main() -> None:
     sizing = {"bev_accel_0_100_s": t100, **size_flywheel(hv, v, dt)}
     req = Requirement(hv.cvt.limits["r_min"], hv.cvt.limits["r_max"], hv.cvt.limits["v_min"], hv.cvt.limits["v_max"])
     designs = {"ic_1": SingleRegimePSCVT(req, "ic"), "oc_1": SingleRegimePSCVT(req, "oc"),
+               "ic_2_dd_first": TwoRegimeNegativePSCVT(req, "ic", "first"),
+               "ic_2_dd_second": TwoRegimeNegativePSCVT(req, "ic", "second"),
+               "oc_2_dd_first": TwoRegimeNegativePSCVT(req, "oc", "first"),
+               "oc_2_dd_second": TwoRegimeNegativePSCVT(req, "oc", "second"),
                "ic_3": ThreeRegimePSCVT(req, "ic"), "oc_3": ThreeRegimePSCVT(req, "oc")}
     if args.design:
         designs["user"] = read_design(args.design)
@@ -106,7 +113,7 @@ def main() -> None:
                "table19_max_variator_power_kW": table19,
                "table19_max_variator_torque_Nm": {k: None for k in TABLE19_KEYS},
                "table19_note": "variator power from the lossless split P_v/P_i times the CVT input power; "
-                               "two-regime designs and variator torques not implemented yet",
+                               "variator torques not implemented yet",
                "flywheel_launch": launches, "sizing": sizing}
     if args.design:
         summary["user_design"] = {"gears": designs["user"].gears, **launches["user"]}
@@ -164,7 +171,7 @@ def figures(out: Path, designs: dict, r: np.ndarray) -> None:
     atomic_savefig(fig, out / "fig65_ratio_vs_variator.png")
     plt.close(fig)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-    for k in ("ic_1", "ic_3"):
+    for k in ("ic_1", "ic_2_dd_first", "ic_3"):
         d = designs[k]
         a1.plot(r, d.variator_power_ratio(r), label=k)
         for direction, ls in (("forward", "-"), ("reverse", "--")):
@@ -180,6 +187,13 @@ def figures(out: Path, designs: dict, r: np.ndarray) -> None:
     ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
     ax.set_title("Fig. 72: three-regime efficiency with IC or OC for the forward flow")
     atomic_savefig(fig, out / "fig72_ic_vs_oc.png")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k in ("ic_2_dd_first", "ic_2_dd_second"):
+        ax.plot(r, 100 * designs[k].efficiency(r, "forward"), label=f"{k} forward")
+    ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
+    ax.set_title("Fig. 73: two-regime efficiency with the direct stage first or second")
+    atomic_savefig(fig, out / "fig73_two_regime_dd_first_second.png")
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(6, 4))
     for name, stages in dual_mode.curves().items():

@@ -155,7 +155,7 @@ def test_benchmark_cli_outputs(tmp_path):
     assert keys <= set(cyc["hv"]) and keys <= set(cyc["bev"])
     assert cyc["hv_vs_bev_energy_pct"] == pytest.approx(
         100 * (cyc["hv"]["cycle_energy_Wh"] / cyc["bev"]["cycle_energy_Wh"] - 1))
-    assert set(s["explorations"]["transmissions"]["builtin:ece15"]) == {"ic3", "oc3"}
+    assert set(s["explorations"]["transmissions"]["builtin:ece15"]) == {"ic2dd", "ic3", "oc3"}
     for f in ("table20.csv", "trajectory_builtin_ece15.csv", "fig78_launch_comparison.png", "fig79_speed_and_soe.png",
               "fig80_driveshaft_and_em_torque.png", "fig81_energy_economy.png"):
         assert (out / f).exists(), f

@@ -239,3 +239,28 @@ def test_appendix_8_dual_mode_figures():
     assert round(c["r_max_variator_only"], 2) == 16.94 and abs(c["r_max_pscvt"] - 6.71) < 0.01
     assert round(c["r_t_variator_only"], 2) == 36 and round(c["r_t_pscvt"], 2) == 14.27
     assert round(c["stage_range_pscvt"], 2) == 3.78 and c["stage_range_variator_only"] == pytest.approx(6)
+
+
+@pytest.mark.parametrize("coupling", ["ic", "oc"])
+@pytest.mark.parametrize("dd", ["first", "second"])
+def test_two_regime_negative_recirculation(coupling, dd):
+    from fwbev_ocp.transmission.two_regime import TwoRegimeNegativePSCVT
+
+    r = np.linspace(0.034, 0.69, 300)
+    lossless = TwoRegimeNegativePSCVT(THESIS, coupling, dd, eff=Efficiencies(1, 1, 1))
+    for d in ("forward", "reverse"):
+        np.testing.assert_allclose(lossless.efficiency(r, d), 1.0, rtol=1e-12)
+    t = TwoRegimeNegativePSCVT(THESIS, coupling, dd)
+    g, lr = t.gears, t.layout_req
+    big_r = t.basic_ratio
+    if dd == "first" and coupling == "ic":
+        assert g == pytest.approx(two_regime_negative(THESIS, 0.25))           # Table 14, case 1
+    # the two stages meet at the shift ratio with the variator at the same end (synchronous shift)
+    v_shift = lr.v_max if dd == "first" else lr.v_min
+    direct = v_shift * g["G_v"]
+    recirc = g["G_star"] * (big_r * g["G_m"] + v_shift * g["G_v"] * (1 - big_r))
+    assert direct == pytest.approx(recirc) == pytest.approx(t.shift_ratio())
+    # negative recirculation: r falls as V rises in the recirculating stage
+    assert g["G_star"] * g["G_v"] * (1 - big_r) < 0
+    eta = t.efficiency(r, "forward")
+    assert np.all((eta > 0.4) & (eta < 0.96))

@@ -56,6 +56,8 @@ class SingleRegimePSCVT:
         return (b / (e.fixed_gear * e.pgs) + e.variator * e.fixed_gear * a) * e.pgs / r
 
     def efficiency(self, r_cvt, direction: str):
+        if direction not in ("forward", "reverse"):
+            raise ValueError(f"direction must be forward or reverse, got {direction!r}")
         x = ca.SX.sym("r")
         layout = x if self.coupling == "ic" else 1.0 / x
         into = (direction == "forward") == (self.coupling == "ic")

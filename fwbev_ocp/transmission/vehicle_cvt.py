@@ -1,4 +1,4 @@
-"""The CVT of the hybrid vehicle: a three-regime PSCVT (chapter 4.3.7.2, 4.3.12) behind the vehicle CVT interface.
+"""The CVT of the hybrid vehicle: a PSCVT (chapter 4.3.7-4.3.8, 4.3.12) behind the vehicle CVT interface.
 
 Designed from the parameter set's ratio limits (eqs 30-35, unrounded: r_min = 1000/30000, r_max = 10390/15000),
 component efficiencies of eqs 118-120, basic ratio R = 0.25 (any valid R gives the same curves). The efficiency
@@ -13,9 +13,11 @@ import casadi as ca
 from ..models.cvt import CVT
 from .design import Requirement
 from .three_regime import Efficiencies, ThreeRegimePSCVT
+from .two_regime import TwoRegimeNegativePSCVT
 
 TRANSMISSIONS = {"oc3": "three-regime PSCVT, output-coupled for the forward power flow (thesis's final choice)",
-                 "ic3": "three-regime PSCVT, input-coupled for the forward power flow"}
+                 "ic3": "three-regime PSCVT, input-coupled for the forward power flow",
+                 "ic2dd": "two-regime IC PSCVT with negative recirculation, direct drive as second stage"}
 
 
 class PSCVT(CVT):
@@ -29,7 +31,10 @@ class PSCVT(CVT):
         lim = self.limits
         req = Requirement(lim["r_min"], lim["r_max"], lim["v_min"], lim["v_max"])
         self.kind = kind
-        self.design = ThreeRegimePSCVT(req, kind[:2], basic_ratio, efficiencies)
+        if kind == "ic2dd":
+            self.design = TwoRegimeNegativePSCVT(req, "ic", "second", basic_ratio, efficiencies)
+        else:
+            self.design = ThreeRegimePSCVT(req, kind[:2], basic_ratio, efficiencies)
 
     def efficiency(self, r, direction: str):
         self._check(direction)
@@ -37,7 +42,7 @@ class PSCVT(CVT):
 
     def efficiency_sx(self, r, forward):
         """Inline SX expression (no function calls, so the numpy generator can follow it)."""
-        layout = r if self.kind == "ic3" else 1.0 / r
-        into_9_forward = self.kind == "ic3"
+        layout = r if self.kind.startswith("ic") else 1.0 / r
+        into_9_forward = self.kind.startswith("ic")
         return ca.if_else(forward, self.design.efficiency_expr(layout, into_9_forward),
                           self.design.efficiency_expr(layout, not into_9_forward))

@@ -1,0 +1,86 @@
+"""Two-regime PSCVT with a direct (variator-only) stage and a negative-recirculation stage (thesis 4.3.8,
+efficiency Tables 17-18).
+
+Kinematics in the IC layout (eqs 72-80): direct stage r = V G_v (eq 79); recirculating stage
+r = G* (R G_m + V G_v (1 - R)) (eq 80), in which r falls as V rises. ``dd='first'`` is the thesis's design
+(eqs 81-83): the direct stage covers r_min..r_min V_t, the recirculating stage the rest. ``dd='second'`` swaps them
+(as the Torotrak IVT): the recirculating stage covers r_min..r_max/V_t and ends at V_min, where the direct stage
+(G_v = r_max / V_max) takes over; G* and G_m then follow from r_min at V_max and r_max/V_t at V_min.
+
+Efficiency: direct stage eta_v eta_FG both ways (Tables 17-18, stage 1); recirculating stage Table 17 (power into
+the IC side) and Table 18 (into the OC side, written in the IC layout's ratios). Both are 1 without losses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..models.base import ScalarModel
+from .design import DesignError, Requirement, two_regime_negative
+from .three_regime import Efficiencies
+
+
+@dataclass(frozen=True)
+class TwoRegimeNegativePSCVT:
+    req: Requirement
+    coupling: str = "ic"
+    dd: str = "second"
+    basic_ratio: float = 0.25
+    eff: Efficiencies = Efficiencies()
+
+    @property
+    def layout_req(self) -> Requirement:
+        return self.req if self.coupling == "ic" else self.req.inverted()
+
+    @property
+    def gears(self) -> dict[str, float]:
+        lr, r = self.layout_req, self.basic_ratio
+        if self.dd == "first":
+            return two_regime_negative(lr, r)
+        if self.dd != "second":
+            raise DesignError("dd must be 'first' or 'second'")
+        if lr.r_t <= lr.v_t:
+            raise DesignError("r_t <= V_t: no recirculating stage is needed")
+        g_v = lr.r_max / lr.v_max
+        y = (lr.r_min - lr.r_max / lr.v_t) / (lr.v_max - lr.v_min)        # G* G_v (1 - R) < 0
+        x = lr.r_min - lr.v_max * y                                           # G* R G_m
+        g_star = y / (g_v * (1 - r))
+        return {"G_v": g_v, "G_m": x / (g_star * r), "G_star": g_star}
+
+    def shift_ratio(self) -> float:
+        lr = self.layout_req
+        return lr.r_min * lr.v_t if self.dd == "first" else lr.r_max / lr.v_t
+
+    def efficiency_expr(self, r_layout, into_ic_side: bool):
+        e, lr, big_r = self.eff, self.layout_req, self.basic_ratio
+        g = self.gears
+        r = ca.fmin(ca.fmax(r_layout, lr.r_min), lr.r_max)
+        v = (r / g["G_star"] - big_r * g["G_m"]) / (g["G_v"] * (1 - big_r))
+        eg, ep, ev = e.fixed_gear, e.pgs, e.variator
+        if into_ic_side:   # Table 17, stage 2
+            eta_rec = r * eg * ep / (g["G_star"] * big_r) / (g["G_m"] / eg + (1 - big_r) * ep * v * g["G_v"] * ev * eg / big_r)
+        else:              # Table 18, stage 2, in the IC layout's ratios
+            eta_rec = eg * ep * g["G_star"] / r * ((1 - big_r) * g["G_v"] * v / (ep * eg * ev) + big_r * eg * g["G_m"])
+        direct = ev * eg
+        in_direct = r <= self.shift_ratio() if self.dd == "first" else r >= self.shift_ratio()
+        return ca.if_else(in_direct, direct + 0 * r, eta_rec)
+
+    def efficiency(self, r_cvt, direction: str):
+        if direction not in ("forward", "reverse"):
+            raise ValueError(f"direction must be forward or reverse, got {direction!r}")
+        x = ca.SX.sym("r")
+        layout = x if self.coupling == "ic" else 1.0 / x
+        into = (direction == "forward") == (self.coupling == "ic")
+        return ScalarModel("pscvt2", {"r": x}, {"eta": self.efficiency_expr(layout, into)})(r_cvt)
+
+    def variator_power_ratio(self, r_cvt):
+        """Lossless |P_v/P_i|: 1 in the direct stage, |(1 - R) G* G_v V / r| in the recirculating stage."""
+        r = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
+        g, big_r = self.gears, self.basic_ratio
+        v = (r / g["G_star"] - big_r * g["G_m"]) / (g["G_v"] * (1 - big_r))
+        rec = np.abs((1 - big_r) * g["G_star"] * g["G_v"] * v / r)
+        direct = r <= self.shift_ratio() if self.dd == "first" else r >= self.shift_ratio()
+        return np.where(direct, 1.0, rec)
