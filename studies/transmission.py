@@ -4,8 +4,7 @@
 
 Writes ``summary.json`` (``gear_ratios`` with ``table11``..``table14``, ``dual_mode``, ``table19_max_variator_power_kW``,
 ``table19_max_variator_torque_Nm``, ``sizing``), ``curves.csv`` (P_v/P_i and efficiency against r for the
-eight configurations of Table 19, both directions) and Figs. 58, 61, 65, 71, 72, 73, 91. Configurations not yet implemented
-(variator torques) are reported as null.
+eight configurations of Table 19, both directions) and Figs. 58, 61, 65, 71, 72, 73, 91.
 """
 
 from __future__ import annotations
@@ -111,9 +110,9 @@ def main() -> None:
     summary = {"gear_ratios": gear,
                "dual_mode": dual_mode.compare(req.v_min, req.v_max, 0.25),
                "table19_max_variator_power_kW": table19,
-               "table19_max_variator_torque_Nm": {k: None for k in TABLE19_KEYS},
-               "table19_note": "variator power from the lossless split P_v/P_i times the CVT input power; "
-                               "variator torques not implemented yet",
+               "table19_max_variator_torque_Nm": {k: launches[k]["max_variator_torque_Nm"] for k in TABLE19_KEYS},
+               "table19_note": "variator power from the lossless split P_v/P_i times the CVT input power; torque in "
+                               "the type-2 position of eq 122 (P_v / input-shaft speed of the IC layout)",
                "flywheel_launch": launches, "sizing": sizing}
     if args.design:
         summary["user_design"] = {"gears": designs["user"].gears, **launches["user"]}

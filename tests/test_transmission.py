@@ -219,6 +219,7 @@ def test_transmission_study_cli(tmp_path):
     assert set(s["table19_max_variator_power_kW"]) == {"ic_1", "ic_2_dd_first", "ic_2_dd_second", "ic_3", "oc_1",
                                                        "oc_2_dd_first", "oc_2_dd_second", "oc_3"}
     assert s["table19_max_variator_power_kW"]["oc_3"] < s["table19_max_variator_power_kW"]["oc_1"]
+    assert all(v > 0 for v in s["table19_max_variator_torque_Nm"].values())
     assert set(s["sizing"]) >= {"bev_accel_0_100_s", "energy_required_kWh", "flywheel_capacity_kWh", "inertia_kgm2",
                                 "peak_power_kW"}
     assert 0.15 < s["sizing"]["energy_required_kWh"] < 0.3 and "user_design" in s

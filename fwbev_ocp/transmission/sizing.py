@@ -8,7 +8,10 @@ peak wheel power over the same efficiency.
 :func:`flywheel_launch`: the same profile driven by the flywheel alone through a PSCVT, from full speed: each
 10 ms step takes the driveshaft power through the CVT at r = omega_drs / omega_FW (the clutch slips at r_min
 below the engagement speed), with the loss torque of eq 123, and records the variator power (lossless split
-P_v/P_i times the CVT input power).
+P_v/P_i times the CVT input power) and the variator torque in the type-2 position of eq 122 (the variator on
+the shaft that turns at the IC layout's input speed: T_v = P_v / omega_in, the flywheel for IC designs and the
+driveshaft for OC designs; for a single-regime design this is eq 122 exactly, and eq 121 (type 1, behind G_v)
+gives T_v / G_v).
 """
 
 from __future__ import annotations
@@ -43,16 +46,21 @@ def flywheel_launch(hv, design, v_profile_mps: np.ndarray, dt_s: float) -> dict:
     _, w = fwm.omega_limits_rad_s(hv.fw)
     j = hv.fw["inertia_kgm2"]
     p_var = np.zeros(v_mid.size)
+    t_var = np.zeros(v_mid.size)
     p_in = np.zeros(v_mid.size)
     w_fw = np.zeros(v_mid.size)
+    ic = design.coupling == "ic"
     for k in range(v_mid.size):
         r = min(max(w_drs[k] / w, r_min), r_max)
         eta = float(design.efficiency(r, "forward"))
         p_in[k] = max(p_drs[k], 0.0) / eta
         p_var[k] = abs(float(design.variator_power_ratio(r))) * p_in[k]
+        w_in = w if ic else max(w_drs[k], w * r_min)                     # IC layout input shaft
+        t_var[k] = p_var[k] / w_in
         w_fw[k] = w
         t_loss = float(fwm.loss_torque_nm(hv.fw, w))
         w = math.sqrt(max(w * w - 2 * dt_s * (p_in[k] + t_loss * w) / j, 0.0))
-    return {"max_variator_power_kW": float(p_var.max() / 1e3), "max_input_power_kW": float(p_in.max() / 1e3),
+    return {"max_variator_power_kW": float(p_var.max() / 1e3), "max_variator_torque_Nm": float(t_var.max()),
+            "max_input_power_kW": float(p_in.max() / 1e3),
             "energy_from_flywheel_kWh": float(np.sum(p_in) * dt_s / 3.6e6),
             "final_flywheel_speed_rpm": w * 30 / math.pi, "min_flywheel_speed_rpm": float(w_fw.min() * 30 / math.pi)}
