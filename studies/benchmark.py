@@ -25,7 +25,7 @@ from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
 from fwbev_ocp.errors import UserError  # noqa: E402
 from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # noqa: E402
 from fwbev_ocp.params import load as load_params  # noqa: E402
-from fwbev_ocp.transmission.vehicle_cvt import TRANSMISSIONS  # noqa: E402
+from fwbev_ocp.transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS  # noqa: E402
 from fwbev_ocp.vehicles.backward import simulate_backward  # noqa: E402
 from fwbev_ocp.vehicles.bev import BEV  # noqa: E402
 from fwbev_ocp.vehicles.calibration import TABLE20  # noqa: E402
@@ -122,7 +122,7 @@ def main() -> None:
     ap.add_argument("--compare-launch", action="store_true",
                     help="also solve with the flywheel launching through the slipping clutch (Fig. 78)")
     ap.add_argument("--compare-transmissions", action="store_true",
-                    help="also solve with every available transmission (chapter 5.5)")
+                    help="also solve with the thesis's three transmissions oc3, ic3, ic2dd (chapter 5.5)")
     ap.add_argument("--explore-soe-step-pct", type=float, default=0.05,
                     help="SOE grid step of the comparison solves (default 0.05 %%)")
     args = ap.parse_args()
@@ -176,7 +176,7 @@ def main() -> None:
         if args.compare_transmissions:
             explorations.setdefault("transmissions", {})[name] = {
                 kind: run_benchmark(HV(params, kind), cycle, soc0, start, explore).summary["dp_cost_As"] / 3600
-                for kind in sorted(TRANSMISSIONS)}
+                for kind in HV_CANDIDATES}
     summary = {"cycles": results, "timing_s": timing,
                "settings": {"dt_s": args.dt, "soe_step_pct": args.soe_step_pct,
                             "em_torque_step_nm": args.em_torque_step_nm, "transmission": args.transmission,

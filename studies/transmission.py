@@ -31,11 +31,15 @@ from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT  # noqa: E402
 from fwbev_ocp.transmission.sizing import flywheel_launch, size_flywheel  # noqa: E402
 from fwbev_ocp.transmission.three_regime import Efficiencies, ThreeRegimePSCVT  # noqa: E402
 from fwbev_ocp.transmission.two_regime import TwoRegimeNegativePSCVT  # noqa: E402
+from fwbev_ocp.transmission.vehicle_cvt import make_design  # noqa: E402
 from fwbev_ocp.vehicles.bev import BEV  # noqa: E402
 from fwbev_ocp.vehicles.forward import simulate_forward  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 
-TABLE19_KEYS = ["ic_1", "ic_2_dd_first", "ic_2_dd_second", "ic_3", "oc_1", "oc_2_dd_first", "oc_2_dd_second", "oc_3"]
+#: Table 19's rows and the transmission names of :data:`fwbev_ocp.transmission.vehicle_cvt.TRANSMISSIONS`
+TABLE19_KINDS = {"ic_1": "ic1", "ic_2_dd_first": "ic2dd1", "ic_2_dd_second": "ic2dd", "ic_3": "ic3",
+                 "oc_1": "oc1", "oc_2_dd_first": "oc2dd1", "oc_2_dd_second": "oc2dd", "oc_3": "oc3"}
+TABLE19_KEYS = list(TABLE19_KINDS)
 CONFIGS = {"single_regime": SingleRegimePSCVT, "three_regime": ThreeRegimePSCVT,
            "two_regime_dd_first": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, "first", r, e),
            "two_regime_dd_second": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, "second", r, e)}
@@ -96,12 +100,7 @@ def main() -> None:
     v, t100 = bev_profile(BEV(load_params(args.bev_params)), dt)
     sizing = {"bev_accel_0_100_s": t100, **size_flywheel(hv, v, dt)}
     req = Requirement(hv.cvt.limits["r_min"], hv.cvt.limits["r_max"], hv.cvt.limits["v_min"], hv.cvt.limits["v_max"])
-    designs = {"ic_1": SingleRegimePSCVT(req, "ic"), "oc_1": SingleRegimePSCVT(req, "oc"),
-               "ic_2_dd_first": TwoRegimeNegativePSCVT(req, "ic", "first"),
-               "ic_2_dd_second": TwoRegimeNegativePSCVT(req, "ic", "second"),
-               "oc_2_dd_first": TwoRegimeNegativePSCVT(req, "oc", "first"),
-               "oc_2_dd_second": TwoRegimeNegativePSCVT(req, "oc", "second"),
-               "ic_3": ThreeRegimePSCVT(req, "ic"), "oc_3": ThreeRegimePSCVT(req, "oc")}
+    designs = {key: make_design(kind, req) for key, kind in TABLE19_KINDS.items()}
     if args.design:
         designs["user"] = read_design(args.design)
     launches = {k: flywheel_launch(hv, d, v, dt) for k, d in designs.items()}
