@@ -110,7 +110,7 @@ def main() -> None:
                "dual_mode": dual_mode.compare(req.v_min, req.v_max, 0.25),
                "table19_max_variator_power_kW": table19,
                "table19_max_variator_torque_Nm": {k: launches[k]["max_variator_torque_Nm"] for k in TABLE19_KEYS},
-               "table19_note": "variator power from the lossless split P_v/P_i times the CVT input power; torque in "
+               "table19_note": "variator power = P_v/P_i (with losses, forward) times the CVT input power; torque in "
                                "the type-2 position of eq 122 (P_v / input-shaft speed of the IC layout)",
                "flywheel_launch": launches, "sizing": sizing}
     if args.design:
@@ -119,10 +119,10 @@ def main() -> None:
     r = np.linspace(req.r_min * 1.001, req.r_max, 300)
     rows = []
     for k, d in designs.items():
-        pv = d.variator_power_ratio(r)
+        pf, pr = d.variator_power_ratio(r, "forward"), d.variator_power_ratio(r, "reverse")
         ef, er = d.efficiency(r, "forward"), d.efficiency(r, "reverse")
-        rows += [{"design": k, "r_cvt": float(x), "pv_over_pi": float(p), "eta_forward": float(a), "eta_reverse": float(b)}
-                 for x, p, a, b in zip(r, pv, ef, er)]
+        rows += [{"design": k, "r_cvt": float(x), "pv_over_pi_forward": float(p1), "pv_over_pi_reverse": float(p2),
+                  "eta_forward": float(a), "eta_reverse": float(b)} for x, p1, p2, a, b in zip(r, pf, pr, ef, er)]
     atomic_write_csv(out / "curves.csv", rows)
     figures(out, designs, r)
     progress.step("figures")
@@ -171,7 +171,8 @@ def figures(out: Path, designs: dict, r: np.ndarray) -> None:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     for k in ("ic_1", "ic_2_dd_first", "ic_3"):
         d = designs[k]
-        a1.plot(r, d.variator_power_ratio(r), label=k)
+        a1.plot(r, d.variator_power_ratio(r, "forward"), label=f"{k} forward")
+        a1.plot(r, d.variator_power_ratio(r, "reverse"), "--", label=f"{k} reverse")
         for direction, ls in (("forward", "-"), ("reverse", "--")):
             a2.plot(r, 100 * d.efficiency(r, direction), ls, label=f"{k} {direction}")
     a1.set_xlabel("r_CVT [-]"), a1.set_ylabel("P_v / P_i [-]"), a1.legend(), a1.grid(alpha=0.3)
@@ -193,13 +194,18 @@ def figures(out: Path, designs: dict, r: np.ndarray) -> None:
     ax.set_title("Fig. 73: two-regime efficiency with the direct stage first or second")
     atomic_savefig(fig, out / "fig73_two_regime_dd_first_second.png")
     plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for name, stages in dual_mode.curves().items():
         for k, (vv, rr) in enumerate(stages):
             ax.plot(np.arange(vv.size) + k * vv.size, rr, label=f"{name.replace('_', ' ')}, stage {k + 1}")
     ax.set_xlabel("variator traverse (stage 1 then stage 2) [steps]"), ax.set_ylabel("speed ratio r [-]")
     ax.legend(fontsize=7), ax.grid(alpha=0.3)
-    ax.set_title("Fig. 91: dual-mode designs, variator only vs PSCVT")
+    for name, stages in dual_mode.efficiency_curves().items():
+        for k, (rr, eta, _) in enumerate(stages):
+            ax2.plot(rr, 100 * eta, label=f"{name.replace('_', ' ')}, stage {k + 1}")
+    ax2.set_xlabel("speed ratio r [-]"), ax2.set_ylabel("efficiency (Table 24) [%]"), ax2.set_xscale("log")
+    ax2.legend(fontsize=7), ax2.grid(alpha=0.3)
+    fig.suptitle("Fig. 91: dual-mode designs, variator only vs PSCVT")
     atomic_savefig(fig, out / "fig91_dual_mode.png")
     plt.close(fig)
 

@@ -265,3 +265,56 @@ def test_two_regime_negative_recirculation(coupling, dd):
     assert g["G_star"] * g["G_v"] * (1 - big_r) < 0
     eta = t.efficiency(r, "forward")
     assert np.all((eta > 0.4) & (eta < 0.96))
+
+
+@pytest.mark.parametrize("make", ["single", "three", "two_first", "two_second"])
+@pytest.mark.parametrize("coupling", ["ic", "oc"])
+def test_power_ratio_with_losses_tends_to_the_lossless_split(make, coupling):
+    from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT
+    from fwbev_ocp.transmission.two_regime import TwoRegimeNegativePSCVT
+
+    def build(eff):
+        if make == "single":
+            return SingleRegimePSCVT(THESIS, coupling, eff=eff)
+        if make == "three":
+            return ThreeRegimePSCVT(THESIS, coupling, eff=eff)
+        return TwoRegimeNegativePSCVT(THESIS, coupling, make.split("_")[1], eff=eff)
+
+    r = np.linspace(0.035, 0.69, 150)
+    lossless = build(Efficiencies(1, 1, 1))
+    for d in ("forward", "reverse"):
+        np.testing.assert_allclose(np.abs(lossless.variator_power_ratio(r, d)),
+                                   np.abs(lossless.variator_power_ratio(r)), rtol=1e-9)
+        lossy = np.abs(build(Efficiencies()).variator_power_ratio(r, d))
+        assert np.all(np.isfinite(lossy) & (lossy > 0))
+        if make == "three":   # without recirculation the losses change the variator's share by a few percent
+            assert np.all(np.abs(lossy / np.abs(lossless.variator_power_ratio(r)) - 1) < 0.15)
+
+
+def test_single_regime_without_recirculation_uses_eqs_90_and_98():
+    from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT
+
+    req = Requirement(0.2, 0.8, 0.4, 2.4)                   # r_t = 4 < V_t = 6: no recirculation
+    t = SingleRegimePSCVT(req, "ic")
+    assert not t.recirculating
+    r = np.linspace(0.21, 0.79, 50)
+    pv = t.variator_power_ratio(r)
+    assert np.all((pv > 0) & (pv < 1))
+    g, big_r, e = t.gears, 0.25, Efficiencies()
+    v = t.variator_ratio(r)
+    eq90 = r / (big_r * g["G_m"] / (e.pgs * e.fixed_gear) + (1 - big_r) * v * g["G_v"] / (e.pgs * e.fixed_gear * e.variator))
+    np.testing.assert_allclose(t.efficiency(r, "forward"), eq90, rtol=1e-12)
+    lossless = SingleRegimePSCVT(req, "ic", eff=Efficiencies(1, 1, 1))
+    np.testing.assert_allclose(lossless.efficiency(r, "reverse"), 1.0, rtol=1e-12)
+
+
+def test_table_24_dual_mode_efficiency_is_one_without_losses_and_continuous_at_the_shift():
+    from fwbev_ocp.transmission.dual_mode import efficiency_curves
+
+    ideal = efficiency_curves(eta_pgs=1, eta_v=1, eta_fg=1)
+    for name in ("variator_only", "pscvt"):
+        for r, eta, _ in ideal[name]:
+            np.testing.assert_allclose(eta, 1.0, rtol=1e-12)
+    real = efficiency_curves()["pscvt"]
+    assert real[0][0][-1] == pytest.approx(real[1][0][0])          # synchronous shift
+    assert np.all((real[0][1] > 0.8) & (real[0][1] < 1)) and np.all((real[1][1] > 0.8) & (real[1][1] < 1))

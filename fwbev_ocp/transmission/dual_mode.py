@@ -52,3 +52,25 @@ def curves(v_min: float = 0.4, v_max: float = 2.4, basic_ratio: float = 0.25, n:
     return {"variator_only": [(v, variator_only_stage1(v, r_min, v_min)),
                               (v[::-1], variator_only_stage2(v[::-1], r_min, v_min, v_max))],
             "pscvt": [(v, pscvt_stage1(v, basic_ratio)), (v[::-1], pscvt_stage2(v[::-1], basic_ratio, v_max))]}
+
+
+def efficiency_curves(v_min: float = 0.4, v_max: float = 2.4, basic_ratio: float = 0.25, n: int = 100,
+                      eta_pgs: float = 0.98, eta_v: float = 0.9, eta_fg: float = 0.99):
+    """(r, efficiency, P_v/P_i) of both stages of both designs, Table 24 (forward power flow)."""
+    big_r = basic_ratio
+    r_min = float(pscvt_stage1(v_min, big_r))
+    v = np.linspace(v_min, v_max, n)
+    g = pscvt_gears(v_max, big_r)
+    r1 = pscvt_stage1(v, big_r)
+    r2 = pscvt_stage2(v[::-1], big_r, v_max)
+    v2 = v[::-1]
+    pscvt = [
+        (r1, r1 * big_r * eta_pgs + r1 * eta_v * (1 - big_r) * eta_pgs / v, (1 - big_r) * eta_pgs * r1 / v),
+        (r2, r2 / (g * g / eta_fg**2 * (big_r / eta_pgs + (1 - big_r) / (v2 * eta_v * eta_pgs))),
+         eta_fg * (1 / (eta_v * v2)) / (1 / (eta_v * v2) + big_r / (1 - big_r))),
+    ]
+    vo1 = variator_only_stage1(v, r_min, v_min)
+    vo2 = variator_only_stage2(v2, r_min, v_min, v_max)
+    variator_only = [(vo1, np.full(n, eta_fg * eta_v), np.ones(n)),
+                     (vo2, np.full(n, eta_fg * eta_v * eta_fg), np.full(n, eta_fg))]
+    return {"variator_only": variator_only, "pscvt": pscvt}

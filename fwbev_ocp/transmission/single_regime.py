@@ -1,9 +1,13 @@
-"""Single-regime PSCVT with positive power recirculation (thesis 4.3.5.1, efficiency eqs 102-105).
+"""Single-regime PSCVT (thesis 4.3.5, efficiency eqs 90-105).
 
 IC layout (eqs 36-41): r = R G_m + V G_v (1 - R), input at shaft 7, the variator branch carries a = (1 - R) G_v V
 and the fixed branch b = R G_m (so r = a + b). Power into shaft 7 (IC direction) follows eq 103, power into
 branch 3 (OC direction, eqs 93-97 inverted ratios) eq 105; both reduce to 1 without losses. The same ``ic``/``oc``
 and ``forward`` conventions as :mod:`three_regime`: ``oc`` puts the flywheel on branch 3.
+
+The design is solved with r_min at V_min (eqs 43-44). When the requirement's r_t exceeds V_t this is the positive
+recirculation design (b < 0: eqs 102-105); when r_t < V_t both branches carry power forward (no recirculation,
+eqs 90-92 and 98-101). The sign of b selects the formulas.
 """
 
 from __future__ import annotations
@@ -49,11 +53,20 @@ class SingleRegimePSCVT:
         g = self.gears
         big_r = self.basic_ratio
         v = (r - big_r * g["G_m"]) / (g["G_v"] * (1 - big_r))
-        a, b = v * g["G_v"] * (1 - big_r), big_r * g["G_m"]         # variator branch, recirculating branch
-        if into_shaft_7:   # eq 103: r eta_1(2-3) / (R G_m eta_Gm eta_3(2-1) + V G_v (1 - R) / (eta_Gv eta_v))
-            return r * e.pgs / (b * e.fixed_gear * e.pgs + a / (e.fixed_gear * e.variator))
-        # eq 105 in the layout's ratios: (R G_m / (eta_Gm eta_3(1-2)) + eta_v eta_Gv (1 - R) V G_v) eta_1(3-2) / r
-        return (b / (e.fixed_gear * e.pgs) + e.variator * e.fixed_gear * a) * e.pgs / r
+        a, b = v * g["G_v"] * (1 - big_r), big_r * g["G_m"]         # variator branch, fixed branch
+        fg, ep, ev = e.fixed_gear, e.pgs, e.variator
+        if self.recirculating:
+            if into_shaft_7:   # eq 103: r eta_1(2-3) / (R G_m eta_Gm eta_3(2-1) + V G_v (1 - R) / (eta_Gv eta_v))
+                return r * ep / (b * fg * ep + a / (fg * ev))
+            # eq 105 in the layout's ratios: (R G_m / (eta_Gm eta_3(1-2)) + eta_v eta_Gv (1 - R) V G_v) eta_1(3-2) / r
+            return (b / (fg * ep) + ev * fg * a) * ep / r
+        if into_shaft_7:       # eq 90
+            return r / (b / (ep * fg) + a / (ep * fg * ev))
+        return ep * fg * (b + ev * a) / r                          # eq 98 in the layout's ratios
+
+    @property
+    def recirculating(self) -> bool:
+        return self.basic_ratio * self.gears["G_m"] < 0
 
     def efficiency(self, r_cvt, direction: str):
         if direction not in ("forward", "reverse"):
@@ -63,8 +76,18 @@ class SingleRegimePSCVT:
         into = (direction == "forward") == (self.coupling == "ic")
         return ScalarModel("pscvt1", {"r": x}, {"eta": self.efficiency_expr(layout, into)})(r_cvt)
 
-    def variator_power_ratio(self, r_cvt):
-        """Lossless P_v/P_i = (1 - R) G_v V / r (eqs 27, 42): above 1 with positive recirculation."""
+    def variator_power_ratio(self, r_cvt, direction: str | None = None):
+        """P_v/P_i: lossless (1 - R) G_v V / r (eqs 27, 42; above 1 with positive recirculation), or with losses in
+        the given direction (IC side in: eqs 92, 102; OC side in: eqs 101, 104)."""
         r_layout = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
         v = self.variator_ratio(r_layout)
-        return (1 - self.basic_ratio) * self.gears["G_v"] * v / r_layout
+        big_r, g, e = self.basic_ratio, self.gears, self.eff
+        lossless = (1 - big_r) * g["G_v"] * v / r_layout
+        if direction is None:
+            return lossless
+        into_ic = (direction == "forward") == (self.coupling == "ic")
+        if not into_ic:        # eqs 101, 104: (1 - R) eta_1(3-2) r / (V G_v) in OC ratios
+            return e.pgs * lossless
+        var = g["G_v"] * v / (e.variator * e.fixed_gear)
+        other = big_r * g["G_m"] / (1 - big_r) * (e.pgs * e.fixed_gear if self.recirculating else 1 / e.fixed_gear)
+        return e.fixed_gear * var / (var + other)                  # eqs 92, 102

@@ -7,8 +7,8 @@ peak wheel power over the same efficiency.
 
 :func:`flywheel_launch`: the same profile driven by the flywheel alone through a PSCVT, from full speed: each
 10 ms step takes the driveshaft power through the CVT at r = omega_drs / omega_FW (the clutch slips at r_min
-below the engagement speed), with the loss torque of eq 123, and records the variator power (lossless split
-P_v/P_i times the CVT input power) and the variator torque in the type-2 position of eq 122 (the variator on
+below the engagement speed), with the loss torque of eq 123, and records the variator power (P_v/P_i with
+losses in the forward direction times the CVT input power) and the variator torque in the type-2 position of eq 122 (the variator on
 the shaft that turns at the IC layout's input speed: T_v = P_v / omega_in, the flywheel for IC designs and the
 driveshaft for OC designs; for a single-regime design this is eq 122 exactly, and eq 121 (type 1, behind G_v)
 gives T_v / G_v).
@@ -54,7 +54,7 @@ def flywheel_launch(hv, design, v_profile_mps: np.ndarray, dt_s: float) -> dict:
         r = min(max(w_drs[k] / w, r_min), r_max)
         eta = float(design.efficiency(r, "forward"))
         p_in[k] = max(p_drs[k], 0.0) / eta
-        p_var[k] = abs(float(design.variator_power_ratio(r))) * p_in[k]
+        p_var[k] = abs(float(design.variator_power_ratio(r, "forward"))) * p_in[k]
         w_in = w if ic else max(w_drs[k], w * r_min)                     # IC layout input shaft
         t_var[k] = p_var[k] / w_in
         w_fw[k] = w

@@ -148,12 +148,26 @@ class ThreeRegimePSCVT:
         fwd, rev = self._model(r_cvt)
         return fwd if direction == "forward" else rev
 
-    def variator_power_ratio(self, r_cvt):
-        """Lossless P_v/P_i: the share of the power through the variator branch (a V / r in stages 1 and 3,
-        V_max b / (V r) in stage 2), below 1 everywhere (no recirculation)."""
+    def variator_power_ratio(self, r_cvt, direction: str | None = None):
+        """P_v/P_i, the share of the power through the variator branch: lossless a V / r (stages 1, 3; times V_t in
+        stage 3) and V_max b / (V r) (stage 2), below 1 everywhere; with losses in a direction: power into branch 3
+        (Table 16) eta_PGS eta_FG times the lossless share; power into shaft 9 (Table 15, written with eq 92's
+        structure) eta_FG (t_v / eta_v-path) / (t_a / eta_a + t_b / eta_b)."""
         r_layout = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
         a, b = self.ab
         lr = self.layout_req
+        e = self.eff
         stage, v = self.stage_and_variator(r_layout)
         r = np.clip(r_layout, lr.r_min, lr.r_max)
-        return np.where(stage == 1, a * v / r, np.where(stage == 2, lr.v_max * b / v / r, lr.v_t * a * v / r))
+        mult = np.where(stage == 1, 1.0, np.where(stage == 2, lr.v_max, lr.v_t))
+        t_a = np.where(stage == 2, a, a * v) * mult
+        t_b = np.where(stage == 2, b / v, b) * mult
+        t_var = np.where(stage == 2, t_b, t_a)
+        if direction is None:
+            return t_var / r
+        if (direction == "forward") != (self.coupling == "ic"):     # power into branch 3: Table 16
+            return e.pgs * e.fixed_gear * t_var / r
+        k, kv = e.pgs * e.fixed_gear**2, e.pgs * e.fixed_gear**2 * e.variator
+        eta_a = np.where(stage == 2, k, kv)
+        eta_b = np.where(stage == 2, kv, k)
+        return e.fixed_gear * (t_var / kv) / (t_a / eta_a + t_b / eta_b)

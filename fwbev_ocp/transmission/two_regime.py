@@ -76,11 +76,19 @@ class TwoRegimeNegativePSCVT:
         into = (direction == "forward") == (self.coupling == "ic")
         return ScalarModel("pscvt2", {"r": x}, {"eta": self.efficiency_expr(layout, into)})(r_cvt)
 
-    def variator_power_ratio(self, r_cvt):
-        """Lossless |P_v/P_i|: 1 in the direct stage, |(1 - R) G* G_v V / r| in the recirculating stage."""
+    def variator_power_ratio(self, r_cvt, direction: str | None = None):
+        """|P_v/P_i|: lossless 1 (direct stage) and |(1 - R) G* G_v V / r| (recirculating stage); with losses,
+        Table 17 (IC side in: eta_Gv; V G_v / (V G_v eta_v eta_Gv + R G_m / ((1 - R) eta_Gm eta_3(1-2)))) and
+        Table 18 (OC side in: 1; eta_G* (1 - R) G* V G_v / (r eta_v) in the IC layout's ratios)."""
         r = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
-        g, big_r = self.gears, self.basic_ratio
+        g, big_r, e = self.gears, self.basic_ratio, self.eff
         v = (r / g["G_star"] - big_r * g["G_m"]) / (g["G_v"] * (1 - big_r))
-        rec = np.abs((1 - big_r) * g["G_star"] * g["G_v"] * v / r)
         direct = r <= self.shift_ratio() if self.dd == "first" else r >= self.shift_ratio()
-        return np.where(direct, 1.0, rec)
+        if direction is None:
+            return np.where(direct, 1.0, np.abs((1 - big_r) * g["G_star"] * g["G_v"] * v / r))
+        if (direction == "forward") == (self.coupling == "ic"):
+            rec = v * g["G_v"] / (v * g["G_v"] * e.variator * e.fixed_gear
+                                  + big_r * g["G_m"] / ((1 - big_r) * e.fixed_gear * e.pgs))
+            return np.where(direct, e.fixed_gear, np.abs(rec))
+        rec = e.fixed_gear * (1 - big_r) * g["G_star"] * v * g["G_v"] / (r * e.variator)
+        return np.where(direct, 1.0, np.abs(rec))
