@@ -318,3 +318,15 @@ def test_table_24_dual_mode_efficiency_is_one_without_losses_and_continuous_at_t
     real = efficiency_curves()["pscvt"]
     assert real[0][0][-1] == pytest.approx(real[1][0][0])          # synchronous shift
     assert np.all((real[0][1] > 0.8) & (real[0][1] < 1)) and np.all((real[1][1] > 0.8) & (real[1][1] < 1))
+
+
+def test_variator_torque_positions_eqs_121_122():
+    from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT
+
+    t = SingleRegimePSCVT(THESIS, "ic", eff=Efficiencies(1, 1, 1))
+    r = np.linspace(0.04, 0.69, 20)
+    (k1, s1), (k2, s2) = t.variator_torque_and_speed(r, 1), t.variator_torque_and_speed(r, 2)
+    # lossless: both positions carry the variator power P_v = (P_v/P_i) T3 r omega_in
+    np.testing.assert_allclose(k1 * s1, t.variator_power_ratio(r) * r, rtol=1e-12)
+    np.testing.assert_allclose(k2 * s2, k1 * s1, rtol=1e-12)
+    assert np.all(k2 / k1 == pytest.approx(abs(t.gears["G_v"])))

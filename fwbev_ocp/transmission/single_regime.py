@@ -91,3 +91,19 @@ class SingleRegimePSCVT:
         var = g["G_v"] * v / (e.variator * e.fixed_gear)
         other = big_r * g["G_m"] / (1 - big_r) * (e.pgs * e.fixed_gear if self.recirculating else 1 / e.fixed_gear)
         return e.fixed_gear * var / (var + other)                  # eqs 92, 102
+
+    def variator_torque_and_speed(self, r_cvt, position: int):
+        """Eqs 121-122: (variator input torque / PSCVT output torque T3, variator input speed / input speed).
+
+        Position 1: the variator on shaft 4, behind G_v: |T4/T3| = V (1 - R) / (eta_PGS eta_v), speed G_v;
+        position 2: the variator on shaft 5, ahead of G_v: |T5/T3| = G_v V (1 - R) / (eta_PGS eta_Gv eta_v),
+        speed 1 (the fixed gear lowers the variator's torque by G_v and raises its speed by as much).
+        """
+        r_layout = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
+        v = self.variator_ratio(r_layout)
+        g, e, big_r = self.gears, self.eff, self.basic_ratio
+        if position == 1:
+            return np.abs(v * (1 - big_r) / (e.pgs * e.variator)), np.full(np.shape(v), abs(g["G_v"]))
+        if position == 2:
+            return np.abs(g["G_v"] * v * (1 - big_r) / (e.pgs * e.fixed_gear * e.variator)), np.ones(np.shape(v))
+        raise ValueError("position must be 1 or 2")
