@@ -31,6 +31,7 @@ from .grid import UniformGrid
 
 INF = np.inf
 PARALLEL_MIN_STATES = 2000
+PRUNE_MARGIN = 3
 
 
 @nb.njit(cache=True, inline="always")
@@ -67,7 +68,7 @@ def make_backward(transition, parallel: bool = True):
         return _KERNELS[key]
 
     @nb.njit(parallel=parallel, cache=False)
-    def backward(x, n_controls, stage_data, params, j_terminal, j_all, policy, big):
+    def backward(x, n_controls, stage_data, params, j_terminal, j_all, policy, big, active):
         n = x.size
         n_stages = n_controls.size
         lo, inv_step = x[0], 1.0 / (x[1] - x[0])
@@ -77,16 +78,23 @@ def make_backward(transition, parallel: bool = True):
         j_all[n_stages, :] = j_terminal
         j_next = np.empty(n)
         n_chunks = 64 if parallel else 1
-        chunk_size = (n + n_chunks - 1) // n_chunks
         for k in range(n_stages - 1, -1, -1):
             for i in range(n):
                 j_next[i] = j_all[k + 1, i]
             data = stage_data[k]
             nu = n_controls[k]
+            i_lo, i_hi = active[k, 0], active[k, 1]     # states outside are not reachable: not evaluated
+            for i in range(i_lo):
+                j_all[k, i] = INF
+                policy[k, i] = -1
+            for i in range(i_hi + 1, n):
+                j_all[k, i] = INF
+                policy[k, i] = -1
+            chunk_size = (i_hi - i_lo + n_chunks) // n_chunks
             for chunk in nb.prange(n_chunks):          # scratch buffers once per chunk, not per state
                 xn = np.empty(u_max)
                 c = np.empty(u_max)
-                for i in range(chunk * chunk_size, min(n, (chunk + 1) * chunk_size)):
+                for i in range(i_lo + chunk * chunk_size, min(i_hi + 1, i_lo + (chunk + 1) * chunk_size)):
                     transition(k, x[i], data, params, xn, c)
                     best = INF
                     best_u = -1
@@ -168,13 +176,28 @@ class DP:
         self._backward = make_backward(transition, parallel=grid.n >= PARALLEL_MIN_STATES)
         self._step = make_step(transition)
 
-    def solve(self, x0: float, j_terminal: np.ndarray) -> Solution:
+    def solve(self, x0: float, j_terminal: np.ndarray, bounds: np.ndarray | None = None) -> Solution:
+        """Backward recursion and forward pass from ``x0``.
+
+        ``bounds`` (optional, shape (N, 2)) are state intervals outside which a stage's states cannot be on an
+        optimal path (not reachable from x0, or unable to reach the terminal set); those states are not
+        evaluated (reachable-set pruning). They are widened by ``PRUNE_MARGIN`` grid points, so the forward
+        pass never interpolates into a pruned state.
+        """
         x = self.grid.values
         n_stages = self.n_controls.size
         j_all = np.empty((n_stages + 1, x.size), dtype=self.dtype)
         policy = np.empty((n_stages, x.size), dtype=np.int32)
+        if bounds is None:
+            active = np.tile(np.array([0, x.size - 1], dtype=np.int64), (n_stages, 1))
+        else:
+            b = np.asarray(bounds, dtype=float)
+            lo = np.floor((b[:, 0] - self.grid.lo) / self.grid.step) - PRUNE_MARGIN
+            hi = np.ceil((b[:, 1] - self.grid.lo) / self.grid.step) + PRUNE_MARGIN
+            active = np.column_stack([np.clip(lo, 0, x.size - 1), np.clip(hi, 0, x.size - 1)]).astype(np.int64)
+        self.active = active
         self._backward(x, self.n_controls, self.stage_data, self.params, np.asarray(j_terminal, dtype=self.dtype),
-                       j_all, policy, self.big)
+                       j_all, policy, self.big, active)
         return self.forward(x0, j_all, policy)
 
     def forward(self, x0: float, j_all: np.ndarray, policy: np.ndarray) -> Solution:

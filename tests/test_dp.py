@@ -87,3 +87,17 @@ def test_infeasible_problem_names_the_stage():
         prob.solve(2.0, np.zeros(n))
     assert info.value.stage == 0 and "stage 0" in str(info.value)
     assert prob.n_controls.size == n_stages
+
+
+def test_pruning_bounds_skip_states_without_changing_the_optimum():
+    grid = UniformGrid(-2.0, 2.0, 401)
+    params = np.array([201, -0.1, 0.001, 1.0, 1.0])
+    n_stages = 20
+    prob = DP(grid, lq_transition, np.full(n_stages, 201), np.zeros((n_stages, 1)), params)
+    free = prob.solve(1.0, np.zeros(grid.n))
+    # from x0 = 1 with |u| <= 0.1 per stage the state stays within [1 - 0.1 k, 1 + 0.1 k]
+    k = np.arange(n_stages)
+    bounds = np.column_stack([1.0 - 0.1 * k, 1.0 + 0.1 * k])
+    pruned = prob.solve(1.0, np.zeros(grid.n), bounds)
+    assert pruned.total_cost == pytest.approx(free.total_cost, rel=1e-12)
+    assert prob.active[0, 1] - prob.active[0, 0] < 10 and np.isinf(pruned.cost_to_go[0, -1])

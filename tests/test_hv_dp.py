@@ -163,3 +163,13 @@ def test_benchmark_cli_outputs(tmp_path):
     assert header == "time_s,speed_kph,t_drs_nm,t_em_nm,t_cvt_nm,r_cvt,soe_pct,soc_pct,i_bat_a,mode,clutch_a"
     bad = run_cli("studies.benchmark", "--soe-step-pct", "0", "--out", str(out))
     assert bad.returncode == 2 and "--soe-step-pct" in bad.stderr
+
+
+def test_reachable_set_pruning_does_not_change_the_optimum(hv, cycles_dir):
+    cyc = load_cycle("us06", cycles_dir)
+    n = cyc.steps(0.1)["v_mps"].size
+    soc = np.full(n, 0.86)
+    full = solve_once(hv, cyc, 0.3, soc, hv_dp.Settings(soe_step_pct=0.5, prune=False))[0]
+    pruned = solve_once(hv, cyc, 0.3, soc, hv_dp.Settings(soe_step_pct=0.5, prune=True))[0]
+    assert pruned.total_cost == pytest.approx(full.total_cost, rel=1e-12)
+    np.testing.assert_array_equal(pruned.u, full.u)

@@ -257,6 +257,7 @@ class Settings:
     terminal_band_pct: float | None = None     # default: one SOE grid step
     soc_iterations: int = 2
     store: str = "float32"
+    prune: bool = True
 
 
 def build(hv: HV, cycle: DriveCycle, soc: np.ndarray, settings: Settings):
@@ -404,3 +405,39 @@ def build_soc_grid(hv: HV, cycle: DriveCycle, soc_grid: np.ndarray, settings: Se
     rows = [np.pad(r, ((0, 0), (0, width - r.shape[1])), constant_values=INF) for r in rows]
     q = np.array([soc_grid.size, width, soc_grid[0], soc_grid[1] - soc_grid[0], 3600.0 * hv.pack.capacity_ah])
     return st, np.concatenate(rows, axis=1), n_controls, np.concatenate([q, params])
+
+
+def soe_bounds(hv: HV, st: Stages, data: np.ndarray, params: np.ndarray, soe0: float, band: float) -> np.ndarray:
+    """Per-stage SOE interval that can lie on a path from ``soe0`` to the terminal band (reachable-set pruning).
+
+    Conservative one-step bounds: the flywheel gains at most what braking or the EM above the demand can give it,
+    and loses at most the demand over the worst CVT efficiency (or through the slipping clutch at its top speed)
+    plus its largest idle loss; propagated forward from the start and backward from the band, intersected.
+    """
+    n = st.v.size
+    e_cap = hv.e_cap_j
+    lim = hv.cvt.limits
+    eta_min = float(np.min(params[P_TABLE:P_TABLE + 2 * ETA_TABLE_N]))
+    w_max = hv.omega_fw_max
+    p_loss_max = hv.loss_coeff * w_max**2
+    t_drs, w = st.t_drs, st.w_drs
+    t_max = data[:, C_TMAX]
+    clutch = hv.clutch_a_max_nm
+    gain = np.where(st.mode == MODE_BRAKING, np.minimum(-t_drs, clutch) * w,
+                    np.where(st.mode == MODE_MOTORING, np.clip(t_max - t_drs, 0.0, clutch) * w, 0.0))
+    draw = np.where(st.mode == MODE_MOTORING,
+                    np.minimum(np.maximum(t_drs, 0.0), clutch) * np.maximum(w, w_max * lim["r_min"]) / eta_min, 0.0)
+    up = 1.02 * gain * st.dt / e_cap
+    down = 1.02 * (draw + p_loss_max) * st.dt / e_cap
+    lo_f, hi_f = np.empty(n + 1), np.empty(n + 1)
+    lo_f[0] = hi_f[0] = soe0
+    for k in range(n):
+        lo_f[k + 1] = max(lo_f[k] - down[k], 0.0)
+        hi_f[k + 1] = min(hi_f[k] + up[k], 1.0)
+    lo_b, hi_b = np.empty(n + 1), np.empty(n + 1)
+    lo_b[n], hi_b[n] = max(soe0 - band, 0.0), min(soe0 + band, 1.0)
+    for k in range(n - 1, -1, -1):
+        lo_b[k] = max(lo_b[k + 1] - up[k], 0.0)
+        hi_b[k] = min(hi_b[k + 1] + down[k], 1.0)
+    lo, hi = np.maximum(lo_f, lo_b)[:n], np.minimum(hi_f, hi_b)[:n]
+    return np.column_stack([lo, np.maximum(hi, lo)])
