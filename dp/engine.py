@@ -84,12 +84,6 @@ def make_backward(transition, parallel: bool = True):
             data = stage_data[k]
             nu = n_controls[k]
             i_lo, i_hi = active[k, 0], active[k, 1]     # states outside are not reachable: not evaluated
-            for i in range(i_lo):
-                j_all[k, i] = INF
-                policy[k, i] = -1
-            for i in range(i_hi + 1, n):
-                j_all[k, i] = INF
-                policy[k, i] = -1
             chunk_size = (i_hi - i_lo + n_chunks) // n_chunks
             for chunk in nb.prange(n_chunks):          # scratch buffers once per chunk, not per state
                 xn = np.empty(u_max)
@@ -107,6 +101,14 @@ def make_backward(transition, parallel: bool = True):
                             best_u = u
                     j_all[k, i] = best
                     policy[k, i] = best_u
+            # unreachable states take the cost-to-go of the nearest evaluated one (never visited, and a finite
+            # value keeps the big penalty from creeping into the evaluated states through interpolation)
+            for i in range(i_lo):
+                j_all[k, i] = j_all[k, i_lo]
+                policy[k, i] = -1
+            for i in range(i_hi + 1, n):
+                j_all[k, i] = j_all[k, i_hi]
+                policy[k, i] = -1
         return 0
 
     _KERNELS[key] = backward
@@ -179,10 +181,9 @@ class DP:
     def solve(self, x0: float, j_terminal: np.ndarray, bounds: np.ndarray | None = None) -> Solution:
         """Backward recursion and forward pass from ``x0``.
 
-        ``bounds`` (optional, shape (N, 2)) are state intervals outside which a stage's states cannot be on an
-        optimal path (not reachable from x0, or unable to reach the terminal set); those states are not
-        evaluated (reachable-set pruning). They are widened by ``PRUNE_MARGIN`` grid points, so the forward
-        pass never interpolates into a pruned state.
+        ``bounds`` (optional, shape (N, 2)) are intervals that contain every state reachable from x0 at each
+        stage; the states outside are not evaluated (reachable-set pruning) and take the cost-to-go of the
+        nearest evaluated state. The intervals are widened by ``PRUNE_MARGIN`` grid points.
         """
         x = self.grid.values
         n_stages = self.n_controls.size

@@ -100,4 +100,4 @@ def test_pruning_bounds_skip_states_without_changing_the_optimum():
     bounds = np.column_stack([1.0 - 0.1 * k, 1.0 + 0.1 * k])
     pruned = prob.solve(1.0, np.zeros(grid.n), bounds)
     assert pruned.total_cost == pytest.approx(free.total_cost, rel=1e-12)
-    assert prob.active[0, 1] - prob.active[0, 0] < 10 and np.isinf(pruned.cost_to_go[0, -1])
+    assert prob.active[0, 1] - prob.active[0, 0] < 10 and pruned.policy[0, -1] == -1

@@ -24,7 +24,6 @@ from . import hv_dp
 from .hv import HV
 
 TERMINAL_PENALTY = 1e6   # As per unit SOE away from the start SOE (eq 138 as a stiff linear penalty)
-PRUNE_BAND = 0.01        # final SOE band kept by the pruning (the penalty then pins the final SOE much closer)
 
 
 @dataclass
@@ -48,7 +47,7 @@ def solve_once(hv: HV, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings
     st, data, n_controls, params = hv_dp.build(hv, cycle, soc, settings)
     prob = DP(grid, hv_dp.transition, n_controls, data, params, settings.store)
     j_terminal = TERMINAL_PENALTY * np.abs(grid.values - soe0)
-    bounds = hv_dp.soe_bounds(hv, st, data, params, soe0, PRUNE_BAND) if settings.prune else None
+    bounds = hv_dp.soe_bounds(hv, st, data, params, soe0) if settings.prune else None
     return prob.solve(soe0, j_terminal, bounds), st, data, params
 
 

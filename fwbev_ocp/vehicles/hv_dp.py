@@ -407,12 +407,12 @@ def build_soc_grid(hv: HV, cycle: DriveCycle, soc_grid: np.ndarray, settings: Se
     return st, np.concatenate(rows, axis=1), n_controls, np.concatenate([q, params])
 
 
-def soe_bounds(hv: HV, st: Stages, data: np.ndarray, params: np.ndarray, soe0: float, band: float) -> np.ndarray:
-    """Per-stage SOE interval that can lie on a path from ``soe0`` to the terminal band (reachable-set pruning).
+def soe_bounds(hv: HV, st: Stages, data: np.ndarray, params: np.ndarray, soe0: float) -> np.ndarray:
+    """Per-stage SOE interval that contains every state reachable from ``soe0`` (reachable-set pruning).
 
     Conservative one-step bounds: the flywheel gains at most what braking or the EM above the demand can give it,
     and loses at most the demand over the worst CVT efficiency (or through the slipping clutch at its top speed)
-    plus its largest idle loss; propagated forward from the start and backward from the band, intersected.
+    plus its largest idle loss; propagated forward from the start SOE.
     """
     n = st.v.size
     e_cap = hv.e_cap_j
@@ -429,15 +429,9 @@ def soe_bounds(hv: HV, st: Stages, data: np.ndarray, params: np.ndarray, soe0: f
                     np.minimum(np.maximum(t_drs, 0.0), clutch) * np.maximum(w, w_max * lim["r_min"]) / eta_min, 0.0)
     up = 1.02 * gain * st.dt / e_cap
     down = 1.02 * (draw + p_loss_max) * st.dt / e_cap
-    lo_f, hi_f = np.empty(n + 1), np.empty(n + 1)
-    lo_f[0] = hi_f[0] = soe0
-    for k in range(n):
-        lo_f[k + 1] = max(lo_f[k] - down[k], 0.0)
-        hi_f[k + 1] = min(hi_f[k] + up[k], 1.0)
-    lo_b, hi_b = np.empty(n + 1), np.empty(n + 1)
-    lo_b[n], hi_b[n] = max(soe0 - band, 0.0), min(soe0 + band, 1.0)
-    for k in range(n - 1, -1, -1):
-        lo_b[k] = max(lo_b[k + 1] - up[k], 0.0)
-        hi_b[k] = min(hi_b[k + 1] + down[k], 1.0)
-    lo, hi = np.maximum(lo_f, lo_b)[:n], np.minimum(hi_f, hi_b)[:n]
-    return np.column_stack([lo, np.maximum(hi, lo)])
+    lo, hi = np.empty(n), np.empty(n)
+    lo[0] = hi[0] = soe0
+    for k in range(n - 1):
+        lo[k + 1] = max(lo[k] - down[k], 0.0)
+        hi[k + 1] = min(hi[k] + up[k], 1.0)
+    return np.column_stack([lo, hi])
