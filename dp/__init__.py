@@ -13,3 +13,6 @@ __all__ = ["DP", "Infeasible", "Solution", "UniformGrid"]
 from .engine2d import DP2  # noqa: E402
 
 __all__.append("DP2")
+from .ongrid import OnGridDP  # noqa: E402
+
+__all__.append("OnGridDP")

@@ -101,3 +101,63 @@ def test_pruning_bounds_skip_states_without_changing_the_optimum():
     pruned = prob.solve(1.0, np.zeros(grid.n), bounds)
     assert pruned.total_cost == pytest.approx(free.total_cost, rel=1e-12)
     assert prob.active[0, 1] - prob.active[0, 0] < 10 and pruned.policy[0, -1] == -1
+
+
+@nb.njit
+def lq_window(k, x, data, params):
+    return x - params[0], x + params[0]
+
+
+@nb.njit
+def lq_inverse(k, x, x_next, data, params):
+    u = x_next - x                                  # the model inverted: the control that reaches x_next
+    return params[1] * x * x + params[2] * u * u
+
+
+def test_on_grid_dp_matches_the_controls_formulation_and_riccati():
+    from dp import OnGridDP
+
+    grid = UniformGrid(-2.0, 2.0, 4001)
+    n_stages = 30
+    on_grid = OnGridDP(grid, lq_window, lq_inverse, n_stages, np.zeros((n_stages, 1)), np.array([1.0, 1.0, 1.0]))
+    sol = on_grid.solve(1.0, np.zeros(grid.n))
+    p = 0.0
+    for _ in range(n_stages):
+        p = 1.0 + p - p * p / (1.0 + p)
+    assert sol.total_cost == pytest.approx(p, rel=2e-6)
+    assert sol.j0 == pytest.approx(sol.total_cost, rel=1e-12)
+    controls = DP(grid, lq_transition, np.full(n_stages, 2001), np.zeros((n_stages, 1)),
+                  np.array([2001, -1.0, 0.001, 1.0, 1.0])).solve(1.0, np.zeros(grid.n))
+    assert sol.total_cost == pytest.approx(controls.total_cost, rel=1e-12)
+
+
+@nb.njit
+def table_window(k, x, data, params):
+    return x - 2.0, x + 2.0
+
+
+@nb.njit
+def table_inverse(k, x, x_next, data, params):
+    i, u = int(round(x)), int(round(x_next - x)) + 2
+    return data[i * 5 + u]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_on_grid_dp_matches_brute_force(seed):
+    from dp import OnGridDP
+
+    rng = np.random.default_rng(seed)
+    n, n_stages = 9, 5
+    grid = UniformGrid(0.0, 8.0, n)
+    data = rng.uniform(0, 10, (n_stages, n * 5))
+    data[rng.uniform(size=data.shape) < 0.2] = np.inf
+    terminal = rng.uniform(0, 5, n)
+    ref = DP(grid, table_transition, np.full(n_stages, 5), data, np.array([n, 0.0, 1.0]))
+    try:
+        expected = ref.solve(4.0, terminal)
+    except Infeasible:
+        with pytest.raises(Infeasible):
+            OnGridDP(grid, table_window, table_inverse, n_stages, data, np.zeros(1)).solve(4.0, terminal)
+        return
+    sol = OnGridDP(grid, table_window, table_inverse, n_stages, data, np.zeros(1)).solve(4.0, terminal)
+    assert sol.j0 == pytest.approx(expected.j0, abs=1e-12)
