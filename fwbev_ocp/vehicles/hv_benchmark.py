@@ -4,8 +4,9 @@
 
 1. if asked, a start-SOE sweep (0-100 % in 10 % steps, Fig. 77) on a coarse grid picks the start SOE with the
    least charge (the thesis picks the lowest feasible one: the same in its cases);
-2. a solve on a coarse grid at constant start SOC gives the SOC trajectory; the final solve at the requested
-   resolution uses it (the battery SOC is iterated to a fixed point, ``soc_iterations`` solves in all);
+2. a solve on a coarse grid at constant start SOC gives the SOC trajectory (after a sweep, the sweep's solve
+   at the chosen start SOE is that solve); the final solve at the requested resolution uses it (the battery SOC
+   is iterated to a fixed point, ``soc_iterations`` solves in all);
 3. the optimal control sequence is replayed through the step model with the battery integrated on its own; the
    replayed charge must equal the DP's cost (checked and reported as ``replay_cost_rel_diff``).
 """
@@ -66,19 +67,26 @@ def run_benchmark(hv: HV, cycle: DriveCycle, soc0: float, soe0: float | None, se
     n = cycle.steps(settings.dt_s)["v_mps"].size
     soc = np.full(n, soc0)
     sweep = []
+    iterations = max(1, settings.soc_iterations)
     if soe0 is None:
+        solved = {}
         for s in np.round(np.arange(0.0, 1.0001, 0.1), 3):
             try:
-                sol = solve_once(hv, cycle, float(s), soc, settings, sweep_step_pct)[0]
-                sweep.append({"start_soe_pct": 100 * s, "charge_Ah": sol.total_cost / 3600, "feasible": True})
+                solved[float(s)] = solve_once(hv, cycle, float(s), soc, settings, sweep_step_pct)
+                sweep.append({"start_soe_pct": 100 * s, "charge_Ah": solved[float(s)][0].total_cost / 3600,
+                              "feasible": True})
             except Infeasible:
                 sweep.append({"start_soe_pct": 100 * s, "charge_Ah": float("nan"), "feasible": False})
         feasible = [r for r in sweep if r["feasible"]]
         if not feasible:
             raise UserError(f"{cycle.name}: no start SOE from 0 to 100 % lets the hybrid follow the cycle")
         soe0 = min(feasible, key=lambda r: r["charge_Ah"])["start_soe_pct"] / 100
-    for it in range(max(1, settings.soc_iterations)):
-        last = it == max(1, settings.soc_iterations) - 1
+        if iterations > 1:   # the sweep's solve at the chosen start SOE is the first step of the SOC fixed point
+            sol, st, data, params = solved[soe0]
+            soc = hv_dp.replay(hv, st, data, params, sol.x, sol.u, soc0)["soc"]
+            iterations -= 1
+    for it in range(iterations):
+        last = it == iterations - 1
         try:
             sol, st, data, params = solve_once(hv, cycle, soe0, soc, settings,
                                                None if last else max(settings.soe_step_pct, 0.05))
