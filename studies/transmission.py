@@ -41,8 +41,8 @@ TABLE19_KINDS = {"ic_1": "ic1", "ic_2_dd_first": "ic2dd1", "ic_2_dd_second": "ic
                  "oc_1": "oc1", "oc_2_dd_first": "oc2dd1", "oc_2_dd_second": "oc2dd", "oc_3": "oc3"}
 TABLE19_KEYS = list(TABLE19_KINDS)
 CONFIGS = {"single_regime": SingleRegimePSCVT, "three_regime": ThreeRegimePSCVT,
-           "two_regime_dd_first": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, "first", r, e),
-           "two_regime_dd_second": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, "second", r, e)}
+           "two_regime_dd_first": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, r, e, dd="first"),
+           "two_regime_dd_second": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, r, e, dd="second")}
 
 
 def bev_profile(bev: BEV, dt: float) -> tuple[np.ndarray, float]:

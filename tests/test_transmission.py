@@ -248,10 +248,10 @@ def test_two_regime_negative_recirculation(coupling, dd):
     from fwbev_ocp.transmission.two_regime import TwoRegimeNegativePSCVT
 
     r = np.linspace(0.034, 0.69, 300)
-    lossless = TwoRegimeNegativePSCVT(THESIS, coupling, dd, eff=Efficiencies(1, 1, 1))
+    lossless = TwoRegimeNegativePSCVT(THESIS, coupling, dd=dd, eff=Efficiencies(1, 1, 1))
     for d in ("forward", "reverse"):
         np.testing.assert_allclose(lossless.efficiency(r, d), 1.0, rtol=1e-12)
-    t = TwoRegimeNegativePSCVT(THESIS, coupling, dd)
+    t = TwoRegimeNegativePSCVT(THESIS, coupling, dd=dd)
     g, lr = t.gears, t.layout_req
     big_r = t.basic_ratio
     if dd == "first" and coupling == "ic":
@@ -278,7 +278,7 @@ def test_power_ratio_with_losses_tends_to_the_lossless_split(make, coupling):
             return SingleRegimePSCVT(THESIS, coupling, eff=eff)
         if make == "three":
             return ThreeRegimePSCVT(THESIS, coupling, eff=eff)
-        return TwoRegimeNegativePSCVT(THESIS, coupling, make.split("_")[1], eff=eff)
+        return TwoRegimeNegativePSCVT(THESIS, coupling, dd=make.split("_")[1], eff=eff)
 
     r = np.linspace(0.035, 0.69, 150)
     lossless = build(Efficiencies(1, 1, 1))

@@ -17,22 +17,12 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..models.base import ScalarModel
-from .design import Requirement, single_regime
-from .three_regime import Efficiencies
+from .design import single_regime
+from .layout import LayoutDesign
 
 
 @dataclass(frozen=True)
-class SingleRegimePSCVT:
-    req: Requirement
-    coupling: str = "oc"
-    basic_ratio: float = 0.25
-    eff: Efficiencies = Efficiencies()
-
-    @property
-    def layout_req(self) -> Requirement:
-        return self.req if self.coupling == "ic" else self.req.inverted()
-
+class SingleRegimePSCVT(LayoutDesign):
     @property
     def gears(self) -> dict[str, float]:
         return single_regime(self.layout_req, self.basic_ratio, "positive")
@@ -68,25 +58,16 @@ class SingleRegimePSCVT:
     def recirculating(self) -> bool:
         return self.basic_ratio * self.gears["G_m"] < 0
 
-    def efficiency(self, r_cvt, direction: str):
-        if direction not in ("forward", "reverse"):
-            raise ValueError(f"direction must be forward or reverse, got {direction!r}")
-        x = ca.SX.sym("r")
-        layout = x if self.coupling == "ic" else 1.0 / x
-        into = (direction == "forward") == (self.coupling == "ic")
-        return ScalarModel("pscvt1", {"r": x}, {"eta": self.efficiency_expr(layout, into)})(r_cvt)
-
     def variator_power_ratio(self, r_cvt, direction: str | None = None):
         """P_v/P_i: lossless (1 - R) G_v V / r (eqs 27, 42; above 1 with positive recirculation), or with losses in
         the given direction (IC side in: eqs 92, 102; OC side in: eqs 101, 104)."""
-        r_layout = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
+        r_layout = self.to_layout(r_cvt)
         v = self.variator_ratio(r_layout)
         big_r, g, e = self.basic_ratio, self.gears, self.eff
         lossless = (1 - big_r) * g["G_v"] * v / r_layout
         if direction is None:
             return lossless
-        into_ic = (direction == "forward") == (self.coupling == "ic")
-        if not into_ic:        # eqs 101, 104: (1 - R) eta_1(3-2) r / (V G_v) in OC ratios
+        if not self.into_ic(direction):        # eqs 101, 104: (1 - R) eta_1(3-2) r / (V G_v) in OC ratios
             return e.pgs * lossless
         var = g["G_v"] * v / (e.variator * e.fixed_gear)
         other = big_r * g["G_m"] / (1 - big_r) * (e.pgs * e.fixed_gear if self.recirculating else 1 / e.fixed_gear)
@@ -99,8 +80,7 @@ class SingleRegimePSCVT:
         position 2: the variator on shaft 5, ahead of G_v: |T5/T3| = G_v V (1 - R) / (eta_PGS eta_Gv eta_v),
         speed 1 (the fixed gear lowers the variator's torque by G_v and raises its speed by as much).
         """
-        r_layout = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
-        v = self.variator_ratio(r_layout)
+        v = self.variator_ratio(self.to_layout(r_cvt))
         g, e, big_r = self.gears, self.eff, self.basic_ratio
         if position == 1:
             return np.abs(v * (1 - big_r) / (e.pgs * e.variator)), np.full(np.shape(v), abs(g["G_v"]))

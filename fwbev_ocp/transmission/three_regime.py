@@ -24,35 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .design import Requirement, three_regime
+from .design import three_regime
+from .layout import Efficiencies, LayoutDesign  # noqa: F401 (Efficiencies is re-exported)
 
 
 @dataclass(frozen=True)
-class Efficiencies:
-    """Component efficiencies, eqs 118-120."""
-
-    pgs: float = 0.98
-    variator: float = 0.90
-    fixed_gear: float = 0.99
-
-
-@dataclass(frozen=True)
-class ThreeRegimePSCVT:
+class ThreeRegimePSCVT(LayoutDesign):
     """A three-regime PSCVT designed for ``req`` (vehicle ratios), with forward flow as ``coupling``."""
-
-    req: Requirement
-    coupling: str = "oc"
-    basic_ratio: float = 0.25
-    eff: Efficiencies = Efficiencies()
-
-    def __post_init__(self):
-        if self.coupling not in ("ic", "oc"):
-            raise ValueError("coupling must be 'ic' or 'oc'")
-
-    @property
-    def layout_req(self) -> Requirement:
-        """Requirement in the IC layout's own ratios (inverted for an OC transmission)."""
-        return self.req if self.coupling == "ic" else self.req.inverted()
 
     @property
     def gears(self) -> dict[str, float]:
@@ -126,34 +104,12 @@ class ThreeRegimePSCVT:
         e3 = stage_eta(lr.v_t, a * v3, b, kv, k)
         return ca.if_else(r <= s1, e1, ca.if_else(r <= s2, e2, e3))
 
-    def efficiency_model(self):
-        """ScalarModel (r_cvt) -> forward and reverse efficiency at the vehicle ratio."""
-        import casadi as ca
-
-        from ..models.base import ScalarModel
-
-        r_cvt = ca.SX.sym("r_cvt")
-        r_layout = r_cvt if self.coupling == "ic" else 1.0 / r_cvt
-        fwd_into_9 = self.coupling == "ic"
-        return ScalarModel(f"pscvt3_{self.coupling}", {"r_cvt": r_cvt},
-                           {"eta_forward": self.efficiency_expr(r_layout, fwd_into_9),
-                            "eta_reverse": self.efficiency_expr(r_layout, not fwd_into_9)})
-
-    def efficiency(self, r_cvt, direction: str):
-        """Efficiency at vehicle ratio r_CVT = omega_driveshaft / omega_flywheel, direction forward/reverse."""
-        if direction not in ("forward", "reverse"):
-            raise ValueError(f"direction must be forward or reverse, got {direction!r}")
-        if not hasattr(self, "_model"):
-            object.__setattr__(self, "_model", self.efficiency_model())
-        fwd, rev = self._model(r_cvt)
-        return fwd if direction == "forward" else rev
-
     def variator_power_ratio(self, r_cvt, direction: str | None = None):
         """P_v/P_i, the share of the power through the variator branch: lossless a V / r (stages 1, 3; times V_t in
         stage 3) and V_max b / (V r) (stage 2), below 1 everywhere; with losses in a direction: power into branch 3
         (Table 16) eta_PGS eta_FG times the lossless share; power into shaft 9 (Table 15, written with eq 92's
         structure) eta_FG (t_v / eta_v-path) / (t_a / eta_a + t_b / eta_b)."""
-        r_layout = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
+        r_layout = self.to_layout(r_cvt)
         a, b = self.ab
         lr = self.layout_req
         e = self.eff
@@ -165,7 +121,7 @@ class ThreeRegimePSCVT:
         t_var = np.where(stage == 2, t_b, t_a)
         if direction is None:
             return t_var / r
-        if (direction == "forward") != (self.coupling == "ic"):     # power into branch 3: Table 16
+        if not self.into_ic(direction):                              # power into branch 3: Table 16
             return e.pgs * e.fixed_gear * t_var / r
         k, kv = e.pgs * e.fixed_gear**2, e.pgs * e.fixed_gear**2 * e.variator
         eta_a = np.where(stage == 2, k, kv)

@@ -18,22 +18,13 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..models.base import ScalarModel
-from .design import DesignError, Requirement, two_regime_negative
-from .three_regime import Efficiencies
+from .design import DesignError, two_regime_negative
+from .layout import LayoutDesign
 
 
 @dataclass(frozen=True)
-class TwoRegimeNegativePSCVT:
-    req: Requirement
-    coupling: str = "ic"
+class TwoRegimeNegativePSCVT(LayoutDesign):
     dd: str = "second"
-    basic_ratio: float = 0.25
-    eff: Efficiencies = Efficiencies()
-
-    @property
-    def layout_req(self) -> Requirement:
-        return self.req if self.coupling == "ic" else self.req.inverted()
 
     @property
     def gears(self) -> dict[str, float]:
@@ -68,25 +59,17 @@ class TwoRegimeNegativePSCVT:
         in_direct = r <= self.shift_ratio() if self.dd == "first" else r >= self.shift_ratio()
         return ca.if_else(in_direct, direct + 0 * r, eta_rec)
 
-    def efficiency(self, r_cvt, direction: str):
-        if direction not in ("forward", "reverse"):
-            raise ValueError(f"direction must be forward or reverse, got {direction!r}")
-        x = ca.SX.sym("r")
-        layout = x if self.coupling == "ic" else 1.0 / x
-        into = (direction == "forward") == (self.coupling == "ic")
-        return ScalarModel("pscvt2", {"r": x}, {"eta": self.efficiency_expr(layout, into)})(r_cvt)
-
     def variator_power_ratio(self, r_cvt, direction: str | None = None):
         """|P_v/P_i|: lossless 1 (direct stage) and |(1 - R) G* G_v V / r| (recirculating stage); with losses,
         Table 17 (IC side in: eta_Gv; V G_v / (V G_v eta_v eta_Gv + R G_m / ((1 - R) eta_Gm eta_3(1-2)))) and
         Table 18 (OC side in: 1; eta_G* (1 - R) G* V G_v / (r eta_v) in the IC layout's ratios)."""
-        r = np.asarray(r_cvt, float) if self.coupling == "ic" else 1.0 / np.asarray(r_cvt, float)
+        r = self.to_layout(r_cvt)
         g, big_r, e = self.gears, self.basic_ratio, self.eff
         v = (r / g["G_star"] - big_r * g["G_m"]) / (g["G_v"] * (1 - big_r))
         direct = r <= self.shift_ratio() if self.dd == "first" else r >= self.shift_ratio()
         if direction is None:
             return np.where(direct, 1.0, np.abs((1 - big_r) * g["G_star"] * g["G_v"] * v / r))
-        if (direction == "forward") == (self.coupling == "ic"):
+        if self.into_ic(direction):
             rec = v * g["G_v"] / (v * g["G_v"] * e.variator * e.fixed_gear
                                   + big_r * g["G_m"] / ((1 - big_r) * e.fixed_gear * e.pgs))
             return np.where(direct, e.fixed_gear, np.abs(rec))

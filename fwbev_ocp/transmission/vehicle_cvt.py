@@ -36,7 +36,7 @@ def make_design(kind: str, req: Requirement, basic_ratio: float = 0.25, eff: Eff
         return ThreeRegimePSCVT(req, coupling, basic_ratio, eff)
     if kind.endswith("1") and "2dd" not in kind:
         return SingleRegimePSCVT(req, coupling, basic_ratio, eff)
-    return TwoRegimeNegativePSCVT(req, coupling, "first" if kind.endswith("dd1") else "second", basic_ratio, eff)
+    return TwoRegimeNegativePSCVT(req, coupling, basic_ratio, eff, dd="first" if kind.endswith("dd1") else "second")
 
 
 class PSCVT(CVT):
@@ -62,7 +62,7 @@ class PSCVT(CVT):
 
     def efficiency_sx(self, r, forward):
         """Inline SX expression (no function calls, so the numpy generator can follow it)."""
-        layout = r if self.design.coupling == "ic" else 1.0 / r
-        into_9_forward = self.design.coupling == "ic"
-        return ca.if_else(forward, self.design.efficiency_expr(layout, into_9_forward),
-                          self.design.efficiency_expr(layout, not into_9_forward))
+        d = self.design
+        layout = d.to_layout(r)
+        return ca.if_else(forward, d.efficiency_expr(layout, d.into_ic("forward")),
+                          d.efficiency_expr(layout, d.into_ic("reverse")))
