@@ -32,6 +32,7 @@ from fwbev_ocp.vehicles.calibration import TABLE20  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 from fwbev_ocp.vehicles.hv_benchmark import bev_summary, run_benchmark  # noqa: E402
 from fwbev_ocp.vehicles.hv_dp import Settings  # noqa: E402
+from fwbev_ocp.vehicles.metrics import battery_stress  # noqa: E402
 from fwbev_ocp.vehicles.metrics import summary as bev_metrics  # noqa: E402
 
 TABLE20_ROWS = ["start_soc_pct", "start_soe_pct", "motoring_energy_Wh", "cycle_energy_Wh", "battery_losses_Wh",
@@ -152,7 +153,8 @@ def main() -> None:
     results, traces, sweeps, timing, explorations = {}, {}, {}, {}, {}
     for name, cycle in cycles.items():
         soc0 = args.soc_start if args.soc_start is not None else TABLE20.get(name, {}).get("soc_start", 0.9)
-        base = bev_summary(bev_metrics(simulate_backward(bev, cycle, args.dt, soc0, "rint")), soc0)
+        bev_trace = simulate_backward(bev, cycle, args.dt, soc0, "rint")
+        base = {**bev_summary(bev_metrics(bev_trace), soc0), **battery_stress(bev_trace, bev.pack.capacity_ah)}
         progress.step(f"{name} BEV baseline")
         res = run_benchmark(hv, cycle, soc0, soe0, settings)
         progress.step(f"{name} HV DP ({res.timing_s:.1f} s)")

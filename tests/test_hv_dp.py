@@ -152,7 +152,9 @@ def test_benchmark_cli_outputs(tmp_path):
             "friction_brake_Wh", "aux_losses_Wh", "peak_current_A", "peak_battery_power_kW", "avg_battery_power_kW",
             "fw_energy_from_em_pct"}
     cyc = s["cycles"]["builtin:ece15"]
+    keys |= {"rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s"}
     assert keys <= set(cyc["hv"]) and keys <= set(cyc["bev"])
+    assert cyc["hv"]["peak_c_rate"] == pytest.approx(cyc["hv"]["peak_current_A"] / 53)
     assert cyc["hv_vs_bev_energy_pct"] == pytest.approx(
         100 * (cyc["hv"]["cycle_energy_Wh"] / cyc["bev"]["cycle_energy_Wh"] - 1))
     assert set(s["explorations"]["transmissions"]["builtin:ece15"]) == {"ic2dd", "ic3", "oc3"}

@@ -23,6 +23,7 @@ from ..cycles import DriveCycle
 from ..errors import UserError
 from . import hv_dp
 from .hv import HV
+from .metrics import battery_stress
 
 TERMINAL_PENALTY = 1e6   # As per unit SOE away from the start SOE (eq 138 as a stiff linear penalty)
 
@@ -96,6 +97,7 @@ def run_benchmark(hv: HV, cycle: DriveCycle, soc0: float, soe0: float | None, se
         soc = trace["soc"]
     audit = hv_dp.hv_audit(trace)
     summary = hv_summary(trace, soc0, soe0)
+    summary.update(battery_stress(trace, hv.pack.capacity_ah))
     summary["dp_cost_As"] = sol.total_cost
     summary["replay_cost_As"] = float(np.sum(trace["i_bat_a"] * trace["dt_s"]))
     summary["replay_cost_rel_diff"] = (summary["replay_cost_As"] - sol.total_cost) / sol.total_cost

@@ -76,6 +76,16 @@ def summary(trace: dict[str, np.ndarray]) -> dict[str, float]:
     return out
 
 
+def battery_stress(trace: dict[str, np.ndarray], capacity_ah: float) -> dict[str, float]:
+    """Battery stress next to energy (thesis 7.5, battery life): RMS current, charge throughput, peak C-rate and
+    the time spent above 2C (in either direction)."""
+    dt, i = trace["dt_s"], trace["i_bat_a"]
+    return {"rms_current_A": float(np.sqrt(np.sum(i**2 * dt) / np.sum(dt))),
+            "charge_throughput_Ah": float(np.sum(np.abs(i) * dt) / 3600.0),
+            "peak_c_rate": float(np.max(np.abs(i)) / capacity_ah),
+            "time_above_2c_s": float(np.sum(dt[np.abs(i) > 2.0 * capacity_ah]))}
+
+
 def energy_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     """Energy from the chemistry against the wheel energy plus every loss.
 
