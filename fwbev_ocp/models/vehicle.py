@@ -34,13 +34,14 @@ def road_load_model(vehicle: dict, m_equivalent_kg: float) -> ScalarModel:
     """Eq 134 with grade: wheel force, torque and power for speed v [m/s], acceleration a [m/s^2], grade [%].
 
     F = m_eq a + 0.5 C_d A rho v^2 + m g (f_r cos(alpha) + sin(alpha)), alpha = atan(grade/100);
-    inertia uses the equivalent mass, rolling and grade the test mass.
+    inertia uses the equivalent mass, rolling and grade the test mass. Rolling resistance acts only while the
+    wheels roll (v > 0): a car at standstill needs no traction against it (its brakes hold it).
     """
     v, a, grade = sym("v_mps", "a_mps2", "grade_pct")
     m = test_mass_kg(vehicle)
     alpha = ca.atan(grade / 100.0)
     f_aero = 0.5 * vehicle["drag_coefficient"] * vehicle["frontal_area_m2"] * vehicle["air_density_kg_m3"] * v**2
-    f_roll = m * G_M_S2 * vehicle["rolling_resistance_coeff"] * ca.cos(alpha)
+    f_roll = m * G_M_S2 * vehicle["rolling_resistance_coeff"] * ca.cos(alpha) * (v > 0)
     f_grade = m * G_M_S2 * ca.sin(alpha)
     f_inertia = m_equivalent_kg * a
     f_total = f_inertia + f_aero + f_roll + f_grade
