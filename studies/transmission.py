@@ -131,6 +131,16 @@ def main() -> None:
           f"peak input {sizing['peak_power_kW']:.0f} kW; wrote {out}")
 
 
+def forward_efficiency_figure(path: Path, designs: dict, r: np.ndarray, keys, title: str) -> None:
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k in keys:
+        ax.plot(r, 100 * designs[k].efficiency(r, "forward"), label=f"{k} forward")
+    ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
+    ax.set_title(title)
+    atomic_savefig(fig, path)
+    plt.close(fig)
+
+
 def figures(out: Path, designs: dict, r: np.ndarray) -> None:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     v = np.linspace(0.4, 2.4, 100)
@@ -180,20 +190,11 @@ def figures(out: Path, designs: dict, r: np.ndarray) -> None:
     fig.suptitle("Fig. 71: variator power share and efficiency, both power-flow directions")
     atomic_savefig(fig, out / "fig71_power_share_and_efficiency.png")
     plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for k in ("ic_3", "oc_3"):
-        ax.plot(r, 100 * designs[k].efficiency(r, "forward"), label=f"{k} forward")
-    ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
-    ax.set_title("Fig. 72: three-regime efficiency with IC or OC for the forward flow")
-    atomic_savefig(fig, out / "fig72_ic_vs_oc.png")
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for k in ("ic_2_dd_first", "ic_2_dd_second"):
-        ax.plot(r, 100 * designs[k].efficiency(r, "forward"), label=f"{k} forward")
-    ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
-    ax.set_title("Fig. 73: two-regime efficiency with the direct stage first or second")
-    atomic_savefig(fig, out / "fig73_two_regime_dd_first_second.png")
-    plt.close(fig)
+    forward_efficiency_figure(out / "fig72_ic_vs_oc.png", designs, r, ("ic_3", "oc_3"),
+                              "Fig. 72: three-regime efficiency with IC or OC for the forward flow")
+    forward_efficiency_figure(out / "fig73_two_regime_dd_first_second.png", designs, r,
+                              ("ic_2_dd_first", "ic_2_dd_second"),
+                              "Fig. 73: two-regime efficiency with the direct stage first or second")
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for name, stages in dual_mode.curves().items():
         for k, (vv, rr) in enumerate(stages):

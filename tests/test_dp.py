@@ -45,15 +45,21 @@ def table_transition(k, x, data, params, x_next, cost):
         cost[u] = data[i * 5 + u] if 0 <= j < n else np.inf
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_tiny_problem_matches_brute_force_enumeration(seed):
+def random_table_problem(seed, infeasible_terminal=True):
+    """A 9-state, 5-stage problem with random stage costs (some forbidden) and terminal costs."""
     rng = np.random.default_rng(seed)
     n, n_stages = 9, 5
-    grid = UniformGrid(0.0, 8.0, n)
     data = rng.uniform(0, 10, (n_stages, n * 5))
     data[rng.uniform(size=data.shape) < 0.2] = np.inf
     terminal = rng.uniform(0, 5, n)
-    terminal[rng.uniform(size=n) < 0.3] = np.inf
+    if infeasible_terminal:
+        terminal[rng.uniform(size=n) < 0.3] = np.inf
+    return n, n_stages, UniformGrid(0.0, 8.0, n), data, terminal
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_tiny_problem_matches_brute_force_enumeration(seed):
+    n, n_stages, grid, data, terminal = random_table_problem(seed)
     params = np.array([n, 0.0, 1.0])
     prob = DP(grid, table_transition, np.full(n_stages, 5), data, params)
     i0 = 4
@@ -146,12 +152,7 @@ def table_inverse(k, x, x_next, data, params):
 def test_on_grid_dp_matches_brute_force(seed):
     from dp import OnGridDP
 
-    rng = np.random.default_rng(seed)
-    n, n_stages = 9, 5
-    grid = UniformGrid(0.0, 8.0, n)
-    data = rng.uniform(0, 10, (n_stages, n * 5))
-    data[rng.uniform(size=data.shape) < 0.2] = np.inf
-    terminal = rng.uniform(0, 5, n)
+    n, n_stages, grid, data, terminal = random_table_problem(seed, infeasible_terminal=False)
     ref = DP(grid, table_transition, np.full(n_stages, 5), data, np.array([n, 0.0, 1.0]))
     try:
         expected = ref.solve(4.0, terminal)
