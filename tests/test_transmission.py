@@ -123,18 +123,35 @@ def test_three_regime_kinematics_cover_the_range_with_synchronous_shifts(couplin
         np.testing.assert_allclose(t.layout_ratio(v[stage == s], s), r[stage == s], rtol=1e-12)
 
 
+@pytest.mark.parametrize("make", ["three", "single"])
 @pytest.mark.parametrize("coupling", ["ic", "oc"])
-def test_efficiency_is_one_without_losses_and_independent_of_the_design_case(coupling):
+def test_efficiency_is_one_without_losses_and_independent_of_the_design_case(make, coupling):
+    from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT
+
+    design = ThreeRegimePSCVT if make == "three" else SingleRegimePSCVT
     r = np.linspace(0.034, 0.69, 300)
-    lossless = ThreeRegimePSCVT(THESIS, coupling, eff=Efficiencies(1, 1, 1))
+    lossless = design(THESIS, coupling, eff=Efficiencies(1, 1, 1))
     for d in ("forward", "reverse"):
         np.testing.assert_allclose(lossless.efficiency(r, d), 1.0, rtol=1e-12)
-    curves = [ThreeRegimePSCVT(THESIS, coupling, basic_ratio=R) for R in (0.25, 4.0, -1 / 3, -3.0, 0.75, 4 / 3)]
+    ref = design(THESIS, coupling)
+    for big_r in (4.0, -1 / 3, -3.0, 0.75, 4 / 3):
+        other = design(THESIS, coupling, basic_ratio=big_r)
+        for d in ("forward", "reverse"):
+            np.testing.assert_allclose(other.efficiency(r, d), ref.efficiency(r, d), rtol=1e-10)
+        np.testing.assert_allclose(other.variator_power_ratio(r), ref.variator_power_ratio(r), rtol=1e-10)
+
+
+@pytest.mark.parametrize("coupling", ["ic", "oc"])
+def test_three_regime_avoids_the_single_regime_recirculation(coupling):
+    from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT
+
+    r = np.linspace(0.034, 0.69, 200)
+    three, single = ThreeRegimePSCVT(THESIS, coupling), SingleRegimePSCVT(THESIS, coupling)
     for d in ("forward", "reverse"):
-        ref = curves[0].efficiency(r, d)
-        assert np.all((ref > 0.85) & (ref < 0.95))
-        for c in curves[1:]:
-            np.testing.assert_allclose(c.efficiency(r, d), ref, rtol=1e-10)
+        assert np.all((three.efficiency(r, d) > 0.85) & (three.efficiency(r, d) < 0.95))
+    assert np.all(single.variator_power_ratio(r) > 1)            # positive recirculation (Table 9)
+    assert np.all((three.variator_power_ratio(r) > 0) & (three.variator_power_ratio(r) < 1))   # no recirculation
+    assert np.all(three.efficiency(r, "forward") > single.efficiency(r, "forward") - 1e-9)
 
 
 def test_ic_and_oc_curves_mirror_each_other():
@@ -159,25 +176,6 @@ def test_vehicle_cvt_torque_model_uses_the_curves():
     x = ca.SX.sym("x")
     f = ca.Function("f", [x], [cvt.efficiency_sx(x, 1)])
     assert float(f(0.3)) == pytest.approx(float(cvt.efficiency(0.3, "forward")))
-
-
-@pytest.mark.parametrize("coupling", ["ic", "oc"])
-def test_single_regime_efficiency_lossless_and_case_independent(coupling):
-    from fwbev_ocp.transmission.single_regime import SingleRegimePSCVT
-
-    r = np.linspace(0.034, 0.69, 200)
-    lossless = SingleRegimePSCVT(THESIS, coupling, eff=Efficiencies(1, 1, 1))
-    for d in ("forward", "reverse"):
-        np.testing.assert_allclose(lossless.efficiency(r, d), 1.0, rtol=1e-12)
-    ref = SingleRegimePSCVT(THESIS, coupling)
-    for big_r in (4.0, -1 / 3, -3.0, 0.75, 4 / 3):
-        other = SingleRegimePSCVT(THESIS, coupling, basic_ratio=big_r)
-        np.testing.assert_allclose(other.efficiency(r, "forward"), ref.efficiency(r, "forward"), rtol=1e-10)
-        np.testing.assert_allclose(other.variator_power_ratio(r), ref.variator_power_ratio(r), rtol=1e-10)
-    assert np.all(ref.variator_power_ratio(r) > 1)            # positive recirculation (Table 9)
-    three = ThreeRegimePSCVT(THESIS, coupling)
-    assert np.all((three.variator_power_ratio(r) > 0) & (three.variator_power_ratio(r) < 1))   # no recirculation
-    assert np.all(three.efficiency(r, "forward") > ref.efficiency(r, "forward") - 1e-9)
 
 
 def test_sizing_on_a_linear_profile_by_hand():

@@ -24,18 +24,7 @@ import numpy as np
 
 from ..cycles import DriveCycle
 from .battery_run import run_battery
-from .bev import BEV
-
-
-def em_torque_for_power(bev: BEV, p_em_w: np.ndarray, omega: np.ndarray, t_hi: np.ndarray) -> np.ndarray:
-    """Motoring torque in [0, t_hi] at which the EM draws ``p_em_w`` (bisection; P_em rises with torque)."""
-    lo, hi = np.zeros_like(t_hi), t_hi.copy()
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        too_much = bev.em(mid, omega)[0] > p_em_w
-        hi = np.where(too_much, mid, hi)
-        lo = np.where(too_much, lo, mid)
-    return lo
+from .bev import BEV, em_torque_for_power
 
 
 def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: float = 0.9,
@@ -68,8 +57,9 @@ def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: floa
                       p_regen_w=p_em_regen + bev.p_aux_w, regen_possible=regen_possible, limit_power=True)
     capped = bat["power_limited"]
     if capped.any():
-        t_em_motoring[capped] = em_torque_for_power(bev, bat["p_bat_w"][capped] - bev.p_aux_w, omega[capped],
-                                                    t_em_motoring[capped])
+        w_capped = omega[capped]
+        t_em_motoring[capped] = em_torque_for_power(lambda t: bev.em(t, w_capped)[0],
+                                                    bat["p_bat_w"][capped] - bev.p_aux_w, t_em_motoring[capped])
     active = bat["regen_active"]
     t_em = np.where(active, t_em_motoring + t_em_regen, t_em_motoring)
     p_em, p_em_loss = em_power(t_em)

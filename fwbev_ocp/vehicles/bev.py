@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..models import battery, electric_machine, vehicle
 from ..params import ParamSet
 
@@ -35,3 +37,17 @@ class BEV:
     def omega_em_rad_s(self, v_mps):
         """EM speed from vehicle speed through the single-speed final drive."""
         return v_mps / self.wheel_radius_m * self.fd_ratio
+
+
+def em_torque_for_power(em_power, p_target_w, t_hi, iterations: int = 60):
+    """Motoring torque in [0, t_hi] at which the EM draws ``p_target_w`` (bisection; P_em rises with torque).
+
+    ``em_power(t)`` is the EM's electric power at torque t (numpy arrays or floats, at the step's speed).
+    """
+    lo, hi = np.zeros_like(np.asarray(t_hi, float)), np.array(t_hi, dtype=float)
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        too_much = em_power(mid) > p_target_w
+        hi = np.where(too_much, mid, hi)
+        lo = np.where(too_much, lo, mid)
+    return lo

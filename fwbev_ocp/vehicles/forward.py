@@ -23,19 +23,8 @@ import math
 import numpy as np
 
 from ..cycles import DriveCycle
-from .bev import BEV
+from .bev import BEV, em_torque_for_power
 from .driver import PIDriver
-
-
-def _em_torque_for_power(em_scalar, p_target_w: float, omega: float, t_hi: float) -> float:
-    lo, hi = 0.0, t_hi
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        if em_scalar(mid, omega)[0] > p_target_w:
-            hi = mid
-        else:
-            lo = mid
-    return lo
 
 
 def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: float = 0.9,
@@ -97,7 +86,7 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
         p_max = out[-1]
         if p_bat > p_max:
             p_bat = p_max * (1 - 1e-9)
-            t_em = _em_torque_for_power(em, p_bat - p_aux, omega, t_em)
+            t_em = float(em_torque_for_power(lambda t: em(float(t), omega)[0], p_bat - p_aux, t_em))
             e = em(t_em, omega)
             p_em, p_em_loss = e[0], e[1]
             p_bat = p_em + p_aux

@@ -50,6 +50,3 @@ class HV:
 
     def soe_to_energy_j(self, soe):
         return self.e_min_j + soe * self.e_cap_j
-
-    def energy_to_soe(self, e_j):
-        return (e_j - self.e_min_j) / self.e_cap_j

@@ -218,9 +218,14 @@ def stages(hv: HV, cycle: DriveCycle, dt: float) -> Stages:
 
 
 def charge_at(hv: HV, st: Stages, soc: np.ndarray, t_em: np.ndarray) -> np.ndarray:
-    """Battery charge [As] per step with the EM at torque ``t_em`` (inf beyond the battery's limits)."""
-    p_em = hv.em(t_em, st.w_drs)[0]
-    p_bat = np.where((st.w_drs > 0) | (t_em != 0), p_em, 0.0) + hv.p_aux_w
+    """Battery charge [As] per step with the EM at torque ``t_em`` (inf beyond the battery's limits).
+
+    ``t_em`` is one torque per step, or a table (steps x levels); ``soc`` one value per step.
+    """
+    extra = (slice(None),) + (None,) * (np.ndim(t_em) - 1)
+    w, soc = st.w_drs[extra], np.asarray(soc)[extra]
+    p_em = hv.em(t_em, w)[0]
+    p_bat = np.where((w > 0) | (t_em != 0), p_em, 0.0) + hv.p_aux_w
     i, _, _, _, _, feasible, _ = hv.rint(soc, p_bat)
     return np.where(feasible > 0, i * st.dt, INF)
 
@@ -233,17 +238,10 @@ def charge_tables(hv: HV, st: Stages, soc: np.ndarray, dt_t_nm: float):
     u_max = int(n_em.max()) if n_em.size else 0
     levels = np.minimum(np.arange(max(u_max, 1))[None, :] * dt_t_nm, t_max[:, None])
 
-    def charge(t_em, soc_col):
-        p_em = hv.em(t_em, st.w_drs[:, None] if t_em.ndim == 2 else st.w_drs)[0]
-        on = (st.w_drs > 0) if t_em.ndim == 1 else (st.w_drs[:, None] > 0) | (t_em != 0)
-        p_bat = np.where(on, p_em, 0.0) + hv.p_aux_w
-        i, _, _, _, _, feasible, _ = hv.rint(soc_col, p_bat)
-        return np.where(feasible > 0, i * st.dt, INF)
-
     open_t = np.where(st.mode == MODE_MOTORING, st.t_drs, 0.0)
-    c_open = charge(open_t, soc)
+    c_open = charge_at(hv, st, soc, open_t)
     c_open = np.where((st.mode == MODE_MOTORING) & (st.t_drs > t_max * (1 + 1e-9)), INF, c_open)
-    c_levels = charge(levels, soc[:, None])
+    c_levels = charge_at(hv, st, soc, levels)
     c_levels = np.where(np.arange(c_levels.shape[1])[None, :] < n_em[:, None] - 1, c_levels, INF)
     return c_open, c_levels, n_em, t_max
 
@@ -254,7 +252,6 @@ class Settings:
     soe_step_pct: float = 0.005
     em_torque_step_nm: float = 2.0
     launch: str = "em"
-    terminal_band_pct: float | None = None     # default: one SOE grid step
     soc_iterations: int = 2
     store: str = "float32"
     prune: bool = True
