@@ -230,10 +230,15 @@ def charge_at(hv: HV, st: Stages, soc: np.ndarray, t_em: np.ndarray) -> np.ndarr
     return np.where(feasible > 0, i * st.dt, INF)
 
 
+def em_envelope_nm(hv: HV, omega_em_rad_s: np.ndarray) -> np.ndarray:
+    """Largest EM torque at each speed (eq 141), zero above the machine's top speed."""
+    t_max = hv.em.named(t_em_nm=0 * omega_em_rad_s, omega_em_rad_s=omega_em_rad_s)["t_max_nm"]
+    return np.where(omega_em_rad_s > hv.em_max_speed_rad_s, 0.0, t_max)
+
+
 def charge_tables(hv: HV, st: Stages, soc: np.ndarray, dt_t_nm: float):
     """Battery charge [As] per step for the EM alone (clutch open) and for every engaged EM torque level."""
-    t_max = hv.em.named(t_em_nm=0 * st.w_drs, omega_em_rad_s=st.w_drs)["t_max_nm"]
-    t_max = np.where(st.w_drs > hv.em_max_speed_rad_s, 0.0, t_max)
+    t_max = em_envelope_nm(hv, st.w_drs)
     n_em = np.where(st.mode == MODE_MOTORING, np.floor(t_max / dt_t_nm + 1e-9).astype(int) + 2, 0)
     u_max = int(n_em.max()) if n_em.size else 0
     levels = np.minimum(np.arange(max(u_max, 1))[None, :] * dt_t_nm, t_max[:, None])

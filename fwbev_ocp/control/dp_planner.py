@@ -1,0 +1,59 @@
+"""The thesis's predictive planner (6.3): the DP engine on one window at a coarse SOE grid and 1 s stages.
+
+The window's stages come from the same step model as the benchmark (``hv_dp.build`` at ``dt_s``, battery charge
+tables at the measured SOC); the terminal cost on the grid is the window's :class:`~.plan.Terminal`. The answer
+is the grid policy u*(step, SOE), applied by nearest neighbour (:class:`~.plan.PolicyPlan`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from dp import DP, Infeasible, UniformGrid
+from ..vehicles import hv_dp
+from ..vehicles.hv import HV
+from .plan import PlanFailed, PolicyPlan, Terminal
+from .preview import Preview
+
+
+@dataclass
+class DPPlannerSettings:
+    dt_s: float = 1.0
+    soe_step_pct: float = 0.7
+    em_torque_step_nm: float = 2.0
+
+
+class DPPlanner:
+    name = "dp"
+
+    def __init__(self, hv: HV, settings: DPPlannerSettings = DPPlannerSettings()):
+        self.hv, self.s = hv, settings
+        self.dt_s = settings.dt_s
+        n = int(round(100.0 / settings.soe_step_pct)) + 1
+        self.grid = UniformGrid(0.0, 1.0, n)
+        self._compiled = False
+
+    def prepare(self, previews) -> None:
+        """Compile the DP kernels (once per process) with a solve of the shortest window."""
+        if not self._compiled and previews:
+            pv = min(previews, key=lambda p: p.n)
+            self.plan(pv, 0.5, 0.9, Terminal(0.5, 0.0, 0.0))
+            self._compiled = True
+
+    def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> PolicyPlan:
+        t0 = time.perf_counter()
+        s = self.s
+        settings = hv_dp.Settings(dt_s=s.dt_s, soe_step_pct=s.soe_step_pct, em_torque_step_nm=s.em_torque_step_nm,
+                                  store="float64", prune=False)
+        n = pv.n
+        _, data, n_controls, params = hv_dp.build(self.hv, pv.cycle, np.full(n, soc0), settings)
+        prob = DP(self.grid, hv_dp.transition, n_controls, data, params, "float64")
+        try:
+            sol = prob.solve(soe0, terminal.cost(self.grid.values))
+        except Infeasible as exc:
+            raise PlanFailed(f"DP: {exc}") from None
+        return PolicyPlan(pv.window.start_s, s.dt_s, time.perf_counter() - t0, sol.policy, self.grid.values, data,
+                          soe=sol.x, charge_as=sol.total_cost)

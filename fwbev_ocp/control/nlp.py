@@ -1,0 +1,236 @@
+"""Receding-horizon NLP planner: CasADi + Ipopt on the hybrid's CasADi component models (thesis 5.3-5.5, 6.3).
+
+One parametric NLP is built per padded horizon length N (steps of ``dt_s``, 1 s) and reused for every window of
+a run (demand, speeds and initial state are parameters and bounds; shorter windows are padded with inactive
+steps whose dynamics are the identity), warm-started from the previous solution shifted (sliding windows) or
+from the safe rule (a new micro-trip).
+
+Per step k (demand T_drs,k and omega_drs,k from the preview, eqs 133-136):
+
+- controls: EM torque T_EM in [0, T_EM,max(omega)] while motoring (eq 141; the EM never generates), CVT torque
+  at the driveshaft as a delivering part T_p >= 0 and an absorbing part T_n >= 0, friction torque T_f in
+  [0, braking demand]; balance T_EM + T_p - T_n - T_f = T_drs (eq 133);
+- clutch A: T_p + T_n <= C g_k(E) + X_k and T_n <= C g_k(E), with C the clutch capacity, X_k the demand the EM
+  cannot give while the clutch slips (hard launches), and g_k a logistic gate of the flywheel energy that is 1
+  where the clutch can close (omega_drs >= r_min omega_FW, i.e. E <= E_eng,k = J (omega_drs / r_min)^2 / 2)
+  and 0 where it cannot (width ``gate_width_soe``, centred four widths inside);
+- CVT output speed max(omega_drs, r_min omega_FW) (smooth max: the clutch slips at r_min), ratio
+  r = omega_out / omega_FW, flywheel power P_FW = T_p omega_out / eta_f(r) - T_n omega_drs eta_r(r) with the
+  smooth efficiency fits of :mod:`.smooth` (eqs 129-130);
+- flywheel (eqs 123, 131-132 in energy form): E_k+1 = E_k - dt (P_FW + 2 c E_k / J), SOE in [0, 1] (eq 139);
+- battery (Rint, eqs 124-126): P_bat = P_EM(T_EM, omega) + P_aux <= P_max(SOC) (eq 142),
+  SOC_k+1 = SOC_k - dt i / (3600 Q).
+
+Cost: battery charge sum(i dt) (eq 137) minus ``value`` x SOE_N (flywheel energy left, see
+:func:`fwbev_ocp.control.terminal_value`), plus, on the cycle's last window, a stiff exact penalty
+M |SOE_N - SOE_target| (eq 138; M as in the DP benchmark). The ratio-rate limit is left to the plant.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..vehicles import hv_dp
+from ..vehicles.hv import HV
+from .plan import PlanFailed, Terminal, TrajectoryPlan
+from .preview import Preview
+from .smooth import SmoothEfficiency, logistic, smooth_max
+
+T_SCALE = 100.0        # decision torques in units of 100 Nm
+COST_SCALE = 1e-3      # objective in kAs
+NU = 3                 # controls per step: T_EM, T_p (CVT delivering), T_n (CVT absorbing)
+N_PAR = 6              # parameters per step: omega_drs, T_drs, active, EM on, X (slip allowance), SOC
+N_INEQ = 4             # inequalities per step: demand, clutch (both parts), clutch (absorbing), battery
+
+
+@dataclass
+class NLPSettings:
+    dt_s: float = 1.0
+    gate_width_soe: float = 0.005
+    gate_offset_widths: float = 4.0
+    speed_eps_rad_s: float = 2.0
+    max_iter: int = 500
+    tol: float = 1e-6
+    feedback_tau_s: float = 2.0
+    linear_solver: str = "mumps"
+    expand: bool = False
+    hessian: str = "exact"
+
+
+def horizon_size(m: int, exact: bool) -> int:
+    """Padded horizon for a window of m steps: m itself, or the next power of two from 32 (micro-trips: a few
+    solver sizes serve every window of a run)."""
+    return m if exact else max(32, 1 << (int(m) - 1).bit_length())
+
+
+class NLPPlanner:
+    """Ipopt planner (see module docstring): one parametric NLP per padded horizon size, built on first use."""
+
+    name = "nlp"
+
+    def __init__(self, hv: HV, settings: NLPSettings = NLPSettings(), exact_sizes: bool = False):
+        self.hv, self.s, self.exact_sizes = hv, settings, exact_sizes
+        self.dt_s = settings.dt_s
+        self.eta_f = SmoothEfficiency(hv.cvt, "forward")
+        self.eta_r = SmoothEfficiency(hv.cvt, "reverse")
+        self.step = self.step_function()
+        self.problems: dict[int, _Problem] = {}
+        self.build_time_s = 0.0
+
+    def prepare(self, previews) -> None:
+        """Build the solvers the run's windows need (the setup, before the run starts)."""
+        for m in sorted({pv.n for pv in previews}):
+            self.problem(m)
+
+    def problem(self, m: int) -> "_Problem":
+        n = horizon_size(m, self.exact_sizes)
+        if n not in self.problems:
+            t0 = time.perf_counter()
+            self.problems[n] = _Problem(self, n)
+            self.build_time_s += time.perf_counter() - t0
+        return self.problems[n]
+
+    def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
+        """Solve the window from (SOE, SOC); raises :class:`PlanFailed` if Ipopt does not converge."""
+        return self.problem(pv.n).solve(pv, soe0, soc0, terminal)
+
+    # ------------------------------------------------------------------ symbolic problem, built once
+    def step_function(self) -> ca.Function:
+        """One step of the smooth model as a CasADi SX function (u[3], soe, p[6]) -> residuals and cost."""
+        hv, s = self.hv, self.s
+        fw = hv.fw
+        j_fw, e_min, e_cap, c_loss = fw["inertia_kgm2"], hv.e_min_j, hv.e_cap_j, hv.loss_coeff
+        r_min = hv.cvt.limits["r_min"]
+        clutch = hv.clutch_a_max_nm
+        dt = s.dt_s
+        u, soe, p = ca.SX.sym("u", NU), ca.SX.sym("soe"), ca.SX.sym("p", N_PAR)
+        w, t_drs, act, on, excess, soc = (p[i] for i in range(N_PAR))
+        t_em, t_p, t_n = (T_SCALE * u[i] for i in range(NU))
+        e = e_min + soe * e_cap
+        w_fw = ca.sqrt(2.0 * e / j_fw)
+        w_out = smooth_max(w, r_min * w_fw, s.speed_eps_rad_s)
+        r = w_out / w_fw
+        p_fw = t_p * w_out / self.eta_f.sx(r) - t_n * w * self.eta_r.sx(r)
+        e_next = e - act * dt * (p_fw + 2.0 * c_loss * e / j_fw)
+        p_em = hv.em.function(t_em_nm=t_em, omega_em_rad_s=w)["p_em_w"]
+        p_bat = on * p_em + hv.p_aux_w
+        bat = hv.rint.function(soc=soc, p_bat_w=p_bat)
+        e_eng = 0.5 * j_fw * (w / r_min) ** 2
+        gate = logistic((e_eng - e) / (s.gate_width_soe * e_cap) - s.gate_offset_widths)
+        ineq = ca.vertcat((t_drs - t_em - t_p + t_n) / T_SCALE,
+                          (t_p + t_n - clutch * gate - excess) / T_SCALE, (t_n - clutch * gate) / T_SCALE,
+                          act * (p_bat - bat["p_max_w"]) / 1e4)
+        return ca.Function("hv_step", [u, soe, p], [(e_next - e_min) / e_cap, ineq, act * bat["i_bat_a"] * dt,
+                                                    p_fw, gate],
+                           ["u", "soe", "p"], ["soe_next", "ineq", "charge_as", "p_fw_w", "gate"])
+
+
+
+class _Problem:
+    """The parametric NLP of one padded horizon size n."""
+
+    def __init__(self, planner: NLPPlanner, n: int):
+        self.planner, self.hv, self.n, self.s = planner, planner.hv, n, planner.s
+        self.step = planner.step
+        self._last = None            # (window start, x) of the previous solve, for shifted warm starts
+        s = self.s
+        u = ca.MX.sym("u", NU, n)
+        soe = ca.MX.sym("soe", 1, n + 1)
+        slack = ca.MX.sym("slack", 2)
+        p = ca.MX.sym("p", N_PAR, n)
+        below, above, target = ca.MX.sym("below"), ca.MX.sym("above"), ca.MX.sym("target")
+        soe_next, ineq, charge = self.step.map(n, "serial")(u, soe[:, :n], p)[:3]
+        # end value: slack[0] = surplus over the target, slack[1] = shortfall (eq 138 when both are stiff)
+        cost = COST_SCALE * (ca.sum2(charge) - above * slack[0] + below * slack[1])
+        x = ca.vertcat(ca.vec(u), ca.vec(soe), slack)
+        g = ca.vertcat(ca.vec(soe[:, 1:] - soe_next), soe[n] - target - slack[0] + slack[1], ca.vec(ineq))
+        self._n_eq = n + 1
+        self._n_ineq = N_INEQ * n
+        pars = ca.vertcat(ca.vec(p), below, above, target)
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": s.max_iter, "ipopt.tol": s.tol,
+                "ipopt.acceptable_tol": 1e-4, "ipopt.linear_solver": s.linear_solver, "ipopt.sb": "yes",
+                "ipopt.mu_strategy": "adaptive", "expand": s.expand,
+                "ipopt.hessian_approximation": s.hessian}
+        self.solver = ca.nlpsol("hv_plan", "ipopt", {"x": x, "p": pars, "f": cost, "g": g}, opts)
+        self._nx = x.shape[0]
+        self.lbg = np.concatenate([np.zeros(self._n_eq), np.full(self._n_ineq, -np.inf)])
+        self.ubg = np.zeros(self._n_eq + self._n_ineq)
+        # index helpers into x (ca.vec is column-major: the controls of step k are contiguous)
+        self._iu = np.arange(NU * n).reshape(n, NU).T
+        self._isoe = NU * n + np.arange(n + 1)
+        self._islack = NU * n + (n + 1) + np.arange(2)
+
+    # ------------------------------------------------------------------ one window
+    def _arrays(self, pv: Preview, soc0: float):
+        """Parameters and control bounds of a window, padded to n steps."""
+        n, m = self.n, pv.n
+        if m > n:
+            raise ValueError(f"window of {m} steps exceeds the planner's horizon of {n}")
+        st = pv.stages
+        par = np.zeros((N_PAR, n))
+        motoring = st.mode == hv_dp.MODE_MOTORING
+        par[0, :m] = st.w_drs
+        par[1, :m] = st.t_drs
+        par[2, :m] = 1.0
+        par[3, :m] = st.w_drs > 0
+        par[4, :m] = np.where(motoring, np.maximum(st.t_drs - pv.t_max_nm, 0.0), 0.0)
+        par[5, :] = soc0
+        ub_u = np.zeros((NU, n))
+        clutch = self.hv.clutch_a_max_nm
+        ub_u[0, :m] = np.where(motoring, pv.t_max_nm, 0.0)
+        ub_u[1, :m] = np.where(motoring, clutch, 0.0)
+        ub_u[2, :m] = np.where(st.mode != hv_dp.MODE_STANDSTILL, clutch, 0.0)
+        return par, ub_u / T_SCALE
+
+    def _guess(self, pv: Preview, soe0: float) -> np.ndarray:
+        """The safe rule as the initial guess: the EM all it can, the flywheel the rest, friction brakes."""
+        x = np.zeros(self._nx)
+        st, m = pv.stages, pv.n
+        t_em = np.minimum(np.maximum(st.t_drs, 0.0), pv.t_max_nm)
+        x[self._iu[0, :m]] = t_em / T_SCALE
+        x[self._iu[1, :m]] = np.maximum(st.t_drs - t_em, 0.0) / T_SCALE
+        x[self._isoe] = soe0
+        return x
+
+    def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
+        t0 = time.perf_counter()
+        n, m = self.n, pv.n
+        par, ub_u = self._arrays(pv, soc0)
+        p = np.concatenate([par.T.ravel(), [terminal.value_below, terminal.value_above, terminal.target_soe]])
+        iu = self._iu.T.ravel()
+        lbx, ubx = np.zeros(self._nx), np.zeros(self._nx)
+        ubx[iu] = ub_u.T.ravel()
+        ubx[self._isoe] = 1.0
+        lbx[self._isoe[0]] = ubx[self._isoe[0]] = soe0
+        ubx[self._islack] = np.inf
+        x0 = self._guess(pv, soe0)
+        last = self._last
+        if last is not None and 0 < pv.window.start_s - last[0] < m * self.s.dt_s:   # sliding window: shift
+            shift = int(round((pv.window.start_s - last[0]) / self.s.dt_s))
+            u_prev = last[1][iu].reshape(n, NU)
+            x0[iu] = np.vstack([u_prev[shift:], np.repeat(u_prev[-1:], shift, axis=0)]).ravel()
+            soe_prev = last[1][self._isoe]
+            x0[self._isoe] = np.concatenate([soe_prev[shift:], np.repeat(soe_prev[-1], shift)])
+            x0[self._isoe[0]] = soe0
+        sol = self.solver(x0=np.clip(x0, lbx, ubx), p=p, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
+        stats = self.solver.stats()
+        if not stats["success"] and stats["return_status"] != "Solved_To_Acceptable_Level":
+            self._last = None
+            raise PlanFailed(f"Ipopt: {stats['return_status']}")
+        x = np.asarray(sol["x"]).ravel()
+        self._last = (pv.window.start_s, x)
+        u = x[iu].reshape(n, NU)[:m] * T_SCALE
+        demand = np.maximum(-pv.stages.t_drs, 0.0)
+        absorb = np.where(demand > 0, np.clip(u[:, 2] / np.maximum(demand, 1e-9), 0.0, 1.0), 1.0)
+        soe = x[self._isoe][:m + 1].copy()
+        charge = float(np.sum(np.asarray(self.step.map(n)(x[iu].reshape(n, NU).T, x[self._isoe][:n], par)[2])))
+        plan = TrajectoryPlan(pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, u[:, 0].copy(), absorb,
+                              soe, self.hv.e_cap_j, self.s.feedback_tau_s, charge)
+        plan.controls = u
+        plan.iterations = int(stats["iter_count"])
+        return plan

@@ -1,0 +1,134 @@
+"""Plans: a planner's answer for one window, turned into commands at any instant (thesis 6.3).
+
+A command is ``(t_em_nm, absorb)``: the EM torque while motoring (``inf``: the EM supplies all it can, the
+flywheel only what the EM cannot) and the share of the braking demand the flywheel absorbs (the rest goes to the
+friction brakes). The plant (:mod:`.closed_loop`) rounds the command to the benchmark's control set and, where
+the exact model rejects it, takes the nearest feasible control.
+
+- :class:`TrajectoryPlan` (NLP): the planned EM torque of the current step plus a proportional correction on the
+  SOE error, ``dT = (SOE_plan(t) - SOE) E_cap / (tau omega_drs)``: an SOE shortfall is made up by the EM within
+  about ``tau`` seconds (default 2 s), so that model mismatch between the 1 s plan and the 0.1 s plant does not
+  accumulate.
+- :class:`PolicyPlan` (DP): the grid policy u*(step, SOE) read by nearest neighbour in time and SOE (6.3); it is
+  a feedback law by construction.
+- :class:`FallbackPlan`: the safe rule (EM supplies all, flywheel idle) used when a planner fails.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..vehicles import hv_dp
+
+EM_ALL = math.inf
+
+
+class PlanFailed(Exception):
+    """The planner found no acceptable plan (Ipopt did not converge, or the DP found no feasible plan)."""
+
+
+@dataclass
+class Terminal:
+    """End value of a window, piecewise linear around a target SOE (battery charge [As] per unit SOE).
+
+    Cost added to the window's charge: ``value_below`` x shortfall under the target minus ``value_above`` x
+    surplus over it. Eq 138 (last window) is the stiff case, both values equal to the benchmark's penalty.
+    """
+
+    target_soe: float
+    value_below: float
+    value_above: float
+
+    def __post_init__(self):
+        if self.value_below < self.value_above:
+            raise ValueError("a shortfall must cost at least what a surplus is worth (value_below >= value_above)")
+
+    @classmethod
+    def balance(cls, target_soe: float, penalty: float) -> "Terminal":
+        """Eq 138 as a stiff exact penalty: |SOE_N - target| costs ``penalty`` per unit SOE."""
+        return cls(target_soe, penalty, -penalty)
+
+    def cost(self, soe):
+        return self.value_below * np.maximum(self.target_soe - soe, 0.0) - \
+            self.value_above * np.maximum(soe - self.target_soe, 0.0)
+
+
+class Plan:
+    source = "plan"
+
+    def __init__(self, start_s: float, dt_s: float, n: int, plan_time_s: float):
+        self.start_s, self.dt_s, self.n, self.plan_time_s = start_s, dt_s, n, plan_time_s
+
+    def step_index(self, t_s: float) -> int:
+        return min(max(int(math.floor((t_s - self.start_s) / self.dt_s + 1e-9)), 0), self.n - 1)
+
+    def command(self, t_s: float, soe: float, omega_drs_rad_s: float) -> tuple[float, float]:  # pragma: no cover
+        raise NotImplementedError
+
+
+class FallbackPlan(Plan):
+    source = "fallback"
+
+    def command(self, t_s, soe, omega_drs_rad_s):
+        return EM_ALL, 0.0
+
+
+class TrajectoryPlan(Plan):
+    """Open-loop trajectories of the NLP with SOE feedback (see module docstring)."""
+
+    source = "nlp"
+
+    def __init__(self, start_s, dt_s, plan_time_s, t_em_nm, absorb, soe, e_cap_j, tau_s=2.0, charge_as=np.nan):
+        super().__init__(start_s, dt_s, t_em_nm.size, plan_time_s)
+        self.t_em_nm, self.absorb, self.soe = t_em_nm, absorb, soe
+        self.e_cap_j, self.tau_s = e_cap_j, tau_s
+        self.charge_as = charge_as
+
+    def planned_soe(self, t_s: float) -> float:
+        x = (t_s - self.start_s) / self.dt_s
+        return float(np.interp(x, np.arange(self.soe.size), self.soe))
+
+    def command(self, t_s, soe, omega_drs_rad_s):
+        j = self.step_index(t_s)
+        t_em = self.t_em_nm[j]
+        if math.isfinite(t_em) and omega_drs_rad_s > 1.0:
+            t_em += (self.planned_soe(t_s) - soe) * self.e_cap_j / (self.tau_s * omega_drs_rad_s)
+        return max(t_em, 0.0), float(self.absorb[j])
+
+
+class PolicyPlan(Plan):
+    """The DP grid policy; the step data of the planner's stages translate a control index into a command."""
+
+    source = "dp"
+
+    def __init__(self, start_s, dt_s, plan_time_s, policy, grid_values, stage_data, soe=None, charge_as=np.nan):
+        super().__init__(start_s, dt_s, policy.shape[0], plan_time_s)
+        self.policy, self.grid, self.data = policy, grid_values, stage_data
+        self.soe = soe
+        self.charge_as = charge_as
+        self._step = grid_values[1] - grid_values[0]
+
+    def control(self, j: int, soe: float) -> int:
+        """u*(j, SOE) at the nearest grid point that has a feasible control (-1 if none)."""
+        row = self.policy[j]
+        i = int(round((soe - self.grid[0]) / self._step))
+        i = min(max(i, 0), row.size - 1)
+        if row[i] >= 0:
+            return int(row[i])
+        ok = np.flatnonzero(row >= 0)
+        return int(row[ok[np.argmin(np.abs(ok - i))]]) if ok.size else -1
+
+    def command(self, t_s, soe, omega_drs_rad_s):
+        j = self.step_index(t_s)
+        u = self.control(j, soe)
+        d = self.data[j]
+        mode = int(d[hv_dp.C_MODE])
+        if u < 0 or mode == hv_dp.MODE_STANDSTILL:
+            return EM_ALL, 1.0
+        if mode == hv_dp.MODE_MOTORING:
+            return (EM_ALL if u == 0 else min((u - 1) * d[hv_dp.C_DT], d[hv_dp.C_TMAX])), 1.0
+        demand = -d[hv_dp.C_TDRS]
+        return EM_ALL, min(u * d[hv_dp.C_DT], demand) / demand if demand > 0 else 0.0
