@@ -5,7 +5,9 @@ SOC and the window's end value, and returns a plan; a failure (:class:`.plan.Pla
 safe rule (:class:`.plan.FallbackPlan`) drives that window. At every plant step the plan's command is turned
 into a control of the benchmark's set (EM torque in ``em_torque_step_nm`` levels, flywheel braking share) by
 :func:`select_control`, which takes the nearest control the exact step model (``hv_dp.flows``: clutch
-engagement, ratio range and rate, clutch capacity, battery and EM limits) accepts. The resulting SOE and control
+engagement, ratio range and rate, clutch capacity, battery and EM limits) accepts and that keeps the SOE in
+[0, 1] whenever the flywheel delivers or absorbs power (eq 139; an idle flywheel may coast below its minimum
+speed, it then cannot engage until the vehicle is fast enough). The resulting SOE and control
 sequence are replayed by ``hv_dp.replay``, so every figure of the summary comes from the same code as the
 benchmark's.
 
@@ -90,7 +92,8 @@ def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarra
         order = list(range(want, -1, -1))
     for u in order:
         out = hv_dp.flows(0, soe, u, data_k, params)
-        if out[1] != math.inf and np.isfinite(out[0]):
+        uses_flywheel = out[4] != 0.0                 # engaged or slipping: eq 139 holds at the next step
+        if out[1] != math.inf and np.isfinite(out[0]) and (not uses_flywheel or -1e-9 <= out[0] <= 1 + 1e-9):
             return u
     return -1
 

@@ -40,10 +40,17 @@ class DPPlanner:
         """Compile the DP kernels (once per process) with a solve of the shortest window."""
         if not self._compiled and previews:
             pv = min(previews, key=lambda p: p.n)
-            self.plan(pv, 0.5, 0.9, Terminal(0.5, 0.0, 0.0))
+            try:
+                self.solve(pv, 0.5, 0.9, Terminal(0.5, 0.0, 0.0))
+            except PlanFailed:
+                pass                   # compiled all the same
             self._compiled = True
 
     def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> PolicyPlan:
+        """The window's policy from (SOE, SOC); raises :class:`PlanFailed` if no feasible plan exists."""
+        return self.solve(pv, soe0, soc0, terminal)
+
+    def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> PolicyPlan:
         t0 = time.perf_counter()
         s = self.s
         settings = hv_dp.Settings(dt_s=s.dt_s, soe_step_pct=s.soe_step_pct, em_torque_step_nm=s.em_torque_step_nm,

@@ -1,0 +1,67 @@
+"""Speed and accuracy of the predictive controller (issue targets): per-cycle compute time, slowest plan, gap.
+
+``python benchmarks/bench_mpc.py [--repeats 3] [--benchmark-soe-step-pct 0.05]`` prints and saves
+``results/benchmarks/bench_mpc.json``: for each cycle and planner the median over repeats of the compute time
+(sum of the plan times, what a vehicle computes online), the slowest plan, the setup time (solver builds, kernel
+compilation: once per vehicle software) and the energy gap to the DP benchmark; plus the ``--horizon full`` NLP gap.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from fwbev_ocp.control.closed_loop import LoopSettings, run  # noqa: E402
+from fwbev_ocp.control.dp_planner import DPPlanner  # noqa: E402
+from fwbev_ocp.control.nlp import NLPPlanner  # noqa: E402
+from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
+from fwbev_ocp.io import atomic_write_json  # noqa: E402
+from fwbev_ocp.params import load  # noqa: E402
+from fwbev_ocp.vehicles.calibration import TABLE20  # noqa: E402
+from fwbev_ocp.vehicles.hv import HV  # noqa: E402
+from fwbev_ocp.vehicles.hv_benchmark import run_benchmark  # noqa: E402
+from fwbev_ocp.vehicles.hv_dp import Settings  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--benchmark-soe-step-pct", type=float, default=0.05)
+    ap.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])
+    ap.add_argument("--out", default="results/benchmarks/bench_mpc.json")
+    args = ap.parse_args()
+    hv = HV(load("hv"))
+    out = {"machine_note": "2-core machine; timings vary by up to ~50 % between runs", "cycles": {}}
+    for name in args.cycles:
+        cycle = load_cycle(name)
+        soc0 = TABLE20.get(name, {}).get("soc_start", 0.9)
+        bench = run_benchmark(hv, cycle, soc0, None, Settings(soe_step_pct=args.benchmark_soe_step_pct))
+        soe0 = bench.summary["start_soe_pct"] / 100
+        e_ref = bench.summary["energy_Wh_per_km"]
+        row = {"benchmark_Wh_per_km": e_ref, "start_soe_pct": 100 * soe0}
+        cases = [("nlp", lambda: NLPPlanner(hv), "microtrip"), ("dp", lambda: DPPlanner(hv), "microtrip"),
+                 ("nlp_full", lambda: NLPPlanner(hv, exact_sizes=True), "full")]
+        for label, make, horizon in cases:
+            reps = []
+            for _ in range(args.repeats if horizon == "microtrip" else 1):
+                t0 = time.perf_counter()
+                res = run(hv, cycle, make(), soe0, soc0, LoopSettings(horizon=horizon))
+                s = res.summary
+                reps.append({"wall_s": time.perf_counter() - t0, "compute_time_s": s["compute_time_s"],
+                             "max_plan_time_s": s["max_plan_time_s"], "setup_time_s": s["setup_time_s"],
+                             "gap_pct": 100 * (s["energy_Wh_per_km"] / e_ref - 1), "n_fallbacks": s["n_fallbacks"]})
+            row[label] = {k: statistics.median(r[k] for r in reps) for k in reps[0]}
+            print(f"{name} {label}: " + ", ".join(f"{k} {v:.3f}" for k, v in row[label].items()), flush=True)
+        out["cycles"][name] = row
+    atomic_write_json(Path(args.out), out)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

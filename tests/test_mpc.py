@@ -1,0 +1,181 @@
+"""Predictive controller: smooth model vs exact model at the NLP optimum, planners, fallbacks, end value, CLI."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from fwbev_ocp.control import closed_loop
+from fwbev_ocp.control.closed_loop import LoopSettings, run
+from fwbev_ocp.control.dp_planner import DPPlanner
+from fwbev_ocp.control.nlp import NLPPlanner
+from fwbev_ocp.control.plan import EM_ALL, PlanFailed, PolicyPlan, Terminal
+from fwbev_ocp.control.preview import preview, windows
+from fwbev_ocp.control.smooth import SmoothEfficiency
+from fwbev_ocp.cycles import load as load_cycle
+from fwbev_ocp.params import load
+from fwbev_ocp.vehicles import hv_dp
+from fwbev_ocp.vehicles.hv import HV
+from fwbev_ocp.vehicles.hv_benchmark import TERMINAL_PENALTY, run_benchmark
+from helpers import run_cli
+
+US06_SOE0, US06_SOC0 = 0.5, 0.863
+
+
+@pytest.fixture(scope="module")
+def hv():
+    return HV(load("hv"))
+
+
+@pytest.fixture(scope="module")
+def us06(cycles_dir):
+    return load_cycle("us06", cycles_dir)
+
+
+@pytest.mark.parametrize("kind", ["oc3", "ic3", "oc1"])
+def test_smooth_efficiency_equals_the_exact_curve_away_from_the_regime_shifts(kind):
+    cvt = HV(load("hv"), kind).cvt
+    for direction in ("forward", "reverse"):
+        fit = SmoothEfficiency(cvt, direction)
+        r = np.linspace(fit.r_min, fit.r_max, 20001)
+        exact = cvt.efficiency(r, direction)
+        far = np.ones_like(r, dtype=bool)
+        for b in fit.breaks:
+            far &= np.abs(r - b) > 2e-3
+        assert np.max(np.abs(fit(r) - exact)[far]) < 2e-4
+        # the blend stays between the two regimes' values across a jump
+        assert np.all(fit(r) <= exact.max() + 1e-3) and np.all(fit(r) >= exact.min() - 1e-3)
+    if kind.endswith("3"):   # the two synchronous shifts of the three-regime designs
+        assert len(fit.breaks) == 2 and abs(fit.breaks[1] - 0.2) < 1e-3
+
+
+def _exact_step(hv, soe, t_p, t_n, w):
+    """Next SOE with the exact CVT efficiency and clutch rule (independent of the NLP's smooth expressions)."""
+    j, e_min, e_cap = hv.fw["inertia_kgm2"], hv.e_min_j, hv.e_cap_j
+    e = e_min + soe * e_cap
+    w_fw = math.sqrt(2 * e / j)
+    r_min = hv.cvt.limits["r_min"]
+    w_out = max(w, r_min * w_fw)
+    r = w_out / w_fw
+    p_fw = t_p * w_out / float(hv.cvt.efficiency(r, "forward")) - t_n * w * float(hv.cvt.efficiency(r, "reverse"))
+    return (e - (p_fw + hv.loss_coeff * 2 * e / j) - e_min) / e_cap, r / r_min
+
+
+def test_nlp_optimum_agrees_with_the_exact_model(hv, us06):
+    win = windows(us06, "microtrip")[1]
+    pv = preview(hv, us06, win)
+    lam = closed_loop.equivalent_value(hv, pv, US06_SOC0)
+    plan = NLPPlanner(hv).plan(pv, US06_SOE0, US06_SOC0, Terminal(US06_SOE0, 1.5 * lam, lam))
+    u = plan.controls
+    t_em, t_p, t_n = u[:, 0], u[:, 1], u[:, 2]
+    st = pv.stages
+    # torque balance, EM envelope, no motoring friction, and at most one CVT direction per step
+    assert np.all(t_em + t_p - t_n >= st.t_drs - 1e-3)
+    assert np.all(t_em <= pv.t_max_nm + 1e-6)
+    motoring = st.mode == hv_dp.MODE_MOTORING
+    assert np.all(np.abs((t_em + t_p - t_n - st.t_drs)[motoring]) < 0.05)
+    assert np.max(np.minimum(t_p, t_n)) < 0.5
+    soe_exact = [US06_SOE0]
+    for k in range(pv.n):
+        nxt, r_rel = _exact_step(hv, plan.soe[k], t_p[k], t_n[k], st.w_drs[k])
+        soe_exact.append(nxt)
+        if r_rel < 0.999:   # clutch A cannot close: no absorbing, delivering only the slip assist
+            assert t_n[k] < 0.03 * hv.clutch_a_max_nm
+            assert t_p[k] <= max(st.t_drs[k] - pv.t_max_nm[k], 0.0) + 0.03 * hv.clutch_a_max_nm
+    step_err = np.abs(np.array(soe_exact[1:]) - plan.soe[1:])
+    assert step_err.max() < 5e-4                      # per step, in SOE units
+    assert abs(np.sum(np.array(soe_exact[1:]) - plan.soe[1:])) < 3e-3
+
+
+def test_policy_plan_reads_the_policy_by_nearest_neighbour(hv):
+    cyc = load_cycle("builtin:ece15")
+    settings = hv_dp.Settings(dt_s=1.0)
+    _, data, _, _ = hv_dp.build(hv, cyc, np.full(cyc.steps(1.0)["v_mps"].size, 0.9), settings)
+    k = int(np.flatnonzero(data[:, hv_dp.C_MODE] == hv_dp.MODE_MOTORING)[5])
+    grid = np.linspace(0, 1, 11)
+    policy = np.full((data.shape[0], 11), -1, dtype=np.int32)
+    policy[k, 3] = 0
+    policy[k, 4] = 6
+    plan = PolicyPlan(0.0, 1.0, 0.0, policy, grid, data)
+    assert plan.command(k + 0.95, 0.41, 100.0) == (min(5 * 2.0, data[k, hv_dp.C_TMAX]), 1.0)   # grid point 4
+    assert plan.command(k + 0.05, 0.34, 100.0) == (EM_ALL, 1.0)                                # 3: clutch open
+    assert plan.command(k, 0.9, 100.0)[0] == min(10.0, data[k, hv_dp.C_TMAX])                  # nearest feasible
+
+
+def test_terminal_value_is_piecewise_linear_and_balance_is_stiff():
+    t = Terminal(0.4, 3.0, 1.0)
+    assert t.cost(np.array([0.3, 0.4, 0.6])) == pytest.approx([0.3, 0.0, -0.2])
+    b = Terminal.balance(0.4, TERMINAL_PENALTY)
+    assert b.cost(0.41) == pytest.approx(b.cost(0.39)) == pytest.approx(0.01 * TERMINAL_PENALTY)
+    with pytest.raises(ValueError):
+        Terminal(0.4, 1.0, 2.0)
+
+
+@pytest.fixture(scope="module")
+def us06_runs(hv, us06):
+    bench = run_benchmark(hv, us06, US06_SOC0, US06_SOE0, hv_dp.Settings(soe_step_pct=0.1, soc_iterations=1))
+    runs = {p.name: run(hv, us06, p, US06_SOE0, US06_SOC0) for p in (NLPPlanner(hv), DPPlanner(hv))}
+    return bench, runs
+
+
+def test_both_planners_drive_us06_close_to_the_benchmark(us06_runs):
+    bench, runs = us06_runs
+    for name, res in runs.items():
+        s = res.summary
+        assert s["n_fallbacks"] == 0 and s["n_microtrips"] == 5 and s["n_plans"] == 5
+        assert abs(s["audit_residual_rel"]) < 1e-9                       # the replayed energy audit closes
+        assert abs(s["delta_fw_soe_pct"]) < 1.5                           # eq 138 on the last micro-trip
+        gap = 100 * (s["energy_Wh_per_km"] / bench.summary["energy_Wh_per_km"] - 1)
+        assert -0.5 < gap < 1.5, (name, gap)                              # a causal plan cannot beat the DP by much
+        assert s["max_plan_time_s"] < 10
+
+
+def test_free_end_drains_the_flywheel_and_the_chosen_value_does_not(hv, us06, us06_runs):
+    """The thesis leaves intermediate micro-trips free: on US06 the flywheel is then too empty for the last launch."""
+    with pytest.raises(Exception, match="cannot follow the cycle"):
+        run(hv, us06, DPPlanner(hv), US06_SOE0, US06_SOC0, LoopSettings(value_below=0.0, value_above=0.0))
+    plans = us06_runs[1]["dp"].plans
+    assert min(p["soe_start"] for p in plans) > 0.4
+
+
+class _FlakyPlanner(DPPlanner):
+    name = "flaky"
+
+    def plan(self, pv, soe0, soc0, terminal):
+        if pv.window.start_s > 0 and not pv.window.last:
+            raise PlanFailed("Ipopt: Maximum_Iterations_Exceeded (test)")
+        return super().plan(pv, soe0, soc0, terminal)
+
+
+def test_planner_failures_fall_back_to_the_safe_rule_and_are_counted(hv, cycles_dir):
+    au = load_cycle("artemis_urban", cycles_dir)           # its EM alone can follow (US06's cannot)
+    res = run(hv, au, _FlakyPlanner(hv), 0.3, 0.8825)
+    sources = [p["source"] for p in res.plans]
+    assert sources[0] == "dp" and set(sources[1:-1]) == {"fallback"}
+    assert res.summary["n_fallbacks"] == sources.count("fallback") >= len(sources) - 2
+    assert "Maximum_Iterations" in res.plans[1]["reason"]
+    tr = res.trace
+    fb = (tr["t_s"] >= res.plans[1]["start_s"]) & (tr["t_s"] < res.plans[-1]["start_s"])
+    braking = fb & (tr["mode"] == hv_dp.MODE_BRAKING)
+    assert np.all(tr["p_into_fw_w"][braking] == 0)          # flywheel idle: no regeneration into it
+    assert abs(res.summary["audit_residual_rel"]) < 1e-9
+
+
+def test_mpc_cli_contract(tmp_path, cycles_dir):
+    out = tmp_path / "mpc"
+    r = run_cli("studies.mpc", "--cycles", "us06", "--planner", "dp", "--resolution-sweep", "0.7", "1.4",
+                "--benchmark-soe-step-pct", "0.5", "--cycles-dir", str(cycles_dir), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    row = s["cycles"]["us06"]["dp"]
+    for key in ("energy_Wh_per_km", "delta_fw_soe_pct", "gap_to_benchmark_pct", "compute_time_s",
+                "max_plan_time_s", "n_microtrips", "n_fallbacks", "rms_current_A", "charge_throughput_Ah",
+                "peak_c_rate", "time_above_2c_s"):
+        assert key in row
+    assert len(s["resolution_sweep"]["us06"]) == 2
+    for f in ("table21.csv", "table22.csv", "plans_us06_dp.csv", "fig82_resolution_vs_time_and_energy.png",
+              "fig83_soe_vs_benchmark.png", "fig84_em_torque_vs_benchmark.png"):
+        assert (out / f).stat().st_size > 0
+    bad = run_cli("studies.mpc", "--horizon", "soon", "--out", str(tmp_path / "bad"))
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "--horizon" in bad.stderr
