@@ -38,6 +38,17 @@ def run(main: Callable[[], int | None]) -> None:
     sys.exit(0 if status is None else int(status))
 
 
+def study_params(args, architecture: str | None = None, purpose: str = "this study"):
+    """The parameter set of ``--params`` with ``--set`` and ``--overlay`` applied; with ``architecture``, a set of
+    another architecture is a user error naming the option."""
+    from .params import load
+
+    params = load(args.params, sets=args.set, overlays=args.overlay)
+    if architecture is not None and params.architecture != architecture:
+        raise UserError(f"--params {args.params}: {purpose} needs a parameter set of architecture '{architecture}'")
+    return params
+
+
 def study_parser(study: str, description: str, default_params: str) -> ArgumentParser:
     """Parser with the options every study shares: --out, --cycles-dir, --params, --set, --overlay."""
     ap = ArgumentParser(prog=f"python -m studies.{study}", description=description)

@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fwbev_ocp.cli import Progress, run, study_parser  # noqa: E402
+from fwbev_ocp.cli import Progress, run, study_params, study_parser  # noqa: E402
 from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
 from fwbev_ocp.errors import UserError  # noqa: E402
 from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # noqa: E402
@@ -140,9 +140,7 @@ def main() -> None:
             raise UserError(f"--start-soe-pct {args.start_soe_pct!r}: a number in [0, 100] or 'sweep'") from None
         if not 0 <= soe0 <= 1:
             raise UserError(f"--start-soe-pct {args.start_soe_pct}: allowed range [0, 100]")
-    params = load_params(args.params, sets=args.set, overlays=args.overlay)
-    if params.architecture != "hv":
-        raise UserError(f"--params {args.params}: the benchmark needs a parameter set of architecture 'hv'")
+    params = study_params(args, "hv", "the benchmark")
     hv = HV(params, args.transmission)
     bev = BEV(load_params(args.bev_params))
     settings = Settings(dt_s=args.dt, soe_step_pct=args.soe_step_pct, em_torque_step_nm=args.em_torque_step_nm,

@@ -21,7 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from fwbev_ocp.cli import Progress, run, study_parser  # noqa: E402
+from fwbev_ocp.cli import Progress, run, study_params, study_parser  # noqa: E402
 from fwbev_ocp.control.closed_loop import LoopSettings  # noqa: E402
 from fwbev_ocp.control.closed_loop import run as run_loop  # noqa: E402
 from fwbev_ocp.control.dp_planner import DPPlanner, DPPlannerSettings  # noqa: E402
@@ -29,7 +29,6 @@ from fwbev_ocp.control.nlp import NLPPlanner, NLPSettings  # noqa: E402
 from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
 from fwbev_ocp.errors import UserError  # noqa: E402
 from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # noqa: E402
-from fwbev_ocp.params import load as load_params  # noqa: E402
 from fwbev_ocp.transmission.vehicle_cvt import TRANSMISSIONS  # noqa: E402
 from fwbev_ocp.vehicles.calibration import TABLE20  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
@@ -121,9 +120,7 @@ def main() -> None:
     for v in args.resolution_sweep:
         if not 0.05 <= v <= 10:
             raise UserError(f"--resolution-sweep {v}: allowed range [0.05, 10]")
-    params = load_params(args.params, sets=args.set, overlays=args.overlay)
-    if params.architecture != "hv":
-        raise UserError(f"--params {args.params}: the predictive controller needs a parameter set of architecture 'hv'")
+    params = study_params(args, "hv", "the predictive controller")
     hv = HV(params, args.transmission)
     planners = ["nlp", "dp"] if args.planner == "both" else [args.planner]
     cycles = {name: load_cycle(name, args.cycles_dir) for name in args.cycles}

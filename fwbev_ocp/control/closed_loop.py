@@ -78,13 +78,9 @@ def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarra
         return 0
     d_t = data_k[hv_dp.C_DT]
     if mode == hv_dp.MODE_MOTORING:
-        n_em = int(data_k[hv_dp.C_NEM])
-        if t_em_cmd == EM_ALL or t_em_cmd >= data_k[hv_dp.C_TDRS] and data_k[hv_dp.C_TDRS] <= data_k[hv_dp.C_TMAX]:
-            want = 0 if t_em_cmd == EM_ALL or t_em_cmd <= data_k[hv_dp.C_TDRS] + 0.5 * d_t else \
-                1 + int(round(t_em_cmd / d_t))
-        else:
-            want = 1 + int(round(t_em_cmd / d_t))
-        want = min(max(want, 0), n_em)
+        t_drs = data_k[hv_dp.C_TDRS]
+        em_alone = t_em_cmd == EM_ALL or t_drs <= min(t_em_cmd, data_k[hv_dp.C_TMAX]) and t_em_cmd <= t_drs + 0.5 * d_t
+        want = 0 if em_alone else min(max(1 + int(round(t_em_cmd / d_t)), 0), int(data_k[hv_dp.C_NEM]))
         order = [want] + [u for j in range(1, n_controls_k) for u in (want + j, want - j) if 0 <= u < n_controls_k]
     else:
         demand = -data_k[hv_dp.C_TDRS]
@@ -98,8 +94,8 @@ def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarra
     return -1
 
 
-def run(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float, settings: LoopSettings = LoopSettings(),
-        progress=None) -> LoopResult:
+def run(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
+        settings: LoopSettings = LoopSettings()) -> LoopResult:
     """Drive the cycle with the planner; returns the replayed trace, the summary and one record per plan."""
     plant = settings.plant
     n = cycle.steps(plant.dt_s)["v_mps"].size
@@ -142,8 +138,6 @@ def run(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float, settings: 
                           "planned_soe_end": float(plan.soe[-1]) if getattr(plan, "soe", None) is not None
                           else float("nan")})
             next_w += 1
-            if progress is not None and settings.horizon in ("microtrip", "full"):
-                progress(len(plans), len(wins))
         t_s = k * plant.dt_s
         w_k = st.w_drs[k]
         t_em_cmd, absorb = plan.command(t_s, float(soe[k]), w_k)

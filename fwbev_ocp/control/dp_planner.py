@@ -63,4 +63,4 @@ class DPPlanner:
         except Infeasible as exc:
             raise PlanFailed(f"DP: {exc}") from None
         return PolicyPlan(pv.window.start_s, s.dt_s, time.perf_counter() - t0, sol.policy, self.grid.values, data,
-                          soe=sol.x, charge_as=sol.total_cost)
+                          soe=sol.x)

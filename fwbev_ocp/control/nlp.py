@@ -8,27 +8,26 @@ from the safe rule (a new micro-trip).
 Per step k (demand T_drs,k and omega_drs,k from the preview, eqs 133-136):
 
 - controls: EM torque T_EM in [0, T_EM,max(omega)] while motoring (eq 141; the EM never generates), CVT torque
-  at the driveshaft as a delivering part T_p >= 0 and an absorbing part T_n >= 0, friction torque T_f in
-  [0, braking demand]; balance T_EM + T_p - T_n - T_f = T_drs (eq 133);
+  at the driveshaft as a delivering part T_p >= 0 and an absorbing part T_n >= 0; balance
+  T_EM + T_p - T_n >= T_drs (eq 133; a braking surplus goes to the friction brakes);
 - clutch A: T_p + T_n <= C g_k(E) + X_k and T_n <= C g_k(E), with C the clutch capacity, X_k the demand the EM
   cannot give while the clutch slips (hard launches), and g_k a logistic gate of the flywheel energy that is 1
   where the clutch can close (omega_drs >= r_min omega_FW, i.e. E <= E_eng,k = J (omega_drs / r_min)^2 / 2)
-  and 0 where it cannot (width ``gate_width_soe``, centred four widths inside);
+  and 0 where it cannot (width ``gate_width_soe``, centred ``gate_offset_widths`` widths inside);
 - CVT output speed max(omega_drs, r_min omega_FW) (smooth max: the clutch slips at r_min), ratio
   r = omega_out / omega_FW, flywheel power P_FW = T_p omega_out / eta_f(r) - T_n omega_drs eta_r(r) with the
   smooth efficiency fits of :mod:`.smooth` (eqs 129-130);
 - flywheel (eqs 123, 131-132 in energy form): E_k+1 = E_k - dt (P_FW + 2 c E_k / J), SOE in [0, 1] (eq 139);
-- battery (Rint, eqs 124-126): P_bat = P_EM(T_EM, omega) + P_aux <= P_max(SOC) (eq 142),
-  SOC_k+1 = SOC_k - dt i / (3600 Q).
+- battery (Rint, eqs 124-126): P_bat = P_EM(T_EM, omega) + P_aux <= P_max(SOC) (eq 142), with the SOC held at
+  its measured value over the window.
 
-Cost: battery charge sum(i dt) (eq 137) minus ``value`` x SOE_N (flywheel energy left, see
-:func:`fwbev_ocp.control.terminal_value`), plus, on the cycle's last window, a stiff exact penalty
-M |SOE_N - SOE_target| (eq 138; M as in the DP benchmark). The ratio-rate limit is left to the plant.
+Cost: battery charge sum(i dt) (eq 137) plus the window's end value (:class:`~.plan.Terminal`, piecewise linear
+in SOE_N around the target, through a surplus and a shortfall slack; on the cycle's last window the stiff
+penalty of eq 138). The ratio-rate limit is left to the plant.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
@@ -80,7 +79,6 @@ class NLPPlanner:
         self.eta_r = SmoothEfficiency(hv.cvt, "reverse")
         self.step = self.step_function()
         self.problems: dict[int, _Problem] = {}
-        self.build_time_s = 0.0
 
     def prepare(self, previews) -> None:
         """Build the solvers the run's windows need (the setup, before the run starts)."""
@@ -90,9 +88,7 @@ class NLPPlanner:
     def problem(self, m: int) -> "_Problem":
         n = horizon_size(m, self.exact_sizes)
         if n not in self.problems:
-            t0 = time.perf_counter()
             self.problems[n] = _Problem(self, n)
-            self.build_time_s += time.perf_counter() - t0
         return self.problems[n]
 
     def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
@@ -228,9 +224,8 @@ class _Problem:
         demand = np.maximum(-pv.stages.t_drs, 0.0)
         absorb = np.where(demand > 0, np.clip(u[:, 2] / np.maximum(demand, 1e-9), 0.0, 1.0), 1.0)
         soe = x[self._isoe][:m + 1].copy()
-        charge = float(np.sum(np.asarray(self.step.map(n)(x[iu].reshape(n, NU).T, x[self._isoe][:n], par)[2])))
         plan = TrajectoryPlan(pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, u[:, 0].copy(), absorb,
-                              soe, self.hv.e_cap_j, self.s.feedback_tau_s, charge)
+                              soe, self.hv.e_cap_j, self.s.feedback_tau_s)
         plan.controls = u
         plan.iterations = int(stats["iter_count"])
         return plan

@@ -81,11 +81,10 @@ class TrajectoryPlan(Plan):
 
     source = "nlp"
 
-    def __init__(self, start_s, dt_s, plan_time_s, t_em_nm, absorb, soe, e_cap_j, tau_s=2.0, charge_as=np.nan):
+    def __init__(self, start_s, dt_s, plan_time_s, t_em_nm, absorb, soe, e_cap_j, tau_s=2.0):
         super().__init__(start_s, dt_s, t_em_nm.size, plan_time_s)
         self.t_em_nm, self.absorb, self.soe = t_em_nm, absorb, soe
         self.e_cap_j, self.tau_s = e_cap_j, tau_s
-        self.charge_as = charge_as
 
     def planned_soe(self, t_s: float) -> float:
         x = (t_s - self.start_s) / self.dt_s
@@ -104,11 +103,10 @@ class PolicyPlan(Plan):
 
     source = "dp"
 
-    def __init__(self, start_s, dt_s, plan_time_s, policy, grid_values, stage_data, soe=None, charge_as=np.nan):
+    def __init__(self, start_s, dt_s, plan_time_s, policy, grid_values, stage_data, soe=None):
         super().__init__(start_s, dt_s, policy.shape[0], plan_time_s)
         self.policy, self.grid, self.data = policy, grid_values, stage_data
         self.soe = soe
-        self.charge_as = charge_as
         self._step = grid_values[1] - grid_values[0]
 
     def control(self, j: int, soe: float) -> int:
