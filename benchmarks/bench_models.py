@@ -7,7 +7,6 @@ prints the median wall time per model and engine, and the ratio, and saves them 
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import time

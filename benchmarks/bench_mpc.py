@@ -9,7 +9,6 @@ compilation: once per vehicle software) and the energy gap to the DP benchmark; 
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import time
@@ -23,10 +22,8 @@ from fwbev_ocp.control.nlp import NLPPlanner  # noqa: E402
 from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
 from fwbev_ocp.io import atomic_write_json  # noqa: E402
 from fwbev_ocp.params import load  # noqa: E402
-from fwbev_ocp.vehicles.calibration import TABLE20  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
-from fwbev_ocp.vehicles.hv_benchmark import run_benchmark  # noqa: E402
-from fwbev_ocp.vehicles.hv_dp import Settings  # noqa: E402
+from fwbev_ocp.vehicles.hv_benchmark import start_state  # noqa: E402
 
 
 def main() -> None:
@@ -40,9 +37,7 @@ def main() -> None:
     out = {"machine_note": "2-core machine; timings vary by up to ~50 % between runs", "cycles": {}}
     for name in args.cycles:
         cycle = load_cycle(name)
-        soc0 = TABLE20.get(name, {}).get("soc_start", 0.9)
-        bench = run_benchmark(hv, cycle, soc0, None, Settings(soe_step_pct=args.benchmark_soe_step_pct))
-        soe0 = bench.summary["start_soe_pct"] / 100
+        soc0, soe0, bench = start_state(hv, cycle, args.benchmark_soe_step_pct)
         e_ref = bench.summary["energy_Wh_per_km"]
         row = {"benchmark_Wh_per_km": e_ref, "start_soe_pct": 100 * soe0}
         cases = [("nlp", lambda: NLPPlanner(hv), "microtrip"), ("dp", lambda: DPPlanner(hv), "microtrip"),

@@ -30,10 +30,9 @@ from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
 from fwbev_ocp.errors import UserError  # noqa: E402
 from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # noqa: E402
 from fwbev_ocp.transmission.vehicle_cvt import TRANSMISSIONS  # noqa: E402
-from fwbev_ocp.vehicles.calibration import TABLE20  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
-from fwbev_ocp.vehicles.hv_benchmark import run_benchmark  # noqa: E402
-from fwbev_ocp.vehicles.hv_dp import Settings  # noqa: E402
+from fwbev_ocp.vehicles.hv_benchmark import start_state  # noqa: E402
+from fwbev_ocp.vehicles.trace_figures import compare_traces  # noqa: E402
 
 TABLE22_ROWS = ["start_soc_pct", "start_soe_pct", "delta_fw_soe_pct", "energy_Wh_per_km", "gap_to_benchmark_pct",
                 "battery_losses_Wh", "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct",
@@ -78,18 +77,8 @@ def figures(out: Path, results: dict, traces: dict, sweeps: dict) -> None:
         atomic_savefig(fig, out / "fig82_resolution_vs_time_and_energy.png")
     for fig_no, key, label, fname in ((83, "soe", "flywheel SOE [%]", "fig83_soe_vs_benchmark.png"),
                                       (84, "t_em_nm", "EM torque [Nm]", "fig84_em_torque_vs_benchmark.png")):
-        fig, axes = plt.subplots(len(traces), 1, figsize=(8, 2.6 * len(traces)), squeeze=False)
-        for ax, (name, trs) in zip(axes[:, 0], traces.items()):
-            for who, tr in trs.items():
-                y = 100 * tr[key] if key == "soe" else tr[key]
-                ax.plot(tr["t_s"], y, lw=0.7, label=who, color="k" if who == "benchmark" else None)
-            ax.set_ylabel(label)
-            ax.set_title(name)
-            ax.legend(fontsize=7, loc="upper right")
-        axes[-1, 0].set_xlabel("time [s]")
-        fig.suptitle(f"Fig. {fig_no}: benchmark vs predictive controller, {label.split(' [')[0]}")
-        fig.tight_layout()
-        atomic_savefig(fig, out / fname)
+        compare_traces(out / fname, traces, key, label,
+                       f"Fig. {fig_no}: benchmark vs predictive controller, {label.split(' [')[0]}", "benchmark")
 
 
 def main() -> None:
@@ -130,9 +119,7 @@ def main() -> None:
     progress = Progress(len(cycles) * (1 + len(planners) + len(sweep_steps)), "mpc")
     results, traces, sweeps, plan_rows = {}, {}, {}, {}
     for name, cycle in cycles.items():
-        soc0 = TABLE20.get(name, {}).get("soc_start", 0.9)
-        bench = run_benchmark(hv, cycle, soc0, None, Settings(soe_step_pct=args.benchmark_soe_step_pct))
-        soe0 = bench.summary["start_soe_pct"] / 100
+        soc0, soe0, bench = start_state(hv, cycle, args.benchmark_soe_step_pct)
         progress.step(f"{name} DP benchmark ({bench.timing_s:.1f} s, start SOE {100 * soe0:.0f} %)")
         results[name] = {"benchmark": bench.summary}
         traces[name] = {"benchmark": bench.trace}

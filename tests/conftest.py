@@ -22,3 +22,11 @@ def cycles_dir() -> Path:
 def shared_dir() -> Path:
     assert SHARED.is_dir(), f"shared data {SHARED} not found"
     return SHARED
+
+
+@pytest.fixture(scope="session")
+def hv():
+    """The flywheel hybrid of the default parameter set (shared by the hybrid's tests)."""
+    from fwbev_ocp.params import load
+    from fwbev_ocp.vehicles.hv import HV
+    return HV(load("hv"))

@@ -4,19 +4,12 @@ import numpy as np
 import pytest
 
 from fwbev_ocp.cycles import load as load_cycle
-from fwbev_ocp.params import load
 from fwbev_ocp.vehicles import hv_dp
-from fwbev_ocp.vehicles.hv import HV
 from fwbev_ocp.vehicles.hv_benchmark import run_benchmark, solve_once
 from helpers import run_cli
 
 COARSE = hv_dp.Settings(soe_step_pct=0.5, soc_iterations=1)
 MEDIUM = hv_dp.Settings(soe_step_pct=0.05, soc_iterations=1)
-
-
-@pytest.fixture(scope="module")
-def hv():
-    return HV(load("hv"))
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +25,7 @@ def test_cvt_efficiency_table_matches_the_model(hv):
     lim = hv.cvt.limits
     for r in rng.uniform(lim["r_min"], lim["r_max"], 200):
         for fwd, d in ((True, "forward"), (False, "reverse")):
-            assert hv_dp._eta(params, r, fwd) == pytest.approx(float(hv.cvt.efficiency(r, d)), abs=1e-4)
+            assert hv_dp.eta_cvt(params, r, fwd) == pytest.approx(float(hv.cvt.efficiency(r, d)), abs=1e-4)
 
 
 def test_charge_tables_match_the_casadi_models(hv, cycles_dir):

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from fwbev_ocp.control import closed_loop
+from fwbev_ocp.control import replan
 from fwbev_ocp.control.closed_loop import LoopSettings, run
 from fwbev_ocp.control.dp_planner import DPPlanner
 from fwbev_ocp.control.nlp import NLPPlanner
@@ -21,11 +21,6 @@ from fwbev_ocp.vehicles.hv_benchmark import TERMINAL_PENALTY, run_benchmark
 from helpers import run_cli
 
 US06_SOE0, US06_SOC0 = 0.5, 0.863
-
-
-@pytest.fixture(scope="module")
-def hv():
-    return HV(load("hv"))
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +60,7 @@ def _exact_step(hv, soe, t_p, t_n, w):
 def test_nlp_optimum_agrees_with_the_exact_model(hv, us06):
     win = windows(us06, "microtrip")[1]
     pv = preview(hv, us06, win)
-    lam = closed_loop.equivalent_value(hv, pv, US06_SOC0)
+    lam = replan.equivalent_value(hv, pv, US06_SOC0)
     plan = NLPPlanner(hv).plan(pv, US06_SOE0, US06_SOC0, Terminal(US06_SOE0, 1.5 * lam, lam))
     u = plan.controls
     t_em, t_p, t_n = u[:, 0], u[:, 1], u[:, 2]

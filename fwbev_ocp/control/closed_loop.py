@@ -11,20 +11,12 @@ speed, it then cannot engage until the vehicle is fast enough). The resulting SO
 sequence are replayed by ``hv_dp.replay``, so every figure of the summary comes from the same code as the
 benchmark's.
 
-End value of a window that does not end the cycle (the thesis leaves the end free; we do not): the flywheel
-energy left is worth its battery-charge equivalent, ``lambda = E_cap eta_CVT / (eta_EM V_OC)`` As per unit SOE
-(a unit of SOE, delivered through the CVT at its mean forward efficiency, saves the EM's mechanical work at the
-window's mean EM efficiency, drawn at the open-circuit voltage), valued ``value_above`` lambda above the cycle's
-start SOE and ``value_below`` lambda below it. Below the start SOE a shortfall costs more than a surplus earns:
-the controller drifts back towards the start SOE, which it needs for the next launch it cannot see (with a free
-end, US06's second micro-trip ends with the flywheel too empty for the last acceleration). The last window
-enforces eq 138 (the benchmark's stiff penalty).
+End values, previews and fallbacks: :class:`.replan.Replanner` (shared with the forward simulation).
 """
 
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,10 +25,10 @@ from ..cycles import DriveCycle, split
 from ..errors import UserError
 from ..vehicles import hv_dp
 from ..vehicles.hv import HV
-from ..vehicles.hv_benchmark import TERMINAL_PENALTY, hv_summary
+from ..vehicles.hv_benchmark import hv_summary
 from ..vehicles.metrics import battery_stress
-from .plan import EM_ALL, FallbackPlan, PlanFailed, Terminal
-from .preview import Preview, preview, windows
+from .plan import EM_ALL
+from .replan import Replanner
 
 
 @dataclass
@@ -53,21 +45,6 @@ class LoopResult:
     trace: dict
     audit: dict
     plans: list
-
-
-def equivalent_value(hv: HV, pv: Preview, soc: float) -> float:
-    """lambda [As per unit SOE] of the module docstring, from the window's preview and the measured SOC."""
-    st = pv.stages
-    ok = (st.mode == hv_dp.MODE_MOTORING) & (st.t_drs <= pv.t_max_nm) & (st.w_drs > 0)
-    if ok.any():
-        p_em = hv.em(st.t_drs[ok], st.w_drs[ok])[0]
-        eta_em = float(np.sum(st.t_drs[ok] * st.w_drs[ok]) / np.sum(p_em))
-    else:
-        eta_em = 0.9
-    lim = hv.cvt.limits
-    eta_cvt = float(np.mean(hv.cvt.efficiency(np.linspace(lim["r_min"], lim["r_max"], 201), "forward")))
-    v_oc = float(hv.rint.named(soc=soc, p_bat_w=0.0)["v_bat_v"])
-    return hv.e_cap_j * eta_cvt / (eta_em * v_oc)
 
 
 def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarray, n_controls_k: int,
@@ -100,45 +77,17 @@ def run(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
     plant = settings.plant
     n = cycle.steps(plant.dt_s)["v_mps"].size
     st, data, n_controls, params = hv_dp.build(hv, cycle, np.full(n, soc0), plant)
-    wins = windows(cycle, settings.horizon, planner.dt_s)
-    t_setup = time.perf_counter()
-    previews = {w.start_s: preview(hv, cycle, w, planner.dt_s) for w in wins}
-    planner.prepare(list(previews.values()))
-    setup_time_s = time.perf_counter() - t_setup
-    starts = [int(round(w.start_s / plant.dt_s)) for w in wins]
+    replanner = Replanner(hv, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below)
     soe = np.empty(n + 1)
     u_seq = np.empty(n, dtype=np.int64)
     soe[0] = soe0
     soc = soc0
-    plans = []
     plan = None
-    next_w = 0
     em_scalar, rint_scalar = hv.em.scalar, hv.rint.scalar
-    t_compute = 0.0
     for k in range(n):
-        if next_w < len(wins) and k >= starts[next_w]:
-            w = wins[next_w]
-            pv = previews[w.start_s]
-            if w.last:
-                terminal = Terminal.balance(soe0, TERMINAL_PENALTY)
-            else:
-                lam = equivalent_value(hv, pv, soc)
-                terminal = Terminal(soe0, settings.value_below * lam, settings.value_above * lam)
-            t0 = time.perf_counter()
-            reason = ""
-            try:
-                plan = planner.plan(pv, float(soe[k]), soc, terminal)
-            except PlanFailed as exc:
-                reason = str(exc)
-                plan = FallbackPlan(w.start_s, planner.dt_s, pv.n, time.perf_counter() - t0)
-            t_plan = time.perf_counter() - t0
-            t_compute += t_plan
-            plans.append({"start_s": w.start_s, "end_s": w.end_s, "steps": pv.n, "source": plan.source,
-                          "plan_time_s": t_plan, "soe_start": float(soe[k]), "reason": reason,
-                          "planned_soe_end": float(plan.soe[-1]) if getattr(plan, "soe", None) is not None
-                          else float("nan")})
-            next_w += 1
         t_s = k * plant.dt_s
+        if replanner.due(t_s):
+            plan = replanner.replan(float(soe[k]), soc)
         w_k = st.w_drs[k]
         t_em_cmd, absorb = plan.command(t_s, float(soe[k]), w_k)
         u = select_control(float(soe[k]), t_em_cmd, absorb, data[k], int(n_controls[k]), params)
@@ -153,14 +102,16 @@ def run(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
         soc += rint_scalar(soc, p_em + hv.p_aux_w)[4] * plant.dt_s
     trace = hv_dp.replay(hv, st, data, params, soe[:-1], u_seq, soc0)
     audit = hv_dp.hv_audit(trace)
+    summary = loop_summary(hv, cycle, trace, soc0, soe0, replanner)
+    summary["audit_residual_rel"] = audit["residual_rel"]
+    return LoopResult(summary, trace, audit, replanner.records)
+
+
+def loop_summary(hv: HV, cycle: DriveCycle, trace: dict, soc0: float, soe0: float, replanner: Replanner) -> dict:
+    """The benchmark's summary keys, battery stress, the SOE change and the planner's statistics."""
     summary = hv_summary(trace, soc0, soe0)
     summary.update(battery_stress(trace, hv.pack.capacity_ah))
-    times = [p["plan_time_s"] for p in plans]
-    summary.update({
-        "delta_fw_soe_pct": summary["final_soe_pct"] - summary["start_soe_pct"],
-        "compute_time_s": t_compute, "max_plan_time_s": max(times), "setup_time_s": setup_time_s,
-        "n_microtrips": len(split(cycle)),
-        "n_plans": len(plans), "n_fallbacks": sum(p["source"] == "fallback" for p in plans),
-        "audit_residual_rel": audit["residual_rel"],
-    })
-    return LoopResult(summary, trace, audit, plans)
+    summary["delta_fw_soe_pct"] = summary["final_soe_pct"] - summary["start_soe_pct"]
+    summary.update(replanner.stats())
+    summary["n_microtrips"] = len(split(cycle))
+    return summary

@@ -52,6 +52,12 @@ class DPPlanner:
 
     def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> PolicyPlan:
         t0 = time.perf_counter()
+        sol, data, _ = self.solution(pv, soe0, soc0, terminal)
+        return PolicyPlan(pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, sol.policy, self.grid.values,
+                          data, soe=sol.x)
+
+    def solution(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
+        """The DP solution of the window with its stage data and step constants (``hv_dp.build``)."""
         s = self.s
         settings = hv_dp.Settings(dt_s=s.dt_s, soe_step_pct=s.soe_step_pct, em_torque_step_nm=s.em_torque_step_nm,
                                   store="float64", prune=False)
@@ -62,5 +68,4 @@ class DPPlanner:
             sol = prob.solve(soe0, terminal.cost(self.grid.values))
         except Infeasible as exc:
             raise PlanFailed(f"DP: {exc}") from None
-        return PolicyPlan(pv.window.start_s, s.dt_s, time.perf_counter() - t0, sol.policy, self.grid.values, data,
-                          soe=sol.x)
+        return sol, data, params

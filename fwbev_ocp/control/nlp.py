@@ -36,6 +36,7 @@ import numpy as np
 
 from ..vehicles import hv_dp
 from ..vehicles.hv import HV
+from .dp_planner import DPPlanner, DPPlannerSettings
 from .plan import PlanFailed, Terminal, TrajectoryPlan
 from .preview import Preview
 from .smooth import SmoothEfficiency, logistic, smooth_max
@@ -59,6 +60,8 @@ class NLPSettings:
     linear_solver: str = "mumps"
     expand: bool = False
     hessian: str = "exact"
+    seed: str = "dp"                 # initial guess of a new micro-trip: "dp" (coarse DP planner) or "safe"
+    seed_soe_step_pct: float = 2.0
 
 
 def horizon_size(m: int, exact: bool) -> int:
@@ -79,11 +82,17 @@ class NLPPlanner:
         self.eta_r = SmoothEfficiency(hv.cvt, "reverse")
         self.step = self.step_function()
         self.problems: dict[int, _Problem] = {}
+        if settings.seed not in ("dp", "safe"):
+            raise ValueError(f"NLPSettings.seed {settings.seed!r}: 'dp' or 'safe'")
+        self.seeder = DPPlanner(hv, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct)) \
+            if settings.seed == "dp" else None
 
     def prepare(self, previews) -> None:
         """Build the solvers the run's windows need (the setup, before the run starts)."""
         for m in sorted({pv.n for pv in previews}):
             self.problem(m)
+        if self.seeder is not None:
+            self.seeder.prepare(previews)
 
     def problem(self, m: int) -> "_Problem":
         n = horizon_size(m, self.exact_sizes)
@@ -93,7 +102,18 @@ class NLPPlanner:
 
     def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
         """Solve the window from (SOE, SOC); raises :class:`PlanFailed` if Ipopt does not converge."""
-        return self.problem(pv.n).solve(pv, soe0, soc0, terminal)
+        return self.problem(pv.n).solve(pv, soe0, soc0, terminal, self._seed(pv, soe0, soc0, terminal))
+
+    def _seed(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
+        """(T_EM, T_CVT, SOE) along the coarse DP plan of the window, or None (safe-rule guess)."""
+        if self.seeder is None:
+            return None
+        try:
+            sol, data, params = self.seeder.solution(pv, soe0, soc0, terminal)
+        except PlanFailed:
+            return None
+        out = np.array([hv_dp.flows(k, sol.x[k], int(sol.u[k]), data[k], params)[:4] for k in range(pv.n)])
+        return out[:, 2], out[:, 3], sol.x
 
     # ------------------------------------------------------------------ symbolic problem, built once
     def step_function(self) -> ca.Function:
@@ -183,17 +203,25 @@ class _Problem:
         ub_u[2, :m] = np.where(st.mode != hv_dp.MODE_STANDSTILL, clutch, 0.0)
         return par, ub_u / T_SCALE
 
-    def _guess(self, pv: Preview, soe0: float) -> np.ndarray:
-        """The safe rule as the initial guess: the EM all it can, the flywheel the rest, friction brakes."""
+    def _guess(self, pv: Preview, soe0: float, seed=None) -> np.ndarray:
+        """Initial guess: the seed's torques and SOE (a coarse DP plan), else the safe rule (the EM all it can,
+        the flywheel the rest, friction brakes)."""
         x = np.zeros(self._nx)
         st, m = pv.stages, pv.n
-        t_em = np.minimum(np.maximum(st.t_drs, 0.0), pv.t_max_nm)
+        if seed is None:
+            t_em = np.minimum(np.maximum(st.t_drs, 0.0), pv.t_max_nm)
+            t_cvt = np.maximum(st.t_drs - t_em, 0.0)
+            x[self._isoe] = soe0
+        else:
+            t_em, t_cvt, soe = seed
+            x[self._isoe[:m + 1]] = soe
+            x[self._isoe[m + 1:]] = soe[-1]
         x[self._iu[0, :m]] = t_em / T_SCALE
-        x[self._iu[1, :m]] = np.maximum(st.t_drs - t_em, 0.0) / T_SCALE
-        x[self._isoe] = soe0
+        x[self._iu[1, :m]] = np.maximum(t_cvt, 0.0) / T_SCALE
+        x[self._iu[2, :m]] = np.maximum(-t_cvt, 0.0) / T_SCALE
         return x
 
-    def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
+    def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal, seed=None) -> TrajectoryPlan:
         t0 = time.perf_counter()
         n, m = self.n, pv.n
         par, ub_u = self._arrays(pv, soc0)
@@ -204,7 +232,7 @@ class _Problem:
         ubx[self._isoe] = 1.0
         lbx[self._isoe[0]] = ubx[self._isoe[0]] = soe0
         ubx[self._islack] = np.inf
-        x0 = self._guess(pv, soe0)
+        x0 = self._guess(pv, soe0, seed)
         last = self._last
         if last is not None and 0 < pv.window.start_s - last[0] < m * self.s.dt_s:   # sliding window: shift
             shift = int(round((pv.window.start_s - last[0]) / self.s.dt_s))
@@ -228,4 +256,5 @@ class _Problem:
                               soe, self.hv.e_cap_j, self.s.feedback_tau_s)
         plan.controls = u
         plan.iterations = int(stats["iter_count"])
+        plan.objective = float(sol["f"])
         return plan

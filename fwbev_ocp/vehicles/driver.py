@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..cycles import DriveCycle
+
 
 @dataclass
 class PIDriver:
@@ -31,3 +33,25 @@ class PIDriver:
     def integrate(self, error_mps: float, dt_s: float, saturated: bool) -> None:
         if not saturated:
             self.integral_m += error_mps * dt_s
+
+
+class CycleReference:
+    """What the driver reads off the cycle at time t: target speed, its slope and the grade (linear in time)."""
+
+    def __init__(self, cycle: DriveCycle):
+        self.t_s = cycle.time_s - cycle.time_s[0]
+        self.v_mps = cycle.speed_mps
+        self.grade_pct = cycle.grade_or_zero()
+        self._seg = 0
+
+    def at(self, t_s: float) -> tuple[float, float, float]:
+        """(v_ref [m/s], dv_ref/dt [m/s2], grade [%]) at ``t_s``; calls must come in increasing time."""
+        t, seg = self.t_s, self._seg
+        while seg < len(t) - 2 and t_s >= t[seg + 1]:
+            seg += 1
+        self._seg = seg
+        span = t[seg + 1] - t[seg]
+        slope = (self.v_mps[seg + 1] - self.v_mps[seg]) / span
+        g = self.grade_pct
+        grade = g[seg] + (g[seg + 1] - g[seg]) * (t_s - t[seg]) / span
+        return float(self.v_mps[seg] + slope * (t_s - t[seg])), float(slope), float(grade)

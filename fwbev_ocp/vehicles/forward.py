@@ -24,7 +24,7 @@ import numpy as np
 
 from ..cycles import DriveCycle
 from .bev import BEV, em_torque_for_power
-from .driver import PIDriver
+from .driver import CycleReference, PIDriver
 
 
 def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: float = 0.9,
@@ -32,8 +32,7 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
                      full_load: bool = False, t_end_s: float | None = None) -> dict[str, np.ndarray]:
     """Simulate the vehicle following ``cycle`` (or, with ``full_load``, flooring the accelerator)."""
     driver = driver or PIDriver.for_mass(bev.m_equivalent_kg)
-    t_cycle, v_cycle = cycle.time_s - cycle.time_s[0], cycle.speed_mps
-    g_cycle = cycle.grade_or_zero()
+    reference = CycleReference(cycle)
     t_end = cycle.duration_s if t_end_s is None else t_end_s
     n = int(round(t_end / dt_s))
     r, ratio, eta = bev.wheel_radius_m, bev.fd_ratio, bev.fd_efficiency
@@ -48,15 +47,9 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
             "power_limited", "accel_pedal", "brake_pedal")
     rec = {k: [0.0] * n for k in keys}
     v, soc, v1, v2 = 0.0, float(soc0), 0.0, 0.0
-    seg = 0
     for k in range(n):
         t = k * dt_s
-        while seg < len(t_cycle) - 2 and t >= t_cycle[seg + 1]:
-            seg += 1
-        span = t_cycle[seg + 1] - t_cycle[seg]
-        slope = (v_cycle[seg + 1] - v_cycle[seg]) / span
-        v_ref = v_cycle[seg] + slope * (t - t_cycle[seg])
-        grade = g_cycle[seg] + (g_cycle[seg + 1] - g_cycle[seg]) * (t - t_cycle[seg]) / span
+        v_ref, slope, grade = reference.at(t)
         omega = v / r * ratio
         em0 = em(0.0, omega)
         t_max = em0[2]

@@ -23,6 +23,7 @@ from ..cycles import DriveCycle
 from ..errors import UserError
 from . import hv_dp
 from .hv import HV
+from .calibration import TABLE20
 from .metrics import battery_stress
 
 TERMINAL_PENALTY = 1e6   # As per unit SOE away from the start SOE (eq 138 as a stiff linear penalty)
@@ -105,6 +106,16 @@ def run_benchmark(hv: HV, cycle: DriveCycle, soc0: float, soe0: float | None, se
     return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
 
 
+def start_state(hv: HV, cycle: DriveCycle, soe_step_pct: float = 0.05,
+                soc0: float | None = None) -> tuple[float, float, HVResult]:
+    """(start SOC, start SOE, benchmark) for the controller studies: Table 20's start SOC of the cycle (0.9 for
+    other cycles) unless given, and the start SOE of the benchmark's sweep solved at ``soe_step_pct``."""
+    if soc0 is None:
+        soc0 = TABLE20.get(cycle.name, {}).get("soc_start", 0.9)
+    bench = run_benchmark(hv, cycle, soc0, None, hv_dp.Settings(soe_step_pct=soe_step_pct))
+    return soc0, bench.summary["start_soe_pct"] / 100, bench
+
+
 def hv_summary(trace: dict, soc0: float, soe0: float) -> dict:
     dt = trace["dt_s"]
 
@@ -113,7 +124,7 @@ def hv_summary(trace: dict, soc0: float, soe0: float) -> dict:
 
     distance_km = float(np.sum(trace["v_mps"] * dt) / 1e3)
     e_term, e_loss = wh(trace["p_bat_w"]), wh(trace["p_bat_loss_w"])
-    p_mech, p_em = trace["p_em_mech_w"], trace["p_em_w"]
+    p_mech = trace["p_em_mech_w"]
     em_out = wh(np.where(p_mech > 0, p_mech, 0.0))
     em_loss = wh(trace["p_em_loss_w"])
     p_fw = trace["p_fw_out_w"]

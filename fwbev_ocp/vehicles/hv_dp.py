@@ -39,9 +39,9 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from dp import DP, UniformGrid
 from ..cycles import DriveCycle
 from .hv import HV
+from .metrics import wheel_net_wh
 
 MODE_STANDSTILL, MODE_MOTORING, MODE_BRAKING = 0, 1, 2
 # stage_data columns
@@ -54,7 +54,8 @@ INF = np.inf
 
 
 @nb.njit(cache=True, inline="always")
-def _eta(params, r, forward):
+def eta_cvt(params, r, forward):
+    """CVT efficiency at variator ratio r from the table in ``params`` (linear; clamped to the ratio range)."""
     n = int(params[P_NTAB])
     lo, hi = params[P_RMIN], params[P_RMAX]
     s = (r - lo) / (hi - lo) * (n - 1)
@@ -122,7 +123,7 @@ def flows(k, soe, u, data, params):
         if t_clutch > params[P_CLUTCH]:
             return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
         w_out = w * params[P_RMIN]
-        p_fw = t_clutch * w_out / _eta(params, params[P_RMIN], True)
+        p_fw = t_clutch * w_out / eta_cvt(params, params[P_RMIN], True)
         p_slip = t_clutch * (w_out - w_drs)
         e_next = e - (p_fw + p_loss) * dt
         cost = data[C_AUX] if params[P_FWLAUNCH] != 0.0 else data[C_CTMAX]
@@ -135,7 +136,7 @@ def flows(k, soe, u, data, params):
     if abs(t_cvt) > params[P_CLUTCH] or cost == INF:
         return np.nan, INF, 0.0, 0.0, 0.0, 0.0, 0.0
     p_cvt = t_cvt * w_drs
-    p_fw = p_cvt / _eta(params, r, True) if p_cvt > 0.0 else p_cvt * _eta(params, r, False)
+    p_fw = p_cvt / eta_cvt(params, r, True) if p_cvt > 0.0 else p_cvt * eta_cvt(params, r, False)
     e_next = e - (p_fw + p_loss) * dt
     e_engage, e_lo, e_hi = _rate_window(params, data, r)
     if not _engaged_ok(e_next, e_engage, e_lo, e_hi):
@@ -168,8 +169,8 @@ def transition(k, soe, data, params, soe_next, cost):
         for u in range(1, nu):
             cost[u] = INF
         return
-    inv_eta_f_dt = dt / _eta(params, r, True)
-    eta_r_dt = _eta(params, r, False) * dt
+    inv_eta_f_dt = dt / eta_cvt(params, r, True)
+    eta_r_dt = eta_cvt(params, r, False) * dt
     inv_ecap = 1.0 / ecap
     p_loss_dt = e - e_coast
     clutch = params[P_CLUTCH]
@@ -284,13 +285,17 @@ def build(hv: HV, cycle: DriveCycle, soc: np.ndarray, settings: Settings):
     fw_launch = settings.launch == "flywheel"
     n_controls = np.where(st.mode == MODE_STANDSTILL, 1,
                           np.where(st.mode == MODE_MOTORING, n_em + 1, 1 + n_brake)).astype(int)
+    return st, data, n_controls, plant_params(hv, settings.dt_s, fw_launch)
+
+
+def plant_params(hv: HV, dt_s: float, fw_launch: bool = False) -> np.ndarray:
+    """The step model's constants (``P_*`` entries) and the CVT efficiency tables of both directions."""
     lim = hv.cvt.limits
     r_tab = np.linspace(lim["r_min"], lim["r_max"], ETA_TABLE_N)
-    params = np.concatenate([[settings.dt_s, hv.fw["inertia_kgm2"], hv.e_min_j, hv.e_cap_j, hv.loss_coeff,
-                              lim["r_min"], lim["r_max"], hv.ratio_rate_per_s,
-                              hv.clutch_a_max_nm, float(fw_launch), ETA_TABLE_N],
-                             hv.cvt.efficiency(r_tab, "forward"), hv.cvt.efficiency(r_tab, "reverse")])
-    return st, data, n_controls, params
+    return np.concatenate([[dt_s, hv.fw["inertia_kgm2"], hv.e_min_j, hv.e_cap_j, hv.loss_coeff,
+                            lim["r_min"], lim["r_max"], hv.ratio_rate_per_s,
+                            hv.clutch_a_max_nm, float(fw_launch), ETA_TABLE_N],
+                           hv.cvt.efficiency(r_tab, "forward"), hv.cvt.efficiency(r_tab, "reverse")])
 
 
 def replay(hv: HV, st: Stages, data: np.ndarray, params: np.ndarray, soe: np.ndarray, u: np.ndarray,
@@ -351,13 +356,17 @@ def replay(hv: HV, st: Stages, data: np.ndarray, params: np.ndarray, soe: np.nda
 
 
 def hv_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
-    """chemistry = net wheel + gear + EM + CVT + flywheel + clutch + friction + battery + aux + change of E_FW."""
+    """chemistry = net wheel + gear + EM + CVT + flywheel + clutch + friction + battery + aux + change of E_FW.
+
+    The net wheel energy of a forward trace is the change of kinetic energy plus the road losses
+    (:func:`~fwbev_ocp.vehicles.metrics.wheel_net_wh`), so the audit also checks the time integration.
+    """
     dt = trace["dt_s"]
 
     def wh(p):
         return float(np.sum(p * dt) / 3600.0)
 
-    terms = {"wheel_net_Wh": wh(trace["p_whl_w"]), "gear_Wh": wh(trace["p_gear_loss_w"]),
+    terms = {"wheel_net_Wh": wheel_net_wh(trace), "gear_Wh": wh(trace["p_gear_loss_w"]),
              "em_Wh": wh(trace["p_em_loss_w"]), "cvt_Wh": wh(trace["p_cvt_loss_w"]),
              "fw_Wh": wh(trace["p_fw_loss_w"]), "clutch_Wh": wh(trace["p_slip_w"]),
              "friction_Wh": -wh(trace["p_friction_w"]), "battery_Wh": wh(trace["p_bat_loss_w"]),

@@ -86,6 +86,15 @@ def battery_stress(trace: dict[str, np.ndarray], capacity_ah: float) -> dict[str
             "time_above_2c_s": float(np.sum(dt[np.abs(i) > 2.0 * capacity_ah]))}
 
 
+def wheel_net_wh(trace: dict[str, np.ndarray]) -> float:
+    """Net wheel energy: traction less braking demand (backward), or kinetic energy change + road losses (a
+    forward trace, with ``p_road_w`` and ``kinetic_Wh``: the wheel energy from physics, not from the powertrain)."""
+    dt = trace["dt_s"]
+    if "p_road_w" in trace:
+        return _wh(trace["p_road_w"], dt) + float(trace["kinetic_Wh"])
+    return _wh(trace["p_whl_w"] - trace.get("p_shortfall_w", 0.0), dt)
+
+
 def energy_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     """Energy from the chemistry against the wheel energy plus every loss.
 
@@ -98,12 +107,8 @@ def energy_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     """
     dt = trace["dt_s"]
     chem = _wh(trace["p_chem_w"], dt)
-    if "p_road_w" in trace:   # forward model: the wheel energy from physics, not from the powertrain
-        wheel = _wh(trace["p_road_w"], dt) + float(trace["kinetic_Wh"])
-    else:
-        wheel = _wh(trace["p_whl_w"] - trace.get("p_shortfall_w", 0.0), dt)
     terms = {
-        "wheel_net_Wh": wheel,
+        "wheel_net_Wh": wheel_net_wh(trace),
         "gear_Wh": _wh(trace["p_gear_loss_w"], dt),
         "em_Wh": _wh(trace["p_em_loss_w"], dt),
         "battery_Wh": _wh(trace["p_bat_loss_w"], dt),

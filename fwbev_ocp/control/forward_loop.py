@@ -1,0 +1,89 @@
+"""Forward simulation of the hybrid under the predictive controller (thesis 6.5-6.6, Table 23).
+
+Driver (:class:`~fwbev_ocp.vehicles.driver.PIDriver` on the cycle), controller (:class:`.replan.Replanner` at
+each micro-trip start from the measured SOE and SOC, then :class:`.torque_split.TorqueSplit` every step) and
+plant (:class:`~fwbev_ocp.vehicles.hv_forward.HVForwardPlant`) are separate parts joined here, one step at a
+time. The planner sees the cycle ahead as in the backward closed loop (the preview of the route); it does not
+see the driver's deviations from it, which only the feedback of the plan (NLP: SOE correction of the EM torque;
+DP: the policy over SOE) and the measured state at the next re-plan take care of.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..cycles import DriveCycle
+from ..vehicles import hv_dp
+from ..vehicles.driver import CycleReference, PIDriver
+from ..vehicles.forward import tracking_error
+from ..vehicles.hv import HV
+from ..vehicles.hv_forward import RECORD_KEYS, HVForwardPlant
+from .closed_loop import LoopResult, loop_summary
+from .replan import Replanner
+from .torque_split import TorqueSplit
+
+
+@dataclass
+class ForwardSettings:
+    horizon: str | float = "microtrip"
+    value_above: float = 1.0
+    value_below: float = 1.5
+    dt_s: float = 0.01
+    sync_tolerance: float = 0.005
+    battery_model: str = "two_rc"
+
+
+def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
+                settings: ForwardSettings = ForwardSettings()) -> LoopResult:
+    """Drive ``cycle`` in the forward model; the summary has the backward loop's keys plus driver tracking."""
+    dt = settings.dt_s
+    n = int(round(cycle.duration_s / dt))
+    replanner = Replanner(hv, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below)
+    plant = HVForwardPlant(hv, soe0, soc0, dt, settings.sync_tolerance, settings.battery_model)
+    split = TorqueSplit(hv)
+    driver = PIDriver.for_mass(hv.m_equivalent_kg)
+    reference = CycleReference(cycle)
+    road = hv.road_load.scalar
+    rec = {key: np.zeros(n) for key in RECORD_KEYS}
+    plan = None
+    for k in range(n):
+        t = k * dt
+        v_ref, slope, grade = reference.at(t)
+        m = plant.measure(t)
+        if replanner.due(t):
+            plan = replanner.replan(m.soe, m.soc)
+        error = v_ref - m.v_mps
+        f_cmd = driver.command_n(road(v_ref, slope, grade)[0], error)
+        saturated = plant.step(split.actuate(f_cmd, m, plan), grade, rec, k)
+        driver.integrate(error, dt, saturated)
+        rec["t_s"][k], rec["v_ref_mps"][k] = t, v_ref
+    trace = forward_trace(hv, plant, rec)
+    audit = hv_dp.hv_audit(trace)
+    summary = loop_summary(hv, cycle, trace, soc0, soe0, replanner)
+    summary.update(tracking_error(trace))
+    summary["audit_residual_rel"] = audit["residual_rel"]
+    summary["n_steps_power_limited"] = int(np.sum(trace["power_limited"]))
+    return LoopResult(summary, trace, audit, replanner.records)
+
+
+def forward_trace(hv: HV, plant: HVForwardPlant, rec: dict) -> dict:
+    """The recorded steps with the totals the summary and the audit need."""
+    trace = dict(rec)
+    n = trace["t_s"].size
+    for key in ("power_limited", "em_limited"):
+        trace[key] = trace[key].astype(bool)
+    t_cvt, p_fw = trace["t_cvt_nm"], trace["p_fw_out_w"]
+    motoring = trace["t_dem_nm"] >= 0
+    trace.update({
+        "dt_s": np.full(n, plant.dt), "p_aux_w": np.full(n, hv.p_aux_w),
+        "engaged": (trace["clutch_a"] == 1).astype(float),
+        "p_into_fw_w": np.where(p_fw < 0, -p_fw, 0.0),
+        "p_em_to_fw_w": np.where(motoring & (t_cvt < 0), -p_fw, 0.0),
+        "soc_end": np.array(plant.soc), "e_fw_start_j": np.array(plant.e_fw_start_j),
+        "e_fw_end_j": np.array(plant.energy_fw_j()),
+        "kinetic_Wh": np.array((plant.kinetic_j() - plant.ke_start_j) / 3600.0),
+        "feasible": np.ones(n), "regen_active": np.zeros(n, dtype=bool),
+    })
+    return trace

@@ -1,0 +1,63 @@
+"""The forward controller's real-time law (thesis 6.5, Fig. 86): driver demand + plan -> actuator commands.
+
+Each step the driver's wheel-force command becomes a driveshaft torque demand (eqs 135-136 inverted), and the
+current plan's command ``(t_em_nm, absorb)`` (:mod:`.plan`: the NLP's EM torque with its SOE feedback, or the
+DP policy u(t, SOE) by nearest neighbour) is applied to the measured state:
+
+- standstill (v = 0, no traction asked): clutch A open, brakes hold;
+- traction, clutch A engageable (synchronised, ratio in range and within its rate): the EM gives the planned
+  torque (``EM_ALL``: all the demand up to its envelope), the CVT the rest, T_CVT = T_dem - T_EM (eq 133;
+  negative: the EM charges the flywheel); the flywheel delivers only above SOE 0 and absorbs only below SOE 1,
+  clutch A carries at most its capacity, and it is closed only while the CVT carries torque;
+- traction, not engageable: the EM alone; where the demand exceeds its envelope at low speed, clutch A slips
+  with the CVT output at r_min omega_FW and carries the excess (the backward model's launch assist);
+- braking: the EM idles (it never generates in the hybrid, as in the backward model); engageable and below
+  SOE 1, the flywheel absorbs the planned share of the demand through the CVT; friction brakes take the rest.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..vehicles.hv import HV
+from ..vehicles.hv_forward import ENGAGED, OPEN, SLIP, Actuation, Measurement
+from .plan import EM_ALL, Plan
+
+
+class TorqueSplit:
+    def __init__(self, hv: HV):
+        self.k_drs = hv.fd_ratio / hv.wheel_radius_m
+        self.eta_fd = hv.fd_efficiency
+        self.clutch_max_nm = hv.clutch_a_max_nm
+        self.r_min = hv.cvt.limits["r_min"]
+
+    def demand_nm(self, f_cmd_n: float) -> float:
+        """Driveshaft torque for a wheel-force command (eq 135 inverted when driving, eq 136 when braking)."""
+        return f_cmd_n / (self.k_drs * self.eta_fd) if f_cmd_n >= 0 else f_cmd_n * self.eta_fd / self.k_drs
+
+    def actuate(self, f_cmd_n: float, m: Measurement, plan: Plan) -> Actuation:
+        t_dem = self.demand_nm(f_cmd_n)
+        if m.v_mps <= 0.0 and t_dem <= 0.0:
+            return Actuation(0.0, 0.0, OPEN, 0.0, t_dem)
+        t_em_cmd, absorb = plan.command(m.t_s, m.soe, m.omega_drs_rad_s)
+        cap = self.clutch_max_nm
+        if t_dem >= 0.0:
+            t_em_all = min(t_dem, m.t_max_nm)
+            if m.engageable:
+                t_em = t_em_all if t_em_cmd == EM_ALL else min(max(t_em_cmd, 0.0), m.t_max_nm)
+                t_cvt = t_dem - t_em
+                if (t_cvt > 0 and m.soe <= 0.0) or (t_cvt < 0 and m.soe >= 1.0):
+                    t_em = t_em_all
+                    t_cvt = t_dem - t_em if m.soe > 0.0 else 0.0
+                t_cvt = min(max(t_cvt, -cap), cap)
+                return Actuation(t_em, t_cvt, ENGAGED if t_cvt != 0.0 else OPEN, 0.0, t_dem)
+            excess = t_dem - t_em_all
+            slip_ok = m.soe > 0.0 and m.omega_drs_rad_s < self.r_min * m.omega_fw_rad_s
+            if excess > 0.0 and slip_ok:
+                return Actuation(t_em_all, min(excess, cap), SLIP, 0.0, t_dem)
+            return Actuation(t_em_all, 0.0, OPEN, 0.0, t_dem)
+        demand = -t_dem
+        t_cvt = -min(absorb * demand, cap) if m.engageable and m.soe < 1.0 and math.isfinite(absorb) else 0.0
+        # friction takes the rest of the wheel braking force (the CVT's share reaches the wheels through eq 136)
+        f_friction = -f_cmd_n + t_cvt * self.k_drs / self.eta_fd
+        return Actuation(0.0, t_cvt, ENGAGED if t_cvt != 0.0 else OPEN, max(f_friction, 0.0), t_dem)
