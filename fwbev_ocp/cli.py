@@ -61,6 +61,23 @@ def study_parser(study: str, description: str, default_params: str) -> ArgumentP
     return ap
 
 
+def bounded(lo: float, hi: float, kind=float):
+    """An argparse ``type`` that converts with ``kind`` and accepts values in [lo, hi] (the message names the
+    range; argparse adds the option's name)."""
+
+    def convert(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if kind is int else 'a number'}") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{text}: allowed range [{lo:g}, {hi:g}]")
+        return value
+
+    convert.__name__ = kind.__name__
+    return convert
+
+
 class Progress:
     """One line per finished item on stderr: ``[k/n] label (elapsed s)``."""
 

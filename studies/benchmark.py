@@ -20,9 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fwbev_ocp.cli import Progress, run, study_params, study_parser  # noqa: E402
+from fwbev_ocp.cli import Progress, bounded, run, study_params, study_parser  # noqa: E402
 from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
-from fwbev_ocp.errors import UserError  # noqa: E402
 from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # noqa: E402
 from fwbev_ocp.params import load as load_params  # noqa: E402
 from fwbev_ocp.transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS  # noqa: E402
@@ -34,6 +33,14 @@ from fwbev_ocp.vehicles.hv_benchmark import bev_summary, run_benchmark  # noqa: 
 from fwbev_ocp.vehicles.hv_dp import Settings  # noqa: E402
 from fwbev_ocp.vehicles.metrics import battery_stress  # noqa: E402
 from fwbev_ocp.vehicles.metrics import summary as bev_metrics  # noqa: E402
+from fwbev_ocp.sweep.metrics import ANY, CYCLE  # noqa: E402
+from fwbev_ocp.vehicles.hv_benchmark import BENCHMARK_KEYS, SUMMARY_KEYS  # noqa: E402
+from fwbev_ocp.vehicles.metrics import BATTERY_STRESS_KEYS  # noqa: E402
+
+#: what summary.json holds (metric paths for studies.sweep)
+METRICS = [("cycles", CYCLE, "hv", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS),
+           ("cycles", CYCLE, "bev", SUMMARY_KEYS + BATTERY_STRESS_KEYS), ("cycles", CYCLE, "hv_vs_bev_energy_pct"),
+           ("timing_s", CYCLE), ("explorations", ANY, CYCLE, ANY)]
 
 TABLE20_ROWS = ["start_soc_pct", "start_soe_pct", "motoring_energy_Wh", "cycle_energy_Wh", "battery_losses_Wh",
                 "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct", "cvt_losses_Wh",
@@ -107,45 +114,53 @@ def figures(out: Path, results: dict, traces: dict, sweeps: dict) -> None:
     atomic_savefig(fig, out / "fig81_energy_economy.png")
 
 
-def main() -> None:
+def start_soe_arg(text: str):
+    """``--start-soe-pct``: a number in [0, 100] or 'sweep'."""
+    if text == "sweep":
+        return text
+    return bounded(0.0, 100.0)(text)
+
+
+def parse(argv: list[str] | None = None):
     ap = study_parser("benchmark", __doc__.split("\n")[0], "hv")
     ap.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])
-    ap.add_argument("--dt", type=float, default=0.1, help="time step [s] (default 0.1)")
-    ap.add_argument("--soe-step-pct", type=float, default=0.005, help="SOE grid step [%%] (default 0.005)")
-    ap.add_argument("--em-torque-step-nm", type=float, default=2.0, help="EM torque step [Nm] (default 2)")
+    ap.add_argument("--dt", type=bounded(0.01, 1.0), default=0.1, help="time step [s] (default 0.1)")
+    ap.add_argument("--soe-step-pct", type=bounded(0.001, 10.0), default=0.005,
+                    help="SOE grid step [%%] (default 0.005)")
+    ap.add_argument("--em-torque-step-nm", type=bounded(0.1, 50.0), default=2.0, help="EM torque step [Nm] (default 2)")
     ap.add_argument("--transmission", choices=sorted(TRANSMISSIONS), default="oc3")
     ap.add_argument("--launch", choices=("em", "flywheel"), default="em")
-    ap.add_argument("--start-soe-pct", default="sweep", help="start SOE in %% or 'sweep' (default sweep)")
-    ap.add_argument("--soc-start", type=float, default=None,
+    ap.add_argument("--start-soe-pct", type=start_soe_arg, default="sweep",
+                    help="start SOE in %% or 'sweep' (default sweep)")
+    ap.add_argument("--soc-start", type=bounded(0.05, 1.0), default=None,
                     help="start SOC 0..1 (default: Table 20's for its cycles, 0.9 otherwise)")
-    ap.add_argument("--soc-iterations", type=int, default=2, help="solves for the SOC fixed point (default 2)")
+    ap.add_argument("--grade-pct", type=bounded(-15.0, 15.0), default=None,
+                    help="constant road grade [%%] in place of the cycles' own (default: the cycles' grade)")
+    ap.add_argument("--soc-iterations", type=bounded(1, 10, int), default=2,
+                    help="solves for the SOC fixed point (default 2)")
     ap.add_argument("--bev-params", default="bev", help="parameter set of the BEV baseline (default bev)")
+    ap.add_argument("--bev-set", action="append", default=[], metavar="SET.section.key=VALUE",
+                    help="override one parameter of the BEV baseline (repeatable)")
     ap.add_argument("--compare-launch", action="store_true",
                     help="also solve with the flywheel launching through the slipping clutch (Fig. 78)")
     ap.add_argument("--compare-transmissions", action="store_true",
                     help="also solve with the thesis's three transmissions oc3, ic3, ic2dd (chapter 5.5)")
-    ap.add_argument("--explore-soe-step-pct", type=float, default=0.05,
+    ap.add_argument("--explore-soe-step-pct", type=bounded(0.001, 10.0), default=0.05,
                     help="SOE grid step of the comparison solves (default 0.05 %%)")
-    args = ap.parse_args()
-    if not 0.001 <= args.soe_step_pct <= 10:
-        raise UserError(f"--soe-step-pct {args.soe_step_pct}: allowed range [0.001, 10]")
-    if not 0.01 <= args.dt <= 1.0:
-        raise UserError(f"--dt {args.dt}: allowed range [0.01, 1]")
-    if args.start_soe_pct == "sweep":
-        soe0 = None
-    else:
-        try:
-            soe0 = float(args.start_soe_pct) / 100
-        except ValueError:
-            raise UserError(f"--start-soe-pct {args.start_soe_pct!r}: a number in [0, 100] or 'sweep'") from None
-        if not 0 <= soe0 <= 1:
-            raise UserError(f"--start-soe-pct {args.start_soe_pct}: allowed range [0, 100]")
+    return ap.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse(argv)
+    soe0 = None if args.start_soe_pct == "sweep" else args.start_soe_pct / 100
     params = study_params(args, "hv", "the benchmark")
     hv = HV(params, args.transmission)
-    bev = BEV(load_params(args.bev_params))
+    bev = BEV(load_params(args.bev_params, sets=args.bev_set))
     settings = Settings(dt_s=args.dt, soe_step_pct=args.soe_step_pct, em_torque_step_nm=args.em_torque_step_nm,
                         launch=args.launch, soc_iterations=args.soc_iterations)
-    cycles = {name: load_cycle(name, args.cycles_dir) for name in args.cycles}
+    cycles = {c.name: c for c in (load_cycle(name, args.cycles_dir) for name in args.cycles)}
+    if args.grade_pct is not None:
+        cycles = {name: c.with_grade(args.grade_pct) for name, c in cycles.items()}
     out = Path(args.out)
     progress = Progress(2 * len(cycles), "benchmark")
     results, traces, sweeps, timing, explorations = {}, {}, {}, {}, {}
@@ -180,7 +195,7 @@ def main() -> None:
     summary = {"cycles": results, "timing_s": timing,
                "settings": {"dt_s": args.dt, "soe_step_pct": args.soe_step_pct,
                             "em_torque_step_nm": args.em_torque_step_nm, "transmission": args.transmission,
-                            "launch": args.launch, "start_soe": args.start_soe_pct,
+                            "launch": args.launch, "start_soe": args.start_soe_pct, "grade_pct": args.grade_pct,
                             "soc_iterations": args.soc_iterations, "params": params.name,
                             "parameter_files": params.files},
                "start_soe_sweep": sweeps, "explorations": explorations}

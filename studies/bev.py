@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fwbev_ocp.cli import Progress, run, study_parser
+from fwbev_ocp.cli import Progress, bounded, run, study_parser
 from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.cycles import stats as cycle_stats
 from fwbev_ocp.errors import UserError
@@ -24,6 +24,10 @@ from fwbev_ocp.vehicles.calibration import TABLE20, residual_table
 from fwbev_ocp.vehicles.evaluate import MODELS, evaluate_cycle
 from fwbev_ocp.vehicles.forward import acceleration_time_s
 from fwbev_ocp.vehicles.thesis_tables import forward_residuals
+from fwbev_ocp.sweep.metrics import ANY, CYCLE
+
+#: what summary.json holds (metric paths for studies.sweep)
+METRICS = [(("backward", "forward"), CYCLE, ANY), ("accel_0_100_s",), ("accel_0_100_em_limited_s",)]
 
 THESIS_CYCLES = ["nedc", "ftp72", "ja1015", "hwfet", "us06", "la92", "artemis_urban"]
 #: a battery that limits nothing (0.1 mOhm, no current limit): the 0-100 km/h time the EM alone allows
@@ -34,17 +38,19 @@ FIGURE_CYCLES = {"artemis_urban": "fig43_au_operating_points", "la92": "fig44_la
                  "us06": "fig45_us06_operating_points"}
 
 
-def main() -> None:
+def parse(argv: list[str] | None = None):
     ap = study_parser("bev", __doc__.split("\n")[0], "bev")
     ap.add_argument("--cycles", nargs="+", default=THESIS_CYCLES, help="cycles (default: the thesis's seven)")
     ap.add_argument("--model", choices=("backward", "forward", "both"), default="both")
-    ap.add_argument("--soc-start", type=float, default=0.9, help="start SOC, 0..1 (default 0.9)")
+    ap.add_argument("--soc-start", type=bounded(0.01, 1.0), default=0.9, help="start SOC, 0..1 (default 0.9)")
     ap.add_argument("--backward-battery", choices=("rint", "two_rc"), default="rint")
     ap.add_argument("--forward-battery", choices=("rint", "two_rc"), default="two_rc")
     ap.add_argument("--no-calibration", action="store_true", help="skip the Table 20 runs at the thesis's SOCs")
-    args = ap.parse_args()
-    if not 0.0 < args.soc_start <= 1.0:
-        raise UserError(f"--soc-start {args.soc_start}: allowed range (0, 1]")
+    return ap.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse(argv)
     params = load_params(args.params, sets=args.set, overlays=args.overlay)
     if params.architecture != "bev":
         raise UserError(f"--params {args.params}: studies.bev needs a parameter set of architecture 'bev'")

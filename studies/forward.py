@@ -18,18 +18,24 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from fwbev_ocp.cli import Progress, run, study_params, study_parser
+from fwbev_ocp.cli import Progress, bounded, run, study_params, study_parser
 from fwbev_ocp.control.closed_loop import run as run_backward
 from fwbev_ocp.control.dp_planner import DPPlanner
 from fwbev_ocp.control.forward_loop import ForwardSettings, run_forward
 from fwbev_ocp.control.nlp import NLPPlanner
 from fwbev_ocp.cycles import load as load_cycle
-from fwbev_ocp.errors import UserError
 from fwbev_ocp.io import atomic_write_csv, atomic_write_json
 from fwbev_ocp.transmission.vehicle_cvt import TRANSMISSIONS
 from fwbev_ocp.vehicles.hv import HV
 from fwbev_ocp.vehicles.hv_benchmark import start_state
 from fwbev_ocp.vehicles.trace_figures import compare_traces
+from fwbev_ocp.control.closed_loop import LOOP_KEYS
+from fwbev_ocp.control.forward_loop import FORWARD_KEYS
+from fwbev_ocp.sweep.metrics import CYCLE
+
+#: what summary.json holds (metric paths for studies.sweep)
+METRICS = [("cycles", CYCLE, "forward", FORWARD_KEYS + ("sim_time_s",)), ("cycles", CYCLE, "backward", LOOP_KEYS),
+           ("cycles", CYCLE, ("energy_diff_pct", "benchmark_energy_Wh_per_km"))]
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
 
@@ -45,21 +51,21 @@ def figures(out: Path, traces: dict) -> None:
                        f"Fig. {fig_no}: forward vs backward simulation, {label.split(' [')[0]}", "backward")
 
 
-def main() -> None:
+def parse(argv: list[str] | None = None):
     ap = study_parser("forward", __doc__.split("\n")[0], "hv")
     ap.add_argument("--planner", choices=("nlp", "dp"), default="nlp")
     ap.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])
-    ap.add_argument("--dt-s", type=float, default=0.01, help="forward time step [s] (default 0.01, the thesis's)")
+    ap.add_argument("--dt-s", type=bounded(0.001, 0.1), default=0.01, help="forward time step [s] (default 0.01, the thesis's)")
     ap.add_argument("--battery", choices=("two_rc", "rint"), default="two_rc",
                     help="battery model of the forward plant (default two_rc; rint isolates the dynamics)")
-    ap.add_argument("--benchmark-soe-step-pct", type=float, default=0.05,
+    ap.add_argument("--benchmark-soe-step-pct", type=bounded(0.001, 10.0), default=0.05,
                     help="SOE step of the DP benchmark that picks the start SOE [%%] (default 0.05)")
     ap.add_argument("--transmission", choices=sorted(TRANSMISSIONS), default="oc3")
-    args = ap.parse_args()
-    if not 0.001 <= args.dt_s <= 0.1:
-        raise UserError(f"--dt-s {args.dt_s}: allowed range [0.001, 0.1] s")
-    if not 0.001 <= args.benchmark_soe_step_pct <= 10:
-        raise UserError(f"--benchmark-soe-step-pct {args.benchmark_soe_step_pct}: allowed range [0.001, 10]")
+    return ap.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse(argv)
     params = study_params(args, "hv", "the forward simulation")
     hv = HV(params, args.transmission)
     cycles = {c.name: c for c in (load_cycle(name, args.cycles_dir) for name in args.cycles)}

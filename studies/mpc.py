@@ -21,7 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from fwbev_ocp.cli import Progress, run, study_params, study_parser  # noqa: E402
+from fwbev_ocp.cli import Progress, bounded, run, study_params, study_parser  # noqa: E402
 from fwbev_ocp.control.closed_loop import LoopSettings  # noqa: E402
 from fwbev_ocp.control.closed_loop import run as run_loop  # noqa: E402
 from fwbev_ocp.control.dp_planner import DPPlanner, DPPlannerSettings  # noqa: E402
@@ -33,6 +33,14 @@ from fwbev_ocp.transmission.vehicle_cvt import TRANSMISSIONS  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 from fwbev_ocp.vehicles.hv_benchmark import start_state  # noqa: E402
 from fwbev_ocp.vehicles.trace_figures import compare_traces  # noqa: E402
+from fwbev_ocp.control.closed_loop import LOOP_KEYS  # noqa: E402
+from fwbev_ocp.sweep.metrics import CYCLE  # noqa: E402
+from fwbev_ocp.vehicles.hv_benchmark import BENCHMARK_KEYS, SUMMARY_KEYS  # noqa: E402
+from fwbev_ocp.vehicles.metrics import BATTERY_STRESS_KEYS  # noqa: E402
+
+#: what summary.json holds (metric paths for studies.sweep)
+METRICS = [("cycles", CYCLE, ("nlp", "dp"), LOOP_KEYS + ("gap_to_benchmark_pct",)),
+           ("cycles", CYCLE, "benchmark", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS)]
 
 TABLE22_ROWS = ["start_soc_pct", "start_soe_pct", "delta_fw_soe_pct", "energy_Wh_per_km", "gap_to_benchmark_pct",
                 "battery_losses_Wh", "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct",
@@ -81,38 +89,36 @@ def figures(out: Path, results: dict, traces: dict, sweeps: dict) -> None:
                        f"Fig. {fig_no}: benchmark vs predictive controller, {label.split(' [')[0]}", "benchmark")
 
 
-def main() -> None:
+def parse(argv: list[str] | None = None):
     ap = study_parser("mpc", __doc__.split("\n")[0], "hv")
-    ap.add_argument("--horizon", default="microtrip", help="microtrip (default), full, or a window in seconds")
+    ap.add_argument("--horizon", type=horizon_arg, default="microtrip", help="microtrip (default), full, or a window in seconds")
     ap.add_argument("--planner", choices=("nlp", "dp", "both"), default="both")
     ap.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])
-    ap.add_argument("--soe-step-pct", type=float, default=0.7, help="DP planner SOE grid step [%%] (default 0.7)")
-    ap.add_argument("--benchmark-soe-step-pct", type=float, default=0.05,
+    ap.add_argument("--soe-step-pct", type=bounded(0.05, 10.0), default=0.7, help="DP planner SOE grid step [%%] (default 0.7)")
+    ap.add_argument("--benchmark-soe-step-pct", type=bounded(0.001, 10.0), default=0.05,
                     help="SOE step of the DP benchmark solved for comparison [%%] (default 0.05; 0.005 as in "
                          "studies.benchmark takes about 2 minutes for the three cycles)")
-    ap.add_argument("--resolution-sweep", type=float, nargs="*", default=DEFAULT_SWEEP, metavar="PCT",
+    ap.add_argument("--resolution-sweep", type=bounded(0.05, 10.0), nargs="*", default=DEFAULT_SWEEP, metavar="PCT",
                     help="DP planner SOE steps for Fig. 82 (default 0.35 0.5 0.7 1 1.4 2; none to skip)")
     ap.add_argument("--transmission", choices=sorted(TRANSMISSIONS), default="oc3")
-    ap.add_argument("--value-below", type=float, default=LoopSettings.value_below,
+    ap.add_argument("--value-below", type=bounded(0.0, 100.0), default=LoopSettings.value_below,
                     help="end value of SOE below the start SOE, in units of its charge equivalent (default 1.5)")
-    ap.add_argument("--value-above", type=float, default=LoopSettings.value_above,
+    ap.add_argument("--value-above", type=bounded(0.0, 100.0), default=LoopSettings.value_above,
                     help="end value of SOE above the start SOE, in units of its charge equivalent (default 1.0)")
-    args = ap.parse_args()
-    horizon = horizon_arg(args.horizon)
-    for opt, v, lo, hi in (("--soe-step-pct", args.soe_step_pct, 0.05, 10),
-                           ("--benchmark-soe-step-pct", args.benchmark_soe_step_pct, 0.001, 10)):
-        if not lo <= v <= hi:
-            raise UserError(f"{opt} {v}: allowed range [{lo}, {hi}]")
-    if not 0 <= args.value_above <= args.value_below <= 100:
+    args = ap.parse_args(argv)
+    if args.value_above > args.value_below:
         raise UserError(f"--value-above {args.value_above} / --value-below {args.value_below}: need "
-                        "0 <= value-above <= value-below <= 100")
-    for v in args.resolution_sweep:
-        if not 0.05 <= v <= 10:
-            raise UserError(f"--resolution-sweep {v}: allowed range [0.05, 10]")
+                        "value-above <= value-below")
+    return args
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse(argv)
+    horizon = args.horizon
     params = study_params(args, "hv", "the predictive controller")
     hv = HV(params, args.transmission)
     planners = ["nlp", "dp"] if args.planner == "both" else [args.planner]
-    cycles = {name: load_cycle(name, args.cycles_dir) for name in args.cycles}
+    cycles = {c.name: c for c in (load_cycle(name, args.cycles_dir) for name in args.cycles)}
     loop = LoopSettings(horizon=horizon, value_above=args.value_above, value_below=args.value_below)
     sweep_steps = args.resolution_sweep if "dp" in planners and horizon == "microtrip" else []
     out = Path(args.out)

@@ -82,12 +82,16 @@ def figures(out: Path, rows: list[dict], events: np.ndarray, summary: dict) -> N
     plt.close(fig)
 
 
-def main() -> None:
+def parse(argv: list[str] | None = None):
     ap = study_parser("road_data", __doc__.split("\n")[0], "hv")
     ap.add_argument("--trips", default=None, help="trip directory (default $FWBEV_SHARED/trips/cmap)")
     ap.add_argument("--format", choices=("cmap", "generic"), default="cmap")
     ap.add_argument("--min-trip-km", type=float, default=1.0)
-    args = ap.parse_args()
+    return ap.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse(argv)
     if args.min_trip_km < 0:
         raise UserError(f"--min-trip-km {args.min_trip_km}: must be >= 0")
     root = Path(args.trips) if args.trips else shared_dir() / "trips" / "cmap"

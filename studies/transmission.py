@@ -35,6 +35,12 @@ from fwbev_ocp.transmission.vehicle_cvt import make_design  # noqa: E402
 from fwbev_ocp.vehicles.bev import BEV  # noqa: E402
 from fwbev_ocp.vehicles.forward import simulate_forward  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
+from fwbev_ocp.sweep.metrics import ANY  # noqa: E402
+
+#: what summary.json holds (metric paths for studies.sweep; nested tables keyed by design and basic ratio)
+METRICS = [("gear_ratios", ANY, ANY, ANY), ("dual_mode", ANY), ("dual_mode", ANY, ANY),
+           ("table19_max_variator_power_kW", ANY), ("table19_max_variator_torque_Nm", ANY),
+           ("flywheel_launch", ANY, ANY), ("sizing", ANY), ("sizing", ANY, ANY), ("user_design", ANY)]
 
 #: Table 19's rows and the transmission names of :data:`fwbev_ocp.transmission.vehicle_cvt.TRANSMISSIONS`
 TABLE19_KINDS = {"ic_1": "ic1", "ic_2_dd_first": "ic2dd1", "ic_2_dd_second": "ic2dd", "ic_3": "ic3",
@@ -78,12 +84,16 @@ def read_design(path: str):
     return design
 
 
-def main() -> None:
+def parse(argv: list[str] | None = None):
     ap = study_parser("transmission", __doc__.split("\n")[0], "hv")
     ap.add_argument("--design", default=None, help="YAML file of your own design (configuration, coupling, "
                     "basic_ratio, r_min, r_max, v_min, v_max, efficiencies)")
     ap.add_argument("--bev-params", default="bev")
-    args = ap.parse_args()
+    return ap.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse(argv)
     out = Path(args.out)
     progress = Progress(3, "transmission")
     hv = HV(load_params(args.params, sets=args.set, overlays=args.overlay))

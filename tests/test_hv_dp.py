@@ -144,17 +144,17 @@ def test_benchmark_cli_outputs(tmp_path):
             "em_efficiency_pct", "cvt_losses_Wh", "cvt_efficiency_pct", "fw_losses_Wh", "clutch_losses_Wh",
             "friction_brake_Wh", "aux_losses_Wh", "peak_current_A", "peak_battery_power_kW", "avg_battery_power_kW",
             "fw_energy_from_em_pct"}
-    cyc = s["cycles"]["builtin:ece15"]
+    cyc = s["cycles"]["ece15"]
     keys |= {"rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s"}
     assert keys <= set(cyc["hv"]) and keys <= set(cyc["bev"])
     assert cyc["hv"]["peak_c_rate"] == pytest.approx(cyc["hv"]["peak_current_A"] / 53)
     assert cyc["hv_vs_bev_energy_pct"] == pytest.approx(
         100 * (cyc["hv"]["cycle_energy_Wh"] / cyc["bev"]["cycle_energy_Wh"] - 1))
-    assert set(s["explorations"]["transmissions"]["builtin:ece15"]) == {"ic2dd", "ic3", "oc3"}
-    for f in ("table20.csv", "trajectory_builtin_ece15.csv", "fig78_launch_comparison.png", "fig79_speed_and_soe.png",
+    assert set(s["explorations"]["transmissions"]["ece15"]) == {"ic2dd", "ic3", "oc3"}
+    for f in ("table20.csv", "trajectory_ece15.csv", "fig78_launch_comparison.png", "fig79_speed_and_soe.png",
               "fig80_driveshaft_and_em_torque.png", "fig81_energy_economy.png"):
         assert (out / f).exists(), f
-    header = (out / "trajectory_builtin_ece15.csv").read_text().splitlines()[0]
+    header = (out / "trajectory_ece15.csv").read_text().splitlines()[0]
     assert header == "time_s,speed_kph,t_drs_nm,t_em_nm,t_cvt_nm,r_cvt,soe_pct,soc_pct,i_bat_a,mode,clutch_a"
     bad = run_cli("studies.benchmark", "--soe-step-pct", "0", "--out", str(out))
     assert bad.returncode == 2 and "--soe-step-pct" in bad.stderr

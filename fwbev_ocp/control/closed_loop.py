@@ -25,10 +25,16 @@ from ..cycles import DriveCycle, split
 from ..errors import UserError
 from ..vehicles import hv_dp
 from ..vehicles.hv import HV
-from ..vehicles.hv_benchmark import hv_summary
-from ..vehicles.metrics import battery_stress
+from ..vehicles.hv_benchmark import SUMMARY_KEYS, hv_summary
+from ..vehicles.metrics import BATTERY_STRESS_KEYS, battery_stress
 from .plan import EM_ALL
 from .replan import Replanner
+
+
+#: summary keys of a closed-loop run: the benchmark's, battery stress, and the controller's own
+LOOP_KEYS = SUMMARY_KEYS + BATTERY_STRESS_KEYS + (
+    "delta_fw_soe_pct", "compute_time_s", "max_plan_time_s", "setup_time_s", "n_plans", "n_fallbacks",
+    "n_microtrips", "audit_residual_rel")
 
 
 @dataclass

@@ -20,9 +20,13 @@ from ..vehicles.driver import CycleReference, PIDriver
 from ..vehicles.forward import tracking_error
 from ..vehicles.hv import HV
 from ..vehicles.hv_forward import RECORD_KEYS, HVForwardPlant
-from .closed_loop import LoopResult, loop_summary
+from .closed_loop import LOOP_KEYS, LoopResult, loop_summary
 from .replan import Replanner
 from .torque_split import TorqueSplit
+
+
+#: summary keys of a forward run
+FORWARD_KEYS = LOOP_KEYS + ("tracking_rms_kph", "tracking_max_kph", "n_steps_power_limited")
 
 
 @dataclass

@@ -58,6 +58,11 @@ class DriveCycle:
     def grade_or_zero(self) -> np.ndarray:
         return np.zeros_like(self.speed_kph) if self.grade_pct is None else self.grade_pct
 
+    def with_grade(self, grade_pct: float) -> "DriveCycle":
+        """The same speed trace on a constant grade (sensitivity studies; positive uphill)."""
+        return DriveCycle(self.name, self.time_s, self.speed_kph, np.full_like(self.speed_kph, float(grade_pct)),
+                          self.source, self.notes + (f"constant grade {grade_pct:g} %",))
+
     # ---------------------------------------------------------------- resampling
     def resample(self, dt_s: float) -> "DriveCycle":
         """The trace on a uniform grid of step ``dt_s`` from its first sample (linear interpolation).

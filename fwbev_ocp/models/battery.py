@@ -38,8 +38,9 @@ class Pack:
         return self._table("ocv_v", self.n_s, soc)
 
     def r0_ohm(self, soc, discharging):
-        """Series resistance; ``discharging`` is a 0/1 expression (charge and discharge tables differ)."""
-        k = self.n_s / self.n_p * 1e-3
+        """Series resistance; ``discharging`` is a 0/1 expression (charge and discharge tables differ). Every
+        resistance is scaled by ``resistance_scale`` (1 = the calibrated cell)."""
+        k = self.n_s / self.n_p * 1e-3 * self.p["resistance_scale"]
         return ca.if_else(discharging, self._table("r0_discharge_mohm", k, soc), self._table("r0_charge_mohm", k, soc))
 
     def r_dc_ohm(self, soc, discharging):
@@ -49,7 +50,7 @@ class Pack:
 
     def rc(self, soc):
         """(R1, C1, R2, C2) of the pack at ``soc``."""
-        k_r, k_c = self.n_s / self.n_p * 1e-3, self.n_p / self.n_s
+        k_r, k_c = self.n_s / self.n_p * 1e-3 * self.p["resistance_scale"], self.n_p / self.n_s
         return (self._table("r1_mohm", k_r, soc), self._table("c1_f", k_c, soc),
                 self._table("r2_mohm", k_r, soc), self._table("c2_f", k_c, soc))
 

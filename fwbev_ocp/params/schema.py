@@ -100,6 +100,7 @@ BATTERY = {
     "c1_f": F("floats", 1, 1e7, "cell fast RC branch capacitance (two-RC model)", same_length_as="soc_points"),
     "r2_mohm": F("floats", 0, 100, "cell slow RC branch resistance (two-RC model)", same_length_as="soc_points"),
     "c2_f": F("floats", 1, 1e8, "cell slow RC branch capacitance (two-RC model)", same_length_as="soc_points"),
+    "resistance_scale": F("float", 0.05, 20, "factor on every cell resistance (R0, R1, R2): ageing, temperature"),
 }
 
 AUXILIARIES = {
@@ -131,6 +132,9 @@ CVT = {
     "output_speed_min_rpm": F("float", 0, 10000, "lowest CVT output speed, reached with a slipping clutch (eq 31)"),
     "output_inertia_kgm2": F("float", 0, 5, "lumped CVT output inertia on the driveshaft (ch 4.3.12)"),
     "efficiency_placeholder": F("float", 0.3, 1.0, "constant efficiency until the PSCVT curves replace it"),
+    "variator_efficiency": F("float", 0.5, 1.0, "variator (CVU) efficiency eta_V of the PSCVT (eqs 118-120)"),
+    "pgs_efficiency": F("float", 0.5, 1.0, "planetary gear set efficiency eta_PGS of the PSCVT (eqs 118-120)"),
+    "fixed_gear_efficiency": F("float", 0.5, 1.0, "fixed gear mesh efficiency eta_G of the PSCVT (eqs 118-120)"),
     "ratio_change_full_range_s": F("float", 0.1, 60, "time the CVT needs to traverse its full ratio range"),
     "pump_power_w": F("float", 0, 5000, "electric transmission pump load added to P_aux (ch 4.4)"),
 }

@@ -10,6 +10,7 @@ import math
 
 from ..models import battery, electric_machine, flywheel, vehicle
 from ..params import ParamSet
+from ..transmission.layout import Efficiencies
 from ..transmission.vehicle_cvt import PSCVT
 
 KPH = 1 / 3.6
@@ -26,7 +27,10 @@ class HV:
         self.fw = params["flywheel"]
         self.wheel_radius_m = v["wheel_radius_m"]
         self.fd_ratio, self.fd_efficiency = fd["ratio"], fd["efficiency"]
-        self.cvt = PSCVT(params["cvt"], self.fw, em, transmission)
+        c = params["cvt"]
+        eff = Efficiencies(pgs=c["pgs_efficiency"], variator=c["variator_efficiency"],
+                           fixed_gear=c["fixed_gear_efficiency"])
+        self.cvt = PSCVT(c, self.fw, em, transmission, efficiencies=eff)
         self.transmission = transmission
         self.m_equivalent_kg = vehicle.equivalent_mass_kg(v, fd, em["inertia_kgm2"] + self.cvt.output_inertia_kgm2)
         self.road_load = vehicle.road_load_model(v, self.m_equivalent_kg)

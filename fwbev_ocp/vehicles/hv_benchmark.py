@@ -26,6 +26,13 @@ from .hv import HV
 from .calibration import TABLE20
 from .metrics import battery_stress
 
+#: keys of :func:`hv_summary` (and of :func:`bev_summary`), the benchmark's own, in the order written
+SUMMARY_KEYS = ("start_soc_pct", "start_soe_pct", "final_soe_pct", "distance_km", "motoring_energy_Wh",
+                "cycle_energy_Wh", "terminal_energy_Wh", "energy_Wh_per_km", "battery_losses_Wh",
+                "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct", "cvt_losses_Wh",
+                "cvt_efficiency_pct", "fw_losses_Wh", "clutch_losses_Wh", "friction_brake_Wh", "aux_losses_Wh",
+                "peak_current_A", "peak_battery_power_kW", "avg_battery_power_kW", "fw_energy_from_em_pct")
+BENCHMARK_KEYS = ("dp_cost_As", "replay_cost_As", "replay_cost_rel_diff", "audit_residual_rel")
 TERMINAL_PENALTY = 1e6   # As per unit SOE away from the start SOE (eq 138 as a stiff linear penalty)
 
 

@@ -76,6 +76,9 @@ def summary(trace: dict[str, np.ndarray]) -> dict[str, float]:
     return out
 
 
+BATTERY_STRESS_KEYS = ("rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s")
+
+
 def battery_stress(trace: dict[str, np.ndarray], capacity_ah: float) -> dict[str, float]:
     """Battery stress next to energy (thesis 7.5, battery life): RMS current, charge throughput, peak C-rate and
     the time spent above 2C (in either direction)."""

@@ -53,6 +53,7 @@ battery:
   r1_mohm: {value: [0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3], source: "assumption: small fast polarisation so that the two-RC model loses about as much as Rint on dynamic cycles, as the thesis finds (Table 6 vs Table 20)"}
   c1_f: {value: [33333, 33333, 33333, 33333, 33333, 33333, 33333, 33333, 33333, 33333, 33333, 33333, 33333], source: "assumption: fast time constant R1 C1 = 10 s"}
   r2_mohm: {value: [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2], source: "assumption: small slow polarisation (see r1_mohm)"}
+  resistance_scale: {value: 1.0, source: "assumption: 1 = the calibrated cell (for sensitivity studies of ageing and temperature)"}
   c2_f: {value: [1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000], source: "assumption: slow time constant R2 C2 = 300 s"}
 auxiliaries:
   housekeeping_power_w: {value: 300, source: "thesis 3.4 (vehicle housekeeping, no HVAC)"}

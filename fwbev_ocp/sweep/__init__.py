@@ -1,0 +1,1 @@
+"""YAML-parameterised sensitivity sweeps over the studies (issue: studies.sweep)."""

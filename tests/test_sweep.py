@@ -1,0 +1,206 @@
+"""Sensitivity sweeps (issue: studies.sweep): validation with line numbers, case expansion, ids, running."""
+
+import json
+import math
+import textwrap
+
+import numpy as np
+import pytest
+
+from fwbev_ocp.cycles import load as load_cycle
+from fwbev_ocp.errors import UserError
+from fwbev_ocp.params import load
+from fwbev_ocp.sweep import metrics as mx
+from fwbev_ocp.sweep.runner import collect, run_sweep
+from fwbev_ocp.sweep.spec import load_sweep
+from fwbev_ocp.vehicles.hv import HV
+from fwbev_ocp.vehicles.hv_benchmark import run_benchmark
+from fwbev_ocp.vehicles.hv_dp import Settings
+from helpers import REPO, run_cli
+
+BASE = """\
+study: benchmark
+options:
+  cycles: [builtin:ece15]
+  soe-step-pct: 1.0
+  start-soe-pct: 50
+  soc-iterations: 1
+"""
+
+
+def _write(tmp_path, body: str, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(body))
+    return p
+
+
+def _error(path) -> str:
+    with pytest.raises(UserError) as exc:
+        load_sweep(path)
+    return str(exc.value)
+
+
+@pytest.mark.parametrize("body, line, words", [
+    ("study: benchmrk\naxes: [{option: launch, values: [em]}]\nmetrics: [timing_s.ece15]\n", 1, ["benchmrk", "allowed"]),
+    (BASE + "axes:\n  - param: battery.resistanse_scale\n    values: [1.0]\nmetrics:\n  - timing_s.{cycle}\n",
+     8, ["resistanse_scale", "unknown key"]),
+    (BASE + "axes:\n  - param: battery.resistance_scale\n    values: [1.0, 50]\nmetrics:\n  - timing_s.{cycle}\n",
+     8, ["resistance_scale", "50", "0.05", "20"]),
+    (BASE + "axes:\n  - option: soc-start\n    values: [0.5, 1.5]\nmetrics:\n  - timing_s.{cycle}\n",
+     8, ["--soc-start", "allowed range"]),
+    (BASE + "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n"
+     "  - cycles.{cycle}.hv.enrgy_Wh_per_km\n", 12, ["enrgy_Wh_per_km", "energy_Wh_per_km"]),
+    (BASE.replace("  soc-iterations: 1\n", "  soc-iterations: 1\n  no-such-option: 3\n") +
+     "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n", 2, ["no-such-option"]),
+    (BASE + "axis:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n", 7, ["axis", "allowed"]),
+    (BASE + "axes:\n  - option: cycles\n    values: [builtin:ece15, nowhere_cycle]\nmetrics:\n  - timing_s.{cycle}\n",
+     7, ["nowhere_cycle"]),
+])
+def test_validation_names_the_line_and_what_is_wrong(tmp_path, body, line, words):
+    msg = _error(_write(tmp_path, body))
+    assert f"s.yaml:{line}:" in msg, msg
+    for w in words:
+        assert w in msg, msg
+
+
+def test_grid_zip_and_latin_hypercube_cases(tmp_path):
+    axes = ("axes:\n  - name: r\n    param: [battery.resistance_scale, bev:battery.resistance_scale]\n"
+            "    linspace: [0.5, 2.0, 4]\n  - option: transmission\n    values: [oc3, ic3, ic2dd, oc3]\n")
+    grid = load_sweep(_write(tmp_path, BASE + axes + "metrics:\n  - timing_s.{cycle}\n"))
+    assert len(grid.cases) == 16 and len({c.case_id for c in grid.cases}) == 12   # the repeated oc3 gives equal ids
+    c = grid.cases[5]
+    assert c.axes == {"r": 1.0, "transmission": "ic3"}
+    i = c.argv.index("--set")
+    assert c.argv[i:i + 4] == ["--set", "battery.resistance_scale=1.0", "--bev-set", "battery.resistance_scale=1.0"]
+    assert c.cycles == ["ece15"]
+    z = load_sweep(_write(tmp_path, BASE + axes + "combine: zip\nmetrics:\n  - timing_s.{cycle}\n"))
+    assert [list(c.axes.values()) for c in z.cases] == [[0.5, "oc3"], [1.0, "ic3"], [1.5, "ic2dd"], [2.0, "oc3"]]
+    lhs_axes = ("axes:\n  - name: j\n    param: flywheel.inertia_kgm2\n    range: [0.1, 0.4]\n"
+                "  - option: transmission\n    values: [oc3, ic3]\n")
+    body = BASE + lhs_axes + "combine: sample\nsamples: 10\nseed: 7\nmetrics:\n  - timing_s.{cycle}\n"
+    s1, s2 = load_sweep(_write(tmp_path, body)), load_sweep(_write(tmp_path, body, "t.yaml"))
+    j = np.array([c.axes["j"] for c in s1.cases])
+    assert sorted(np.floor((j - 0.1) / 0.03 + 1e-9).astype(int)) == list(range(10))   # one point per stratum
+    assert [c.case_id for c in s1.cases] == [c.case_id for c in s2.cases]                # seeded: repeatable
+    assert sorted(c.axes["transmission"] for c in s1.cases).count("oc3") == 5
+
+
+def test_case_id_follows_the_resolved_parameters(tmp_path):
+    axes = "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n"
+    a = load_sweep(_write(tmp_path, BASE + axes)).cases[0].case_id
+    assert load_sweep(_write(tmp_path, BASE + axes, "copy.yaml")).cases[0].case_id == a
+    b = load_sweep(_write(tmp_path, BASE + "set: [flywheel.inertia_kgm2=0.3]\n" + axes)).cases[0].case_id
+    overlay = tmp_path / "ov.yaml"
+    overlay.write_text("flywheel:\n  inertia_kgm2: 0.3\n")
+    c = load_sweep(_write(tmp_path, BASE + "overlays: [ov.yaml]\n" + axes)).cases[0].case_id
+    assert a != b and b == c         # the same resolved parameters by --set or by an overlay: the same case
+
+
+def test_metric_patterns():
+    pats = [("cycles", mx.CYCLE, "hv", ("energy_Wh_per_km", "rms_current_A")), ("timing_s", mx.CYCLE)]
+    assert mx.matches("cycles.{cycle}.hv.energy_Wh_per_km", pats)
+    assert mx.matches("cycles.us06.hv.rms_current_A", pats)
+    assert not mx.matches("cycles.{cycle}.hv.rms_current", pats)
+    assert not mx.matches("cycles.{cycle}.hv", pats)
+    assert mx.expand("cycles.{cycle}.hv.x", ["a", "b"]) == [("cycles.a.hv.x", "a"), ("cycles.b.hv.x", "b")]
+    assert mx.resolve({"a": {"b": 2}}, "a.b") == 2
+    with pytest.raises(KeyError):
+        mx.resolve({"a": {"b": 2}}, "a.c")
+
+
+SWEEP = BASE + """\
+axes:
+  - name: r_scale
+    param: [battery.resistance_scale, bev:battery.resistance_scale]
+    values: [0.5, 2.0]
+  - name: windage
+    param: flywheel.windage_enabled
+    values: [false, true]
+metrics:
+  - cycles.{cycle}.hv.energy_Wh_per_km
+  - cycles.{cycle}.hv_vs_bev_energy_pct
+  - cycles.{cycle}.hv.rms_current_A
+"""
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sweep")
+    path = _write(d, SWEEP)
+    sweep = load_sweep(path)
+    stats = run_sweep(sweep, d / "out", "local", workers=2)
+    return d, path, sweep, stats, collect(sweep, d / "out")
+
+
+def test_sweep_runs_cases_records_failures_and_matches_a_direct_run(local_run):
+    d, _, sweep, stats, results = local_run
+    assert stats["n_run"] == 4
+    ok = [r for r in results if r["status"] == "ok"]
+    failed = [r for r in results if r["status"] == "failed"]
+    assert len(ok) == 2 and len(failed) == 2
+    assert all(r["axes"]["windage"] is True and "windage" in r["error"] for r in failed)
+    # the runner's numbers are the library's: a direct benchmark of one case
+    r2 = next(r for r in ok if r["axes"]["r_scale"] == 2.0)
+    hv = HV(load("hv", sets=["battery.resistance_scale=2.0"]))
+    direct = run_benchmark(hv, load_cycle("builtin:ece15"), 0.9, 0.5, Settings(soe_step_pct=1.0, soc_iterations=1))
+    assert r2["metrics"]["cycles.ece15.hv.energy_Wh_per_km"] == pytest.approx(direct.summary["energy_Wh_per_km"],
+                                                                              rel=1e-12)
+    r05 = next(r for r in ok if r["axes"]["r_scale"] == 0.5)
+    assert r05["metrics"]["cycles.ece15.hv.energy_Wh_per_km"] < r2["metrics"]["cycles.ece15.hv.energy_Wh_per_km"]
+    files = sorted(p.name for p in (d / "out" / "cases").iterdir())
+    assert files == sorted(f"{c.case_id}.json" for c in sweep.cases)
+
+
+def test_resume_skips_finished_cases_and_reruns_failed_ones(local_run):
+    d, _, sweep, _, _ = local_run
+    stats = run_sweep(sweep, d / "out", "local", workers=2, resume=True)
+    assert stats["n_resumed"] == 2 and stats["n_run"] == 2
+
+
+def test_dask_local_cluster_gives_the_same_results(local_run, tmp_path):
+    pytest.importorskip("dask.distributed")
+    _, _, sweep, _, results = local_run
+    run_sweep(sweep, tmp_path / "dask", "dask", workers=2)
+    by_id = {r["id"]: r for r in collect(sweep, tmp_path / "dask")}
+    for r in results:
+        assert by_id[r["id"]]["status"] == r["status"]
+        assert by_id[r["id"]]["metrics"] == r["metrics"]
+
+
+def test_sweep_cli_contract(tmp_path):
+    path = _write(tmp_path, BASE + "axes:\n  - option: launch\n    values: [em]\nmetrics:\n"
+                  "  - cycles.{cycle}.hv_vs_bev_energy_pct\n")
+    out = tmp_path / "out"
+    r = run_cli("studies.sweep", str(path), "--out", str(out), "--workers", "1")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["n_cases"] == 1 and s["n_ok"] == 1 and s["study"] == "benchmark"
+    value = s["cases"][0]["metrics"]["cycles.ece15.hv_vs_bev_energy_pct"]
+    assert math.isfinite(value)
+    rows = (out / "results.csv").read_text().splitlines()
+    assert rows[0] == "case,id,status,launch,metric,cycle,value" and len(rows) == 2
+    assert list(out.glob("plot_*.png"))
+    bad = _write(tmp_path, BASE + "axes:\n  - option: launch\n    values: [em, rocket]\nmetrics:\n  - timing_s.{cycle}\n",
+                 "bad.yaml")
+    r = run_cli("studies.sweep", str(bad), "--out", str(tmp_path / "bad"))
+    assert r.returncode == 2 and "bad.yaml:8" in r.stderr and "rocket" in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "bad").exists()
+
+
+@pytest.mark.parametrize("name", ["battery_resistance", "variator_efficiency", "flywheel_em_sizing", "start_soc",
+                                  "road_grade"])
+def test_shipped_sweeps_validate(name, cycles_dir):
+    sweep = load_sweep(REPO / "studies" / "sweeps" / f"{name}.yaml", ["--cycles-dir", str(cycles_dir)])
+    assert len(sweep.cases) >= 18 and len({c.case_id for c in sweep.cases}) == len(sweep.cases)
+
+
+def test_resistance_scale_and_variator_efficiency_parameters():
+    base, scaled = HV(load("hv")), HV(load("hv", sets=["battery.resistance_scale=2.0"]))
+    for soc in (0.2, 0.5, 0.9):
+        r1 = float(base.pack.r_dc_ohm(soc, 1))
+        assert float(scaled.pack.r_dc_ohm(soc, 1)) == pytest.approx(2.0 * r1, rel=1e-12)
+    # eq 119: a better variator raises the PSCVT efficiency everywhere, the PGS and gears fixed
+    better = HV(load("hv", sets=["cvt.variator_efficiency=0.95"]))
+    r = np.linspace(base.cvt.limits["r_min"], base.cvt.limits["r_max"], 50)
+    for d in ("forward", "reverse"):
+        assert np.all(better.cvt.efficiency(r, d) > base.cvt.efficiency(r, d))
