@@ -39,7 +39,8 @@ from fwbev_ocp.vehicles.metrics import BATTERY_STRESS_KEYS  # noqa: E402
 
 #: what summary.json holds (metric paths for studies.sweep)
 METRICS = [("cycles", CYCLE, "hv", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS),
-           ("cycles", CYCLE, "bev", SUMMARY_KEYS + BATTERY_STRESS_KEYS), ("cycles", CYCLE, "hv_vs_bev_energy_pct"),
+           ("cycles", CYCLE, "bev", SUMMARY_KEYS + BATTERY_STRESS_KEYS + ("traction_shortfall_Wh",)),
+           ("cycles", CYCLE, "hv_vs_bev_energy_pct"),
            ("timing_s", CYCLE), ("explorations", ANY, CYCLE, ANY)]
 
 TABLE20_ROWS = ["start_soc_pct", "start_soe_pct", "motoring_energy_Wh", "cycle_energy_Wh", "battery_losses_Wh",
@@ -167,7 +168,9 @@ def main(argv: list[str] | None = None) -> None:
     for name, cycle in cycles.items():
         soc0 = args.soc_start if args.soc_start is not None else TABLE20.get(name, {}).get("soc_start", 0.9)
         bev_trace = simulate_backward(bev, cycle, args.dt, soc0, "rint")
-        base = {**bev_summary(bev_metrics(bev_trace), soc0), **battery_stress(bev_trace, bev.pack.capacity_ah)}
+        bev_figures = bev_metrics(bev_trace)
+        base = {**bev_summary(bev_figures, soc0), **battery_stress(bev_trace, bev.pack.capacity_ah),
+                "traction_shortfall_Wh": bev_figures["shortfall_Wh"]}
         progress.step(f"{name} BEV baseline")
         res = run_benchmark(hv, cycle, soc0, soe0, settings)
         progress.step(f"{name} HV DP ({res.timing_s:.1f} s)")

@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
+from fwbev_ocp.control.closed_loop import LOOP_KEYS
 from fwbev_ocp.control.closed_loop import run as run_backward
-from fwbev_ocp.control.forward_loop import ForwardSettings, run_forward
+from fwbev_ocp.control.forward_loop import FORWARD_KEYS, ForwardSettings, run_forward
 from fwbev_ocp.control.nlp import NLPPlanner
 from fwbev_ocp.control.plan import EM_ALL, Plan
 from fwbev_ocp.control.torque_split import TorqueSplit
@@ -98,6 +99,7 @@ def test_forward_us06_meets_the_issue_targets(us06_pair):
     assert abs(s["audit_residual_rel"]) < 5e-3
     assert abs(s["delta_fw_soe_pct"] - bwd.summary["delta_fw_soe_pct"]) < 2.0
     assert s["distance_km"] == pytest.approx(bwd.summary["distance_km"], rel=2e-3)
+    assert set(s) == set(FORWARD_KEYS) and set(bwd.summary) == set(LOOP_KEYS)     # what studies.sweep validates
 
 
 def test_clutch_a_engages_only_synchronised_within_ratio_range_and_rate(hv, us06_pair):

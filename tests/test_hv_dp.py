@@ -5,7 +5,8 @@ import pytest
 
 from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.vehicles import hv_dp
-from fwbev_ocp.vehicles.hv_benchmark import run_benchmark, solve_once
+from fwbev_ocp.vehicles.hv_benchmark import BENCHMARK_KEYS, SUMMARY_KEYS, run_benchmark, solve_once
+from fwbev_ocp.vehicles.metrics import BATTERY_STRESS_KEYS
 from helpers import run_cli
 
 COARSE = hv_dp.Settings(soe_step_pct=0.5, soc_iterations=1)
@@ -147,6 +148,10 @@ def test_benchmark_cli_outputs(tmp_path):
     cyc = s["cycles"]["ece15"]
     keys |= {"rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s"}
     assert keys <= set(cyc["hv"]) and keys <= set(cyc["bev"])
+    # the keys studies.sweep validates metrics against are the keys written
+    assert set(cyc["hv"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS)
+    assert set(cyc["bev"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS) | {"traction_shortfall_Wh"}
+    assert abs(cyc["bev"]["traction_shortfall_Wh"]) < 1e-9      # the BEV follows ECE-15
     assert cyc["hv"]["peak_c_rate"] == pytest.approx(cyc["hv"]["peak_current_A"] / 53)
     assert cyc["hv_vs_bev_energy_pct"] == pytest.approx(
         100 * (cyc["hv"]["cycle_energy_Wh"] / cyc["bev"]["cycle_energy_Wh"] - 1))

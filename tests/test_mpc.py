@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fwbev_ocp.control import replan
-from fwbev_ocp.control.closed_loop import LoopSettings, run
+from fwbev_ocp.control.closed_loop import LOOP_KEYS, LoopSettings, run
 from fwbev_ocp.control.dp_planner import DPPlanner
 from fwbev_ocp.control.nlp import NLPPlanner
 from fwbev_ocp.control.plan import EM_ALL, PlanFailed, PolicyPlan, Terminal
@@ -168,6 +168,7 @@ def test_mpc_cli_contract(tmp_path, cycles_dir):
                 "max_plan_time_s", "n_microtrips", "n_fallbacks", "rms_current_A", "charge_throughput_Ah",
                 "peak_c_rate", "time_above_2c_s"):
         assert key in row
+    assert set(row) == set(LOOP_KEYS) | {"gap_to_benchmark_pct"}       # what studies.sweep validates against
     assert len(s["resolution_sweep"]["us06"]) == 2
     for f in ("table21.csv", "table22.csv", "plans_us06_dp.csv", "fig82_resolution_vs_time_and_energy.png",
               "fig83_soe_vs_benchmark.png", "fig84_em_torque_vs_benchmark.png"):

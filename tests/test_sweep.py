@@ -157,6 +157,16 @@ def test_resume_skips_finished_cases_and_reruns_failed_ones(local_run):
     assert stats["n_resumed"] == 2 and stats["n_run"] == 2
 
 
+def test_new_metrics_come_from_the_stored_summaries_without_new_runs(local_run):
+    d, path, _, _, _ = local_run
+    more = path.with_name("more.yaml")
+    more.write_text(path.read_text() + "  - cycles.{cycle}.bev.traction_shortfall_Wh\n")
+    sweep = load_sweep(more)
+    results = collect(sweep, d / "out")
+    ok = [r for r in results if r["status"] == "ok"]
+    assert len(ok) == 2 and all(abs(r["metrics"]["cycles.ece15.bev.traction_shortfall_Wh"]) < 1e-9 for r in ok)
+
+
 def test_dask_local_cluster_gives_the_same_results(local_run, tmp_path):
     pytest.importorskip("dask.distributed")
     _, _, sweep, _, results = local_run

@@ -55,21 +55,26 @@ def plots(sweep: Sweep, rows: list[dict], out_dir: Path) -> list[Path]:
             others = [n for n in names if n != axis.name]
             series: dict[tuple, list] = {}
             for r in mrows:
-                key = (r["cycle"],) + tuple(r[n] for n in others)
+                key = (r["cycle"],) + tuple(str(r[n]) if isinstance(r[n], (list, dict)) else r[n] for n in others)
                 series.setdefault(key, []).append((r[axis.name], r["value"]))
             categorical = not all(isinstance(p[0], (int, float)) for pts in series.values() for p in pts)
             order = list(dict.fromkeys(str(v) for v in axis.values)) if categorical else None
             fig, ax = plt.subplots(figsize=(6.5, 4))
-            for key, pts in list(series.items())[:40]:
+            cycles = list(dict.fromkeys(k[0] for k in series))            # a colour per cycle,
+            combos = list(dict.fromkeys(k[1:] for k in series))            # a line style per other-axes point
+            styles = [("o", "-"), ("s", "--"), ("^", ":"), ("v", "-."), ("D", "-"), ("x", "--")]
+            for key, pts in list(series.items())[:60]:
                 if categorical:
                     pts = sorted(pts, key=lambda p: order.index(str(p[0])) if str(p[0]) in order else 0)
                     xs = [order.index(str(p[0])) if str(p[0]) in order else 0 for p in pts]
                 else:
                     pts = sorted(pts)
                     xs = [p[0] for p in pts]
-                label = ", ".join([key[0]] * bool(key[0]) + [f"{n}={v}" for n, v in zip(others, key[1:])])
-                style = "o" if sweep.combine == "sample" else "o-"
-                ax.plot(xs, [p[1] for p in pts], style, ms=3, lw=1, label=label or None)
+                label = ", ".join([key[0]] * bool(key[0]) +
+                                  [f"{n}={v}" for n, v in zip(others, key[1:]) if str(v) != key[0]])
+                marker, line = styles[combos.index(key[1:]) % len(styles)]
+                ax.plot(xs, [p[1] for p in pts], marker=marker, ls="none" if sweep.combine == "sample" else line,
+                        ms=3, lw=1, color=f"C{cycles.index(key[0]) % 10}", label=label or None)
             if categorical:
                 ax.set_xticks(range(len(order)))
                 ax.set_xticklabels(order)

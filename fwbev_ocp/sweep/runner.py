@@ -49,18 +49,24 @@ def run_case(task: dict) -> dict:
         if not out["error"] and summary_path.exists():
             summary = json.loads(summary_path.read_text())
             out["summary"], out["status"] = summary, "ok"
-            for metric in task["metrics"]:
-                for path, _ in mx.expand(metric, task["cycles"]):
-                    try:
-                        value = mx.resolve(summary, path)
-                    except KeyError as exc:
-                        out["missing"].append(str(exc.args[0]))
-                        value = None
-                    out["metrics"][path] = value
+            out["metrics"], out["missing"] = extract(summary, task["metrics"], task["cycles"])
         elif not out["error"]:
             out["error"] = "the study wrote no summary.json"
     out["elapsed_s"] = time.perf_counter() - t0
     return out
+
+
+def extract(summary: dict, metric_list: list[str], cycles: list[str]) -> tuple[dict, list[str]]:
+    """{path: value} of every metric (``{cycle}`` expanded) and the paths the summary lacks (value None)."""
+    values, missing = {}, []
+    for metric in metric_list:
+        for path, _ in mx.expand(metric, cycles):
+            try:
+                values[path] = mx.resolve(summary, path)
+            except KeyError as exc:
+                missing.append(str(exc.args[0]))
+                values[path] = None
+    return values, missing
 
 
 def _run_in_process(task: dict, out_dir: str) -> str:
@@ -189,12 +195,17 @@ def run_sweep(sweep: Sweep, out_dir: Path, executor: str = "local", workers: int
 
 
 def collect(sweep: Sweep, out_dir: Path) -> list[dict]:
-    """The result of every case of the sweep (from the case files; a case without one is 'not run')."""
+    """The result of every case of the sweep (from the case files; a case without one is 'not run'). The metrics
+    are read again from each case's stored summary, so a sweep file with other metrics needs no new runs."""
     results = []
     for case in sweep.cases:
         p = case_path(Path(out_dir), case.case_id)
         if p.exists():
-            results.append(json.loads(p.read_text()))
+            r = json.loads(p.read_text())
+            r["axes"], r["index"] = case.axes, case.index        # as the sweep file names them now
+            if r.get("summary") is not None:
+                r["metrics"], r["missing"] = extract(r["summary"], sweep.metrics, case.cycles)
+            results.append(r)
         else:
             results.append({"id": case.case_id, "index": case.index, "axes": case.axes, "status": "not run",
                             "metrics": {}, "error": "", "missing": []})

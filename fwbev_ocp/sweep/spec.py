@@ -352,7 +352,9 @@ def load_sweep(path: str | Path, extra_argv: list[str] = ()) -> Sweep:
         for a, v in zip(axes, point):
             argv += _axis_argv(a, v, base)
         args, resolved = _check(module, argv, f"{w('axes')}: case {k} {dict(zip(names, point))}")
-        case = Case(k, dict(zip(names, point)), argv)
+        # a linked axis with one value per target is shown by its first target's value
+        shown = [v[0] if len(a.targets) > 1 and isinstance(v, list) else v for a, v in zip(axes, point)]
+        case = Case(k, dict(zip(names, shown)), argv)
         case.case_id = case_id(study, args, resolved)
         try:     # the names the study keys its summary by (and every cycle must load)
             case.cycles = [load_cycle(c, args.cycles_dir).name for c in getattr(args, "cycles", None) or []]

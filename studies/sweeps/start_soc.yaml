@@ -13,6 +13,7 @@ metrics:
   - cycles.{cycle}.hv_vs_bev_energy_pct
   - cycles.{cycle}.hv.energy_Wh_per_km
   - cycles.{cycle}.bev.energy_Wh_per_km
+  - cycles.{cycle}.bev.traction_shortfall_Wh
   - cycles.{cycle}.hv.battery_losses_Wh
   - cycles.{cycle}.bev.battery_losses_Wh
   - cycles.{cycle}.hv.rms_current_A
