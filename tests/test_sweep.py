@@ -177,6 +177,19 @@ def test_dask_local_cluster_gives_the_same_results(local_run, tmp_path):
         assert by_id[r["id"]]["metrics"] == r["metrics"]
 
 
+def test_isolated_cases_and_the_time_limit(local_run, tmp_path):
+    """--isolate runs a case in a process of its own (same numbers); --timeout-s records a case that overruns."""
+    _, _, sweep, _, results = local_run
+    ok = next(c for c in sweep.cases if c.axes["windage"] is False)
+    one = type(sweep)(**{**sweep.__dict__, "cases": [ok]})
+    run_sweep(one, tmp_path / "iso", isolate=True)
+    r = collect(one, tmp_path / "iso")[0]
+    assert r["status"] == "ok" and r["metrics"] == next(x for x in results if x["id"] == ok.case_id)["metrics"]
+    run_sweep(one, tmp_path / "slow", timeout_s=1.0)
+    r = collect(one, tmp_path / "slow")[0]
+    assert r["status"] == "failed" and "timed out" in r["error"]
+
+
 def test_sweep_cli_contract(tmp_path):
     path = _write(tmp_path, BASE + "axes:\n  - option: launch\n    values: [em]\nmetrics:\n"
                   "  - cycles.{cycle}.hv_vs_bev_energy_pct\n")
