@@ -5,7 +5,8 @@ cycle, seeded from the coarse DP plan (the default) and from the DP benchmark's 
 CVT torques averaged over each 1 s step, its SOE at the step boundaries), and prints and saves
 ``results/benchmarks/diagnose_nlp_gap.json``: the energy gap to the benchmark of each. If the benchmark-seeded NLP
 stays as far from the benchmark, Ipopt is not lost in a worse local optimum: its own model (1 s steps, smoothed
-clutch engagement) prefers its solution, and the gap is the model's.
+clutch engagement) prefers its solution, and the gap is the model's. The charge the NLP plans (by its model) is
+printed next to the charge its plan costs in the exact 0.1 s plant and the benchmark's optimum.
 """
 
 from __future__ import annotations
@@ -58,10 +59,16 @@ def main() -> None:
         row = {"benchmark_Wh_per_km": e_ref, "benchmark_friction_Wh": bench.summary["friction_brake_Wh"]}
         for label, planner in (("seed_coarse_dp", NLPPlanner(hv, exact_sizes=True)),
                                ("seed_benchmark", BenchmarkSeeded(hv, t_em, t_cvt, soe))):
-            s = run(hv, cycle, planner, soe0, soc0, LoopSettings(horizon="full")).summary
-            row[label] = {"gap_pct": 100 * (s["energy_Wh_per_km"] / e_ref - 1), "friction_Wh": s["friction_brake_Wh"]}
+            res = run(hv, cycle, planner, soe0, soc0, LoopSettings(horizon="full"))
+            s = res.summary
+            executed = float(np.sum(res.trace["i_bat_a"] * res.trace["dt_s"]))
+            row[label] = {"gap_pct": 100 * (s["energy_Wh_per_km"] / e_ref - 1), "friction_Wh": s["friction_brake_Wh"],
+                          "planned_cost_As": res.plans[0]["planned_cost_As"], "executed_charge_As": executed,
+                          "benchmark_charge_As": bench.summary["dp_cost_As"]}
             print(f"{name} {label}: gap {row[label]['gap_pct']:+.3f} %, friction {s['friction_brake_Wh']:.1f} Wh "
-                  f"(benchmark {bench.summary['friction_brake_Wh']:.1f} Wh)", flush=True)
+                  f"(benchmark {bench.summary['friction_brake_Wh']:.1f} Wh); charge planned by the NLP "
+                  f"{row[label]['planned_cost_As']:.0f} As, executed {executed:.0f} As, benchmark "
+                  f"{bench.summary['dp_cost_As']:.0f} As", flush=True)
         out[name] = row
     atomic_write_json(Path(args.out), out)
     print(f"wrote {args.out}")

@@ -81,6 +81,11 @@ def test_nlp_optimum_agrees_with_the_exact_model(hv, us06):
     step_err = np.abs(np.array(soe_exact[1:]) - plan.soe[1:])
     assert step_err.max() < 5e-4                      # per step, in SOE units
     assert abs(np.sum(np.array(soe_exact[1:]) - plan.soe[1:])) < 3e-3
+    # the planned cost is the battery charge of the planned torques (Rint at the window's SOC) plus the end value
+    p_em = np.where(st.w_drs > 0, hv.em(t_em, st.w_drs)[0], 0.0) + hv.p_aux_w
+    charge = float(np.sum(hv.rint(US06_SOC0, p_em)[0]) * pv.stages.dt)
+    end = Terminal(US06_SOE0, 1.5 * lam, lam).cost(plan.soe[-1])
+    assert plan.planned_cost_as == pytest.approx(charge + end, rel=2e-3)
 
 
 def test_policy_plan_reads_the_policy_by_nearest_neighbour(hv):

@@ -256,5 +256,5 @@ class _Problem:
                               soe, self.hv.e_cap_j, self.s.feedback_tau_s)
         plan.controls = u
         plan.iterations = int(stats["iter_count"])
-        plan.objective = float(sol["f"])
+        plan.planned_cost_as = float(sol["f"]) / COST_SCALE       # charge + end value, by the NLP's own model
         return plan

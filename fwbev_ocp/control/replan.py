@@ -84,7 +84,8 @@ class Replanner:
         soe_plan = getattr(plan, "soe", None)
         self.records.append({"start_s": w.start_s, "end_s": w.end_s, "steps": pv.n, "source": plan.source,
                              "plan_time_s": t_plan, "soe_start": soe, "reason": reason,
-                             "planned_soe_end": float(soe_plan[-1]) if soe_plan is not None else float("nan")})
+                             "planned_soe_end": float(soe_plan[-1]) if soe_plan is not None else float("nan"),
+                             "planned_cost_As": getattr(plan, "planned_cost_as", float("nan"))})
         return plan
 
     def stats(self) -> dict:
