@@ -17,9 +17,8 @@ import time
 from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.io import atomic_write_json
 from fwbev_ocp.params import load
-from fwbev_ocp.vehicles.calibration import TABLE20
 from fwbev_ocp.vehicles.hv import HV
-from fwbev_ocp.vehicles.hv_benchmark import run_benchmark
+from fwbev_ocp.vehicles.hv_benchmark import run_benchmark, start_soc
 from fwbev_ocp.vehicles.hv_dp import Settings
 
 
@@ -39,7 +38,7 @@ def main() -> None:
     total = 0.0
     for name in args.cycles:
         cyc = load_cycle(name, args.cycles_dir)
-        soc0 = TABLE20.get(name, {}).get("soc_start", 0.9)
+        soc0 = start_soc(name)
         t0 = time.perf_counter()
         res = run_benchmark(hv, cyc, soc0, None, Settings(dt_s=args.dt, soe_step_pct=args.soe_step_pct))
         wall = time.perf_counter() - t0

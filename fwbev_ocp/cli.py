@@ -79,7 +79,7 @@ def bounded(lo: float, hi: float, kind=float):
 
 
 class Progress:
-    """One line per finished item on stderr: ``[k/n] label (elapsed s)``."""
+    """One line per finished item on stderr: ``[k/n] what label (elapsed s, ETA s)``."""
 
     def __init__(self, total: int, what: str):
         import time
@@ -88,5 +88,6 @@ class Progress:
 
     def step(self, label: str) -> None:
         self.k += 1
-        print(f"[{self.k}/{self.total}] {self.what} {label} ({self._time() - self.t0:.1f} s)", file=sys.stderr,
-              flush=True)
+        elapsed = self._time() - self.t0
+        eta = f", ETA {elapsed / self.k * (self.total - self.k):.0f} s" if self.k < self.total else ""
+        print(f"[{self.k}/{self.total}] {self.what} {label} ({elapsed:.1f} s{eta})", file=sys.stderr, flush=True)

@@ -27,9 +27,8 @@ from fwbev_ocp.params import load as load_params  # noqa: E402
 from fwbev_ocp.transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS  # noqa: E402
 from fwbev_ocp.vehicles.backward import simulate_backward  # noqa: E402
 from fwbev_ocp.vehicles.bev import BEV  # noqa: E402
-from fwbev_ocp.vehicles.calibration import TABLE20  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
-from fwbev_ocp.vehicles.hv_benchmark import bev_summary, run_benchmark  # noqa: E402
+from fwbev_ocp.vehicles.hv_benchmark import bev_summary, run_benchmark, start_soc  # noqa: E402
 from fwbev_ocp.vehicles.hv_dp import Settings  # noqa: E402
 from fwbev_ocp.vehicles.metrics import battery_stress  # noqa: E402
 from fwbev_ocp.vehicles.metrics import summary as bev_metrics  # noqa: E402
@@ -166,7 +165,7 @@ def main(argv: list[str] | None = None) -> None:
     progress = Progress(2 * len(cycles), "benchmark")
     results, traces, sweeps, timing, explorations = {}, {}, {}, {}, {}
     for name, cycle in cycles.items():
-        soc0 = args.soc_start if args.soc_start is not None else TABLE20.get(name, {}).get("soc_start", 0.9)
+        soc0 = args.soc_start if args.soc_start is not None else start_soc(name)
         bev_trace = simulate_backward(bev, cycle, args.dt, soc0, "rint")
         bev_figures = bev_metrics(bev_trace)
         base = {**bev_summary(bev_figures, soc0), **battery_stress(bev_trace, bev.pack.capacity_ah),

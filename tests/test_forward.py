@@ -61,7 +61,7 @@ class _FixedPlan(Plan):
 
 def _meas(engageable=True, soe=0.5, v=10.0, w_fw=2500.0, t_max=150.0, hv=None):
     k = hv.fd_ratio / hv.wheel_radius_m
-    return Measurement(0.0, v, v * k, w_fw, soe, 0.8, engageable, False, t_max)
+    return Measurement(0.0, v, v * k, w_fw, soe, 0.8, engageable, t_max)
 
 
 def test_torque_split_follows_the_plan_and_the_limits(hv):

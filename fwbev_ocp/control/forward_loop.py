@@ -19,7 +19,7 @@ from ..vehicles import hv_dp
 from ..vehicles.driver import CycleReference, PIDriver
 from ..vehicles.forward import tracking_error
 from ..vehicles.hv import HV
-from ..vehicles.hv_forward import RECORD_KEYS, HVForwardPlant
+from ..vehicles.hv_forward import ENGAGED, RECORD_KEYS, HVForwardPlant
 from .closed_loop import LOOP_KEYS, LoopResult, loop_summary
 from .replan import Replanner
 from .torque_split import TorqueSplit
@@ -82,7 +82,7 @@ def forward_trace(hv: HV, plant: HVForwardPlant, rec: dict) -> dict:
     motoring = trace["t_dem_nm"] >= 0
     trace.update({
         "dt_s": np.full(n, plant.dt), "p_aux_w": np.full(n, hv.p_aux_w),
-        "engaged": (trace["clutch_a"] == 1).astype(float),
+        "engaged": (trace["clutch_a"] == ENGAGED).astype(float),
         "p_into_fw_w": np.where(p_fw < 0, -p_fw, 0.0),
         "p_em_to_fw_w": np.where(motoring & (t_cvt < 0), -p_fw, 0.0),
         "soc_end": np.array(plant.soc), "e_fw_start_j": np.array(plant.e_fw_start_j),

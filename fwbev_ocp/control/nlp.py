@@ -2,8 +2,8 @@
 
 One parametric NLP is built per padded horizon length N (steps of ``dt_s``, 1 s) and reused for every window of
 a run (demand, speeds and initial state are parameters and bounds; shorter windows are padded with inactive
-steps whose dynamics are the identity), warm-started from the previous solution shifted (sliding windows) or
-from the safe rule (a new micro-trip).
+steps whose dynamics are the identity), warm-started from the previous solution shifted (sliding windows) or,
+for a new micro-trip, from a coarse DP plan of the window (``NLPSettings.seed``; ``"safe"``: the safe rule).
 
 Per step k (demand T_drs,k and omega_drs,k from the preview, eqs 133-136):
 

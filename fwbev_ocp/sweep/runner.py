@@ -26,6 +26,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from pathlib import Path
 
+from ..cli import Progress
 from ..errors import UserError
 from ..io import atomic_write_json
 from . import metrics as mx
@@ -122,20 +123,11 @@ def finished(out_dir: Path, case_id: str) -> bool:
         return False
 
 
-class ProgressLine:
-    """``[k/n] case <id> ok (elapsed, ETA)`` on stderr."""
-
-    def __init__(self, total: int):
-        self.total, self.done, self.t0 = total, 0, time.perf_counter()
-
-    def step(self, result: dict) -> None:
-        self.done += 1
-        elapsed = time.perf_counter() - self.t0
-        eta = elapsed / self.done * (self.total - self.done)
-        axes = ", ".join(f"{k}={v}" for k, v in result["axes"].items())
-        extra = "" if result["status"] == "ok" else f": {result['error']}"
-        print(f"[{self.done}/{self.total}] case {result['id'][:8]} ({axes}) {result['status']}{extra} "
-              f"[{result['elapsed_s']:.1f} s; elapsed {elapsed:.0f} s, ETA {eta:.0f} s]", file=sys.stderr, flush=True)
+def progress_label(result: dict) -> str:
+    """``<id> (axis=value, ...) ok [case time]`` (failed: with the case's error)."""
+    axes = ", ".join(f"{k}={v}" for k, v in result["axes"].items())
+    extra = "" if result["status"] == "ok" else f": {result['error']}"
+    return f"{result['id'][:8]} ({axes}) {result['status']}{extra} [{result['elapsed_s']:.1f} s]"
 
 
 def _tasks(sweep: Sweep, todo, isolate: bool, timeout_s: float | None) -> list[dict]:
@@ -156,12 +148,12 @@ def run_sweep(sweep: Sweep, out_dir: Path, executor: str = "local", workers: int
     skipped = len(sweep.cases) - len(todo)
     if skipped:
         print(f"resume: {skipped} of {len(sweep.cases)} cases already finished", file=sys.stderr, flush=True)
-    progress = ProgressLine(len(todo))
+    progress = Progress(len(todo), "case")
     t0 = time.perf_counter()
 
     def record(result: dict) -> None:
         atomic_write_json(case_path(out_dir, result["id"]), result)
-        progress.step(result)
+        progress.step(progress_label(result))
 
     tasks = _tasks(sweep, todo, isolate, timeout_s)
     if tasks and executor == "local":

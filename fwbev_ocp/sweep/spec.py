@@ -107,9 +107,8 @@ def _load_with_lines(path: Path):
         lines[key] = n.start_mark.line + 1
         if isinstance(n, yaml.MappingNode):
             for k, v in n.value:
-                lines[key + (k.value,)] = k.start_mark.line + 1
                 walk(v, key + (k.value,))
-                lines[key + (k.value,)] = k.start_mark.line + 1
+                lines[key + (k.value,)] = k.start_mark.line + 1      # a key's line, not its value's
         elif isinstance(n, yaml.SequenceNode):
             for i, v in enumerate(n.value):
                 walk(v, key + (i,))

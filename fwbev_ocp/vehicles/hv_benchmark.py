@@ -113,12 +113,17 @@ def run_benchmark(hv: HV, cycle: DriveCycle, soc0: float, soe0: float | None, se
     return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
 
 
+def start_soc(cycle_name: str) -> float:
+    """Table 20's start SOC of the thesis's cycles, 0.9 for any other cycle."""
+    return TABLE20.get(cycle_name, {}).get("soc_start", 0.9)
+
+
 def start_state(hv: HV, cycle: DriveCycle, soe_step_pct: float = 0.05,
                 soc0: float | None = None) -> tuple[float, float, HVResult]:
     """(start SOC, start SOE, benchmark) for the controller studies: Table 20's start SOC of the cycle (0.9 for
     other cycles) unless given, and the start SOE of the benchmark's sweep solved at ``soe_step_pct``."""
     if soc0 is None:
-        soc0 = TABLE20.get(cycle.name, {}).get("soc_start", 0.9)
+        soc0 = start_soc(cycle.name)
     bench = run_benchmark(hv, cycle, soc0, None, hv_dp.Settings(soe_step_pct=soe_step_pct))
     return soc0, bench.summary["start_soe_pct"] / 100, bench
 

@@ -29,7 +29,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-
 from .bev import em_torque_for_power
 from .hv import HV
 from .hv_dp import eta_cvt, plant_params
@@ -65,7 +64,6 @@ class Measurement:
     soe: float
     soc: float
     engageable: bool            # clutch A may be engaged now (synchronised, ratio in range and rate)
-    engaged: bool
     t_max_nm: float             # EM envelope at the current speed (eq 141)
 
 
@@ -126,7 +124,7 @@ class HVForwardPlant:
         in_range = self.r_min * (1 - 1e-9) <= r_drs <= self.r_max * (1 + 1e-9)
         synced = self.engaged or abs(self.omega_out - w_drs) <= self.sync_tolerance * max(w_drs, 1.0)
         engageable = w_drs > 0 and in_range and synced and rate <= self.rate
-        return Measurement(t_s, self.v, w_drs, self.omega_fw, self.soe(), self.soc, engageable, self.engaged,
+        return Measurement(t_s, self.v, w_drs, self.omega_fw, self.soe(), self.soc, engageable,
                            self.t_max_nm(w_drs))
 
     # --------------------------------------------------------------- one step
