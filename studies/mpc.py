@@ -61,9 +61,12 @@ def horizon_arg(text: str):
     return h
 
 
-def make_planner(name: str, hv: HV, horizon, soe_step_pct: float):
+def make_planner(name: str, hv: HV, horizon, soe_step_pct: float, plant_dt_s: float):
+    """The planner of a run. With the whole cycle known (``full``) the NLP runs at the plant's step with the
+    plant's engagement rule (``NLPSettings.at_plant_step``): the check of the DP benchmark by a second method."""
     if name == "nlp":
-        return NLPPlanner(hv, NLPSettings(), exact_sizes=horizon != "microtrip")
+        settings = NLPSettings.at_plant_step(plant_dt_s) if horizon == "full" else NLPSettings()
+        return NLPPlanner(hv, settings, exact_sizes=horizon != "microtrip")
     return DPPlanner(hv, DPPlannerSettings(soe_step_pct=soe_step_pct))
 
 
@@ -91,7 +94,8 @@ def figures(out: Path, results: dict, traces: dict, sweeps: dict) -> None:
 
 def parse(argv: list[str] | None = None):
     ap = study_parser("mpc", __doc__.split("\n")[0], "hv")
-    ap.add_argument("--horizon", type=horizon_arg, default="microtrip", help="microtrip (default), full, or a window in seconds")
+    ap.add_argument("--horizon", type=horizon_arg, default="microtrip", help="microtrip (default), full (the NLP then plans at the plant's 0.1 s step), "
+                         "or a window in seconds")
     ap.add_argument("--planner", choices=("nlp", "dp", "both"), default="both")
     ap.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])
     ap.add_argument("--soe-step-pct", type=bounded(0.05, 10.0), default=0.7, help="DP planner SOE grid step [%%] (default 0.7)")
@@ -131,7 +135,7 @@ def main(argv: list[str] | None = None) -> None:
         traces[name] = {"benchmark": bench.trace}
         e_ref = bench.summary["energy_Wh_per_km"]
         for planner_name in planners:
-            planner = make_planner(planner_name, hv, horizon, args.soe_step_pct)
+            planner = make_planner(planner_name, hv, horizon, args.soe_step_pct, loop.plant.dt_s)
             res = run_loop(hv, cycle, planner, soe0, soc0, loop)
             res.summary["gap_to_benchmark_pct"] = 100 * (res.summary["energy_Wh_per_km"] / e_ref - 1)
             results[name][planner_name] = res.summary

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from fwbev_ocp.control import replan
-from fwbev_ocp.control.closed_loop import LOOP_KEYS, LoopSettings, run
+from fwbev_ocp.control.closed_loop import LOOP_KEYS, LoopSettings, nearest_brake_level, run
 from fwbev_ocp.control.dp_planner import DPPlanner
-from fwbev_ocp.control.nlp import NLPPlanner
+from fwbev_ocp.control.nlp import NLPPlanner, NLPSettings
 from fwbev_ocp.control.plan import EM_ALL, PlanFailed, PolicyPlan, Terminal
 from fwbev_ocp.control.preview import preview, windows
 from fwbev_ocp.control.smooth import SmoothEfficiency
@@ -17,7 +17,7 @@ from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.params import load
 from fwbev_ocp.vehicles import hv_dp
 from fwbev_ocp.vehicles.hv import HV
-from fwbev_ocp.vehicles.hv_benchmark import TERMINAL_PENALTY, run_benchmark
+from fwbev_ocp.vehicles.hv_benchmark import TERMINAL_PENALTY, run_benchmark, start_state
 from helpers import run_cli
 
 US06_SOE0, US06_SOC0 = 0.5, 0.863
@@ -45,7 +45,7 @@ def test_smooth_efficiency_equals_the_exact_curve_away_from_the_regime_shifts(ki
         assert len(fit.breaks) == 2 and abs(fit.breaks[1] - 0.2) < 1e-3
 
 
-def _exact_step(hv, soe, t_p, t_n, w):
+def _exact_step(hv, soe, t_p, t_n, w, dt_s=1.0):
     """Next SOE with the exact CVT efficiency and clutch rule (independent of the NLP's smooth expressions)."""
     j, e_min, e_cap = hv.fw["inertia_kgm2"], hv.e_min_j, hv.e_cap_j
     e = e_min + soe * e_cap
@@ -54,7 +54,7 @@ def _exact_step(hv, soe, t_p, t_n, w):
     w_out = max(w, r_min * w_fw)
     r = w_out / w_fw
     p_fw = t_p * w_out / float(hv.cvt.efficiency(r, "forward")) - t_n * w * float(hv.cvt.efficiency(r, "reverse"))
-    return (e - (p_fw + hv.loss_coeff * 2 * e / j) - e_min) / e_cap, r / r_min
+    return (e - dt_s * (p_fw + hv.loss_coeff * 2 * e / j) - e_min) / e_cap, w / (r_min * w_fw)
 
 
 def test_nlp_optimum_agrees_with_the_exact_model(hv, us06):
@@ -83,9 +83,50 @@ def test_nlp_optimum_agrees_with_the_exact_model(hv, us06):
     assert abs(np.sum(np.array(soe_exact[1:]) - plan.soe[1:])) < 3e-3
     # the planned cost is the battery charge of the planned torques (Rint at the window's SOC) plus the end value
     p_em = np.where(st.w_drs > 0, hv.em(t_em, st.w_drs)[0], 0.0) + hv.p_aux_w
-    charge = float(np.sum(hv.rint(US06_SOC0, p_em)[0]) * pv.stages.dt)
+    assert plan.soc[0] == US06_SOC0 and np.all(np.diff(plan.soc) <= 1e-12)      # drawn down by the seed's charge
+    charge = float(np.sum(hv.rint(plan.soc, p_em)[0]) * pv.stages.dt)
     end = Terminal(US06_SOE0, 1.5 * lam, lam).cost(plan.soe[-1])
     assert plan.planned_cost_as == pytest.approx(charge + end, rel=2e-3)
+
+
+def test_nlp_at_the_plant_step_keeps_the_exact_engagement_rule(hv, cycles_dir):
+    """At the plant's step the complementarity form puts CVT torque beyond the slip assist only where the exact
+    model's clutch can close at the step's start (within the plant's 2 Nm torque step; the logistic gate centred on
+    the limit lets 20 Nm through here), and its SOE steps are the exact model's."""
+    au = load_cycle("artemis_urban", cycles_dir)
+    settings = NLPSettings.at_plant_step(0.1)
+    soe0, soc0 = 0.6, 0.88               # a full flywheel: clutch A cannot close at the launches and stops
+    win = windows(au, "microtrip", settings.dt_s)[1]
+    pv = preview(hv, au, win, settings.dt_s)
+    lam = replan.equivalent_value(hv, pv, soc0)
+    plan = NLPPlanner(hv, settings).plan(pv, soe0, soc0, Terminal(soe0, 1.5 * lam, lam))
+    u, st = plan.controls, pv.stages
+    assert pv.n == round(10 * (win.end_s - win.start_s))
+    excess = np.where(st.mode == hv_dp.MODE_MOTORING, np.maximum(st.t_drs - pv.t_max_nm, 0.0), 0.0)
+    soe_exact, n_closed, n_open = [], 0, 0
+    for k in range(pv.n):
+        nxt, engage = _exact_step(hv, plan.soe[k], u[k, 1], u[k, 2], st.w_drs[k], settings.dt_s)
+        soe_exact.append(nxt)
+        if engage < 1.0 - 1e-9 and st.mode[k] != hv_dp.MODE_STANDSTILL:
+            n_open += 1
+            assert u[k, 2] < 2.0 and u[k, 1] <= excess[k] + 2.0, (k, u[k], engage)
+        elif u[k, 1] + u[k, 2] > 1.0:
+            n_closed += 1
+    assert n_open > 100 and n_closed > 300                 # both sides of the rule occur: the check is not vacuous
+    assert np.max(np.abs(np.array(soe_exact) - plan.soe[1:])) < 2e-4
+
+
+def test_braking_level_is_the_nearest_absorbed_torque():
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        d_t = rng.choice([0.5, 2.0, 5.0])
+        demand = rng.uniform(0.1, 300.0)
+        u_max = int(math.ceil(demand / d_t - 1e-12))
+        want = rng.uniform(0.0, demand) if rng.random() < 0.8 else demand
+        u = nearest_brake_level(want, demand, d_t, u_max)
+        err = [abs(min(j * d_t, demand) - want) for j in range(u_max + 1)]
+        assert 0 <= u <= u_max and err[u] <= min(err) + 1e-9
+    assert nearest_brake_level(56.9, 56.9, 2.0, 29) == 29          # all of it, not 28 x 2 Nm with 0.9 to friction
 
 
 def test_policy_plan_reads_the_policy_by_nearest_neighbour(hv):
@@ -180,3 +221,16 @@ def test_mpc_cli_contract(tmp_path, cycles_dir):
         assert (out / f).stat().st_size > 0
     bad = run_cli("studies.mpc", "--horizon", "soon", "--out", str(tmp_path / "bad"))
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "--horizon" in bad.stderr
+
+
+@pytest.mark.slow
+def test_full_horizon_nlp_agrees_with_the_dp_benchmark(hv, cycles_dir):
+    """Two global methods on the same plant: the full-horizon NLP at the plant's step (Artemis Urban, the cycle
+    where the 1 s planner missed by 1.4 %) lands within 0.5 % of the DP benchmark, with the SOE balanced."""
+    au = load_cycle("artemis_urban", cycles_dir)
+    soc0, soe0, bench = start_state(hv, au)
+    planner = NLPPlanner(hv, NLPSettings.at_plant_step(0.1), exact_sizes=True)
+    res = run(hv, au, planner, soe0, soc0, LoopSettings(horizon="full"))
+    gap = 100 * (res.summary["energy_Wh_per_km"] / bench.summary["energy_Wh_per_km"] - 1)
+    assert abs(gap) < 0.5, gap
+    assert abs(res.summary["delta_fw_soe_pct"]) < 0.1 and res.summary["n_fallbacks"] == 0

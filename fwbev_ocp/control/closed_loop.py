@@ -53,6 +53,14 @@ class LoopResult:
     plans: list
 
 
+def nearest_brake_level(t_abs_nm: float, demand_nm: float, d_t: float, u_max: int) -> int:
+    """The braking control u whose absorbed torque min(u d_t, demand) is nearest to ``t_abs_nm`` (the top level
+    absorbs the whole demand: rounding u d_t alone would lose up to d_t / 2 to the friction brakes)."""
+    lo = min(int(math.floor(t_abs_nm / d_t)), u_max)
+    hi = min(lo + 1, u_max)
+    return hi if abs(min(hi * d_t, demand_nm) - t_abs_nm) < abs(min(lo * d_t, demand_nm) - t_abs_nm) else lo
+
+
 def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarray, n_controls_k: int,
                    params: np.ndarray) -> int:
     """The control index of the benchmark's set nearest to the command that the exact step model accepts."""
@@ -67,7 +75,7 @@ def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarra
         order = [want] + [u for j in range(1, n_controls_k) for u in (want + j, want - j) if 0 <= u < n_controls_k]
     else:
         demand = -data_k[hv_dp.C_TDRS]
-        want = min(int(round(absorb * demand / d_t)), n_controls_k - 1)
+        want = nearest_brake_level(absorb * demand, demand, d_t, n_controls_k - 1)
         order = list(range(want, -1, -1))
     for u in order:
         out = hv_dp.flows(0, soe, u, data_k, params)

@@ -13,13 +13,20 @@ Per step k (demand T_drs,k and omega_drs,k from the preview, eqs 133-136):
 - clutch A: T_p + T_n <= C g_k(E) + X_k and T_n <= C g_k(E), with C the clutch capacity, X_k the demand the EM
   cannot give while the clutch slips (hard launches), and g_k a logistic gate of the flywheel energy that is 1
   where the clutch can close (omega_drs >= r_min omega_FW, i.e. E <= E_eng,k = J (omega_drs / r_min)^2 / 2)
-  and 0 where it cannot (width ``gate_width_soe``, centred ``gate_offset_widths`` widths inside);
+  and 0 where it cannot (width ``gate_width_soe``, centred ``gate_offset_widths`` widths inside). With
+  ``engagement="exact"`` the gate is replaced by the exact model's rule as a relaxed complementarity:
+  (T_p - X_k)(E_k - E_eng,k) <= eps and T_n (E_k - E_eng,k) <= eps (torques in 100 Nm, energies in E_cap;
+  eps = ``complementarity_eps``): CVT torque beyond the slip assist only where the clutch can close at the step's
+  start, which is the plant's rule when the planner runs at the plant's step (:meth:`NLPSettings.at_plant_step`:
+  the full-horizon check against the DP benchmark; at 1 s the gate plans better, because a 1 s step that starts
+  engageable may end below the limit and the gate's offset keeps a margin);
 - CVT output speed max(omega_drs, r_min omega_FW) (smooth max: the clutch slips at r_min), ratio
   r = omega_out / omega_FW, flywheel power P_FW = T_p omega_out / eta_f(r) - T_n omega_drs eta_r(r) with the
   smooth efficiency fits of :mod:`.smooth` (eqs 129-130);
 - flywheel (eqs 123, 131-132 in energy form): E_k+1 = E_k - dt (P_FW + 2 c E_k / J), SOE in [0, 1] (eq 139);
-- battery (Rint, eqs 124-126): P_bat = P_EM(T_EM, omega) + P_aux <= P_max(SOC) (eq 142), with the SOC held at
-  its measured value over the window.
+- battery (Rint, eqs 124-126): P_bat = P_EM(T_EM, omega) + P_aux <= P_max(SOC) (eq 142), with the SOC at each
+  step drawn down from the measured value by the DP seed's charge (held at the measured value with the safe
+  seed; over a whole cycle the SOC falls by several points and the current for a given power rises with it).
 
 Cost: battery charge sum(i dt) (eq 137) plus the window's end value (:class:`~.plan.Terminal`, piecewise linear
 in SOE_N around the target, through a surplus and a shortfall slack; on the cycle's last window the stiff
@@ -45,7 +52,6 @@ T_SCALE = 100.0        # decision torques in units of 100 Nm
 COST_SCALE = 1e-3      # objective in kAs
 NU = 3                 # controls per step: T_EM, T_p (CVT delivering), T_n (CVT absorbing)
 N_PAR = 6              # parameters per step: omega_drs, T_drs, active, EM on, X (slip allowance), SOC
-N_INEQ = 4             # inequalities per step: demand, clutch (both parts), clutch (absorbing), battery
 
 
 @dataclass
@@ -62,6 +68,13 @@ class NLPSettings:
     hessian: str = "exact"
     seed: str = "dp"                 # initial guess of a new micro-trip: "dp" (coarse DP planner) or "safe"
     seed_soe_step_pct: float = 2.0
+    engagement: str = "gate"         # clutch A: "gate" (logistic, planner step > plant step) or "exact"
+    complementarity_eps: float = 1e-4
+
+    @classmethod
+    def at_plant_step(cls, dt_s: float) -> "NLPSettings":
+        """The full-horizon check against the DP benchmark: the plant's step, its engagement rule, a 0.5 % seed."""
+        return cls(dt_s=dt_s, engagement="exact", seed_soe_step_pct=0.5)
 
 
 def horizon_size(m: int, exact: bool) -> int:
@@ -84,6 +97,8 @@ class NLPPlanner:
         self.problems: dict[int, _Problem] = {}
         if settings.seed not in ("dp", "safe"):
             raise ValueError(f"NLPSettings.seed {settings.seed!r}: 'dp' or 'safe'")
+        if settings.engagement not in ("gate", "exact"):
+            raise ValueError(f"NLPSettings.engagement {settings.engagement!r}: 'gate' or 'exact'")
         self.seeder = DPPlanner(hv, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct)) \
             if settings.seed == "dp" else None
 
@@ -102,10 +117,12 @@ class NLPPlanner:
 
     def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
         """Solve the window from (SOE, SOC); raises :class:`PlanFailed` if Ipopt does not converge."""
-        return self.problem(pv.n).solve(pv, soe0, soc0, terminal, self._seed(pv, soe0, soc0, terminal))
+        seed = self._seed(pv, soe0, soc0, terminal)
+        return self.problem(pv.n).solve(pv, soe0, soc0 if seed is None else seed[3], terminal, seed)
 
     def _seed(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
-        """(T_EM, T_CVT, SOE) along the coarse DP plan of the window, or None (safe-rule guess)."""
+        """(T_EM, T_CVT, SOE, SOC) along the coarse DP plan of the window (the SOC at each step's start, drawn down
+        by the plan's charge), or None (safe-rule guess)."""
         if self.seeder is None:
             return None
         try:
@@ -113,7 +130,9 @@ class NLPPlanner:
         except PlanFailed:
             return None
         out = np.array([hv_dp.flows(k, sol.x[k], int(sol.u[k]), data[k], params)[:4] for k in range(pv.n)])
-        return out[:, 2], out[:, 3], sol.x
+        charge = np.where(np.isfinite(out[:, 1]), out[:, 1], 0.0)
+        soc = soc0 - np.concatenate([[0.0], np.cumsum(charge)[:-1]]) / (3600.0 * self.hv.pack.capacity_ah)
+        return out[:, 2], out[:, 3], sol.x, soc
 
     # ------------------------------------------------------------------ symbolic problem, built once
     def step_function(self) -> ca.Function:
@@ -137,10 +156,17 @@ class NLPPlanner:
         p_bat = on * p_em + hv.p_aux_w
         bat = hv.rint.function(soc=soc, p_bat_w=p_bat)
         e_eng = 0.5 * j_fw * (w / r_min) ** 2
-        gate = logistic((e_eng - e) / (s.gate_width_soe * e_cap) - s.gate_offset_widths)
-        ineq = ca.vertcat((t_drs - t_em - t_p + t_n) / T_SCALE,
-                          (t_p + t_n - clutch * gate - excess) / T_SCALE, (t_n - clutch * gate) / T_SCALE,
-                          act * (p_bat - bat["p_max_w"]) / 1e4)
+        ineq = [(t_drs - t_em - t_p + t_n) / T_SCALE]
+        if s.engagement == "gate":
+            gate = logistic((e_eng - e) / (s.gate_width_soe * e_cap) - s.gate_offset_widths)
+            ineq += [(t_p + t_n - clutch * gate - excess) / T_SCALE, (t_n - clutch * gate) / T_SCALE]
+        else:           # complementarity: CVT torque beyond the slip assist only where E <= E_eng
+            gate = ca.SX(1.0)
+            over = act * (e - e_eng) / e_cap
+            ineq += [(t_p + t_n - clutch - excess) / T_SCALE, (t_n - clutch) / T_SCALE,
+                     (t_p - excess) / T_SCALE * over - s.complementarity_eps,
+                     t_n / T_SCALE * over - s.complementarity_eps]
+        ineq = ca.vertcat(*ineq, act * (p_bat - bat["p_max_w"]) / 1e4)
         return ca.Function("hv_step", [u, soe, p], [(e_next - e_min) / e_cap, ineq, act * bat["i_bat_a"] * dt,
                                                     p_fw, gate],
                            ["u", "soe", "p"], ["soe_next", "ineq", "charge_as", "p_fw_w", "gate"])
@@ -166,7 +192,7 @@ class _Problem:
         x = ca.vertcat(ca.vec(u), ca.vec(soe), slack)
         g = ca.vertcat(ca.vec(soe[:, 1:] - soe_next), soe[n] - target - slack[0] + slack[1], ca.vec(ineq))
         self._n_eq = n + 1
-        self._n_ineq = N_INEQ * n
+        self._n_ineq = self.step.size1_out("ineq") * n
         pars = ca.vertcat(ca.vec(p), below, above, target)
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": s.max_iter, "ipopt.tol": s.tol,
                 "ipopt.acceptable_tol": 1e-4, "ipopt.linear_solver": s.linear_solver, "ipopt.sb": "yes",
@@ -182,7 +208,7 @@ class _Problem:
         self._islack = NU * n + (n + 1) + np.arange(2)
 
     # ------------------------------------------------------------------ one window
-    def _arrays(self, pv: Preview, soc0: float):
+    def _arrays(self, pv: Preview, soc):
         """Parameters and control bounds of a window, padded to n steps."""
         n, m = self.n, pv.n
         if m > n:
@@ -195,7 +221,8 @@ class _Problem:
         par[2, :m] = 1.0
         par[3, :m] = st.w_drs > 0
         par[4, :m] = np.where(motoring, np.maximum(st.t_drs - pv.t_max_nm, 0.0), 0.0)
-        par[5, :] = soc0
+        par[5, :] = np.asarray(soc, dtype=float).ravel()[-1]
+        par[5, :m] = soc
         ub_u = np.zeros((NU, n))
         clutch = self.hv.clutch_a_max_nm
         ub_u[0, :m] = np.where(motoring, pv.t_max_nm, 0.0)
@@ -213,7 +240,7 @@ class _Problem:
             t_cvt = np.maximum(st.t_drs - t_em, 0.0)
             x[self._isoe] = soe0
         else:
-            t_em, t_cvt, soe = seed
+            t_em, t_cvt, soe = seed[:3]
             x[self._isoe[:m + 1]] = soe
             x[self._isoe[m + 1:]] = soe[-1]
         x[self._iu[0, :m]] = t_em / T_SCALE
@@ -221,10 +248,11 @@ class _Problem:
         x[self._iu[2, :m]] = np.maximum(-t_cvt, 0.0) / T_SCALE
         return x
 
-    def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal, seed=None) -> TrajectoryPlan:
+    def solve(self, pv: Preview, soe0: float, soc, terminal: Terminal, seed=None) -> TrajectoryPlan:
+        """Solve one window from SOE ``soe0``; ``soc`` is the SOC, one value or one per step of the window."""
         t0 = time.perf_counter()
         n, m = self.n, pv.n
-        par, ub_u = self._arrays(pv, soc0)
+        par, ub_u = self._arrays(pv, soc)
         p = np.concatenate([par.T.ravel(), [terminal.value_below, terminal.value_above, terminal.target_soe]])
         iu = self._iu.T.ravel()
         lbx, ubx = np.zeros(self._nx), np.zeros(self._nx)
@@ -255,6 +283,7 @@ class _Problem:
         plan = TrajectoryPlan(pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, u[:, 0].copy(), absorb,
                               soe, self.hv.e_cap_j, self.s.feedback_tau_s)
         plan.controls = u
+        plan.soc = par[5, :m].copy()                               # the SOC the plan assumed at each step
         plan.iterations = int(stats["iter_count"])
         plan.planned_cost_as = float(sol["f"]) / COST_SCALE       # charge + end value, by the NLP's own model
         return plan
