@@ -8,55 +8,46 @@ simulation speed (simulated seconds per wall second) and the energy difference t
 
 from __future__ import annotations
 
-import argparse
-import statistics
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from cycle_runs import MACHINE_NOTE, median_row, parser, write  # noqa: E402
 from fwbev_ocp.control.closed_loop import run as run_backward  # noqa: E402
-from fwbev_ocp.control.dp_planner import DPPlanner  # noqa: E402
 from fwbev_ocp.control.forward_loop import run_forward  # noqa: E402
-from fwbev_ocp.control.nlp import NLPPlanner  # noqa: E402
 from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
-from fwbev_ocp.io import atomic_write_json  # noqa: E402
 from fwbev_ocp.params import load  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 from fwbev_ocp.vehicles.hv_benchmark import start_state  # noqa: E402
+from studies.forward import make_planner  # noqa: E402
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])
-    ap.add_argument("--out", default="results/benchmarks/bench_forward.json")
-    args = ap.parse_args()
+    args = parser(__doc__, "results/benchmarks/bench_forward.json").parse_args()
     hv = HV(load("hv"))
-    out = {"machine_note": "2-core machine; timings vary by up to ~50 % between runs", "cycles": {}}
+    out = {"machine_note": MACHINE_NOTE, "cycles": {}}
     for name in args.cycles:
         cycle = load_cycle(name)
         soc0, soe0, _ = start_state(hv, cycle)
         row = {"start_soe_pct": 100 * soe0, "cycle_duration_s": cycle.duration_s}
-        for label, make in (("nlp", lambda: NLPPlanner(hv)), ("dp", lambda: DPPlanner(hv))):
-            e_bwd = run_backward(hv, cycle, make(), soe0, soc0).summary["energy_Wh_per_km"]
+        for label in ("nlp", "dp"):
+            e_bwd = run_backward(hv, cycle, make_planner(label, hv), soe0, soc0).summary["energy_Wh_per_km"]
             reps = []
             for _ in range(args.repeats):
                 t0 = time.perf_counter()
-                s = run_forward(hv, cycle, make(), soe0, soc0).summary
+                s = run_forward(hv, cycle, make_planner(label, hv), soe0, soc0).summary
                 wall = time.perf_counter() - t0
                 reps.append({"wall_s": wall, "compute_time_s": s["compute_time_s"],
                              "realtime_factor": cycle.duration_s / wall,
                              "energy_diff_pct": 100 * (s["energy_Wh_per_km"] / e_bwd - 1)})
-            row[label] = {k: statistics.median(r[k] for r in reps) for k in reps[0]}
-            print(f"{name} {label}: " + ", ".join(f"{k} {v:.3f}" for k, v in row[label].items()), flush=True)
+            row[label] = median_row(name, label, reps)
         out["cycles"][name] = row
     us06 = out["cycles"].get("us06", {}).get("nlp")
     if us06:
         out["target_us06_nlp_20s_met"] = us06["wall_s"] <= 20.0
-    atomic_write_json(Path(args.out), out)
-    print(f"wrote {args.out}")
+    write(out, args.out)
 
 
 if __name__ == "__main__":

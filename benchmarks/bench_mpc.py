@@ -9,18 +9,16 @@ compilation: once per vehicle software) and the energy gap to the DP benchmark; 
 
 from __future__ import annotations
 
-import argparse
-import statistics
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from cycle_runs import MACHINE_NOTE, median_row, parser, write  # noqa: E402
 from fwbev_ocp.control.closed_loop import LoopSettings, run  # noqa: E402
 from fwbev_ocp.control.dp_planner import DPPlannerSettings  # noqa: E402
 from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
-from fwbev_ocp.io import atomic_write_json  # noqa: E402
 from fwbev_ocp.params import load  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 from fwbev_ocp.vehicles.hv_benchmark import start_state  # noqa: E402
@@ -28,14 +26,11 @@ from studies.mpc import make_planner  # noqa: E402  (the study's planners: at th
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeats", type=int, default=3)
+    ap = parser(__doc__, "results/benchmarks/bench_mpc.json")
     ap.add_argument("--benchmark-soe-step-pct", type=float, default=0.05)
-    ap.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])
-    ap.add_argument("--out", default="results/benchmarks/bench_mpc.json")
     args = ap.parse_args()
     hv = HV(load("hv"))
-    out = {"machine_note": "2-core machine; timings vary by up to ~50 % between runs", "cycles": {}}
+    out = {"machine_note": MACHINE_NOTE, "cycles": {}}
     for name in args.cycles:
         cycle = load_cycle(name)
         soc0, soe0, bench = start_state(hv, cycle, args.benchmark_soe_step_pct)
@@ -53,11 +48,9 @@ def main() -> None:
                 reps.append({"wall_s": time.perf_counter() - t0, "compute_time_s": s["compute_time_s"],
                              "max_plan_time_s": s["max_plan_time_s"], "setup_time_s": s["setup_time_s"],
                              "gap_pct": 100 * (s["energy_Wh_per_km"] / e_ref - 1), "n_fallbacks": s["n_fallbacks"]})
-            row[label] = {k: statistics.median(r[k] for r in reps) for k in reps[0]}
-            print(f"{name} {label}: " + ", ".join(f"{k} {v:.3f}" for k, v in row[label].items()), flush=True)
+            row[label] = median_row(name, label, reps)
         out["cycles"][name] = row
-    atomic_write_json(Path(args.out), out)
-    print(f"wrote {args.out}")
+    write(out, args.out)
 
 
 if __name__ == "__main__":

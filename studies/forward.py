@@ -28,7 +28,7 @@ from fwbev_ocp.io import atomic_write_csv, atomic_write_json
 from fwbev_ocp.transmission.vehicle_cvt import TRANSMISSIONS
 from fwbev_ocp.vehicles.hv import HV
 from fwbev_ocp.vehicles.hv_benchmark import start_state
-from fwbev_ocp.vehicles.trace_figures import compare_traces
+from fwbev_ocp.vehicles.trace_figures import soe_and_em_torque
 from fwbev_ocp.control.closed_loop import LOOP_KEYS
 from fwbev_ocp.control.forward_loop import FORWARD_KEYS
 from fwbev_ocp.sweep.metrics import CYCLE
@@ -45,10 +45,7 @@ def make_planner(name: str, hv: HV):
 
 
 def figures(out: Path, traces: dict) -> None:
-    for fig_no, key, label, fname in ((87, "soe", "flywheel SOE [%]", "fig87_soe_forward_vs_backward.png"),
-                                      (88, "t_em_nm", "EM torque [Nm]", "fig88_em_torque_forward_vs_backward.png")):
-        compare_traces(out / fname, traces, key, label,
-                       f"Fig. {fig_no}: forward vs backward simulation, {label.split(' [')[0]}", "backward")
+    soe_and_em_torque(out, traces, (87, 88), "forward vs backward simulation", "forward_vs_backward", "backward")
 
 
 def parse(argv: list[str] | None = None):

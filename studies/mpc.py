@@ -32,7 +32,7 @@ from fwbev_ocp.io import atomic_savefig, atomic_write_csv, atomic_write_json  # 
 from fwbev_ocp.transmission.vehicle_cvt import TRANSMISSIONS  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 from fwbev_ocp.vehicles.hv_benchmark import start_state  # noqa: E402
-from fwbev_ocp.vehicles.trace_figures import compare_traces  # noqa: E402
+from fwbev_ocp.vehicles.trace_figures import soe_and_em_torque  # noqa: E402
 from fwbev_ocp.control.closed_loop import LOOP_KEYS  # noqa: E402
 from fwbev_ocp.sweep.metrics import CYCLE  # noqa: E402
 from fwbev_ocp.vehicles.hv_benchmark import BENCHMARK_KEYS, SUMMARY_KEYS  # noqa: E402
@@ -86,10 +86,7 @@ def figures(out: Path, results: dict, traces: dict, sweeps: dict) -> None:
         ax.set_title("Fig. 82: computation time vs energy consumption")
         fig.tight_layout()
         atomic_savefig(fig, out / "fig82_resolution_vs_time_and_energy.png")
-    for fig_no, key, label, fname in ((83, "soe", "flywheel SOE [%]", "fig83_soe_vs_benchmark.png"),
-                                      (84, "t_em_nm", "EM torque [Nm]", "fig84_em_torque_vs_benchmark.png")):
-        compare_traces(out / fname, traces, key, label,
-                       f"Fig. {fig_no}: benchmark vs predictive controller, {label.split(' [')[0]}", "benchmark")
+    soe_and_em_torque(out, traces, (83, 84), "benchmark vs predictive controller", "vs_benchmark", "benchmark")
 
 
 def parse(argv: list[str] | None = None):

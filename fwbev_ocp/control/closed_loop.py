@@ -62,11 +62,12 @@ def nearest_brake_level(t_abs_nm: float, demand_nm: float, d_t: float, u_max: in
 
 
 def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarray, n_controls_k: int,
-                   params: np.ndarray) -> int:
-    """The control index of the benchmark's set nearest to the command that the exact step model accepts."""
+                   params: np.ndarray) -> tuple[int, tuple | None]:
+    """The control index of the benchmark's set nearest to the command that the exact step model accepts, with
+    the step model's answer for it (``hv_dp.flows``); (-1, None) if it accepts none."""
     mode = int(data_k[hv_dp.C_MODE])
     if mode == hv_dp.MODE_STANDSTILL:
-        return 0
+        return 0, hv_dp.flows(0, soe, 0, data_k, params)
     d_t = data_k[hv_dp.C_DT]
     if mode == hv_dp.MODE_MOTORING:
         t_drs = data_k[hv_dp.C_TDRS]
@@ -81,8 +82,8 @@ def select_control(soe: float, t_em_cmd: float, absorb: float, data_k: np.ndarra
         out = hv_dp.flows(0, soe, u, data_k, params)
         uses_flywheel = out[4] != 0.0                 # engaged or slipping: eq 139 holds at the next step
         if out[1] != math.inf and np.isfinite(out[0]) and (not uses_flywheel or -1e-9 <= out[0] <= 1 + 1e-9):
-            return u
-    return -1
+            return u, out
+    return -1, None
 
 
 def run(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
@@ -104,12 +105,11 @@ def run(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
             plan = replanner.replan(float(soe[k]), soc)
         w_k = st.w_drs[k]
         t_em_cmd, absorb = plan.command(t_s, float(soe[k]), w_k)
-        u = select_control(float(soe[k]), t_em_cmd, absorb, data[k], int(n_controls[k]), params)
+        u, out = select_control(float(soe[k]), t_em_cmd, absorb, data[k], int(n_controls[k]), params)
         if u < 0:
             raise UserError(f"{cycle.name}: at t = {t_s:.1f} s the hybrid cannot follow the cycle under the "
                             f"{planner.name} planner (flywheel at {100 * soe[k]:.1f} % SOE cannot supply what the EM "
                             "cannot)")
-        out = hv_dp.flows(k, float(soe[k]), u, data[k], params)
         soe[k + 1], u_seq[k] = out[0], u
         t_em = out[2]
         p_em = em_scalar(float(t_em), float(w_k))[0] if (w_k > 0 or t_em != 0) else 0.0

@@ -20,7 +20,7 @@ from ..vehicles.driver import CycleReference, PIDriver
 from ..vehicles.forward import tracking_error
 from ..vehicles.hv import HV
 from ..vehicles.hv_forward import ENGAGED, RECORD_KEYS, HVForwardPlant
-from .closed_loop import LOOP_KEYS, LoopResult, loop_summary
+from .closed_loop import LOOP_KEYS, LoopResult, LoopSettings, loop_summary
 from .replan import Replanner
 from .torque_split import TorqueSplit
 
@@ -31,9 +31,9 @@ FORWARD_KEYS = LOOP_KEYS + ("tracking_rms_kph", "tracking_max_kph", "n_steps_pow
 
 @dataclass
 class ForwardSettings:
-    horizon: str | float = "microtrip"
-    value_above: float = 1.0
-    value_below: float = 1.5
+    horizon: str | float = LoopSettings.horizon
+    value_above: float = LoopSettings.value_above
+    value_below: float = LoopSettings.value_below
     dt_s: float = 0.01
     sync_tolerance: float = 0.005
     battery_model: str = "two_rc"

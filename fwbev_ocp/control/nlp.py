@@ -161,15 +161,13 @@ class NLPPlanner:
             gate = logistic((e_eng - e) / (s.gate_width_soe * e_cap) - s.gate_offset_widths)
             ineq += [(t_p + t_n - clutch * gate - excess) / T_SCALE, (t_n - clutch * gate) / T_SCALE]
         else:           # complementarity: CVT torque beyond the slip assist only where E <= E_eng
-            gate = ca.SX(1.0)
             over = act * (e - e_eng) / e_cap
             ineq += [(t_p + t_n - clutch - excess) / T_SCALE, (t_n - clutch) / T_SCALE,
                      (t_p - excess) / T_SCALE * over - s.complementarity_eps,
                      t_n / T_SCALE * over - s.complementarity_eps]
         ineq = ca.vertcat(*ineq, act * (p_bat - bat["p_max_w"]) / 1e4)
-        return ca.Function("hv_step", [u, soe, p], [(e_next - e_min) / e_cap, ineq, act * bat["i_bat_a"] * dt,
-                                                    p_fw, gate],
-                           ["u", "soe", "p"], ["soe_next", "ineq", "charge_as", "p_fw_w", "gate"])
+        return ca.Function("hv_step", [u, soe, p], [(e_next - e_min) / e_cap, ineq, act * bat["i_bat_a"] * dt],
+                           ["u", "soe", "p"], ["soe_next", "ineq", "charge_as"])
 
 
 
@@ -186,7 +184,7 @@ class _Problem:
         slack = ca.MX.sym("slack", 2)
         p = ca.MX.sym("p", N_PAR, n)
         below, above, target = ca.MX.sym("below"), ca.MX.sym("above"), ca.MX.sym("target")
-        soe_next, ineq, charge = self.step.map(n, "serial")(u, soe[:, :n], p)[:3]
+        soe_next, ineq, charge = self.step.map(n, "serial")(u, soe[:, :n], p)
         # end value: slack[0] = surplus over the target, slack[1] = shortfall (eq 138 when both are stiff)
         cost = COST_SCALE * (ca.sum2(charge) - above * slack[0] + below * slack[1])
         x = ca.vertcat(ca.vec(u), ca.vec(soe), slack)

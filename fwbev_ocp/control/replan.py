@@ -47,8 +47,8 @@ def equivalent_value(hv: HV, pv: Preview, soc: float) -> float:
 class Replanner:
     """The planner's side of a closed loop: windows, previews, end values, fallbacks and the plan records."""
 
-    def __init__(self, hv: HV, cycle: DriveCycle, planner, soe_target: float, horizon="microtrip",
-                 value_above: float = 1.0, value_below: float = 1.5):
+    def __init__(self, hv: HV, cycle: DriveCycle, planner, soe_target: float, horizon, value_above: float,
+                 value_below: float):
         self.hv, self.planner, self.soe_target = hv, planner, soe_target
         self.value_above, self.value_below = value_above, value_below
         self.windows = windows(cycle, horizon, planner.dt_s)

@@ -28,3 +28,16 @@ def compare_traces(path: Path, traces: dict[str, dict[str, dict]], key: str, lab
     fig.suptitle(title)
     fig.tight_layout()
     atomic_savefig(fig, path)
+
+
+#: the pair of trace figures each hybrid study draws: (trace key, axis label, file name part)
+SOE_AND_EM_TORQUE = (("soe", "flywheel SOE [%]", "soe"), ("t_em_nm", "EM torque [Nm]", "em_torque"))
+
+
+def soe_and_em_torque(out: Path, traces: dict[str, dict[str, dict]], fig_numbers: tuple[int, int], comparison: str,
+                      file_suffix: str, reference: str) -> None:
+    """Figs. ``fig_numbers`` (SOE, EM torque) as ``fig<N>_<quantity>_<file_suffix>.png`` in ``out``, titled
+    ``Fig. N: <comparison>, <quantity>``."""
+    for fig_no, (key, label, stem) in zip(fig_numbers, SOE_AND_EM_TORQUE):
+        compare_traces(out / f"fig{fig_no}_{stem}_{file_suffix}.png", traces, key, label,
+                       f"Fig. {fig_no}: {comparison}, {label.split(' [')[0]}", reference)
