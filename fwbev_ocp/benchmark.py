@@ -10,7 +10,9 @@ Each architecture supplies its DP problem (``build``), its plant (``replay``), i
    at the chosen start SOE is that solve); the final solve at the requested resolution uses it (the battery SOC
    is iterated to a fixed point, ``soc_iterations`` solves in all);
 3. the optimal control sequence is replayed through the step model with the battery integrated on its own; the
-   replayed charge must equal the DP's cost (checked and reported as ``replay_cost_rel_diff``).
+   replayed charge must equal the DP's cost (checked and reported as ``replay_cost_rel_diff``);
+4. the SOE grid's discretisation error of the cycle energy is estimated (:func:`soe_grid_error`, at no extra cost
+   after a start-SOE sweep, otherwise one solve at twice the step).
 """
 
 from __future__ import annotations
@@ -27,22 +29,24 @@ from .cycles import DriveCycle
 from .errors import UserError
 from .plants import hybrid_replay, ultracap_replay
 from .powertrain import hybrid_problem, ultracap_problem
-from .powertrain.hybrid_problem import Settings
 from .vehicles.hv import HV
-from .vehicles.metrics import battery_stress
+from .ratios import net_or_gross_share, note_key, per_unit, put, share_pct
+from .vehicles.metrics import battery_stress, chemistry_throughput_wh, em_efficiency_pct, round_trip_pct
 from .vehicles.thesis_tables import TABLE20
 
 #: the keys every vehicle's summary has (:func:`common_summary`), in the order written
 COMMON_KEYS = ("start_soc_pct", "start_soe_pct", "final_soe_pct", "distance_km", "motoring_energy_Wh",
-               "cycle_energy_Wh", "terminal_energy_Wh", "energy_Wh_per_km", "battery_losses_Wh",
-               "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct", "friction_brake_Wh",
-               "aux_losses_Wh", "peak_current_A", "peak_battery_power_kW", "avg_battery_power_kW")
+               "cycle_energy_Wh", "terminal_energy_Wh", "battery_throughput_Wh", "energy_Wh_per_km",
+               "battery_losses_Wh", "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct",
+               "friction_brake_Wh", "aux_losses_Wh", "peak_current_A", "peak_battery_power_kW", "avg_battery_power_kW")
+_AFTER_EM = COMMON_KEYS.index("em_efficiency_pct") + 1
 #: keys of :func:`hv_summary` (and of :func:`bev_summary`), the benchmark's own, in the order written
-SUMMARY_KEYS = COMMON_KEYS[:12] + ("cvt_losses_Wh", "cvt_efficiency_pct", "fw_losses_Wh", "clutch_losses_Wh") \
-    + COMMON_KEYS[12:] + ("fw_energy_from_em_pct",)
+SUMMARY_KEYS = COMMON_KEYS[:_AFTER_EM] + ("cvt_losses_Wh", "cvt_efficiency_pct", "fw_losses_Wh", "clutch_losses_Wh") \
+    + COMMON_KEYS[_AFTER_EM:] + ("fw_energy_from_em_pct",)
 #: keys of :func:`uc_summary`
 UC_SUMMARY_KEYS = COMMON_KEYS + ("ultracap_losses_Wh", "dcdc_losses_Wh", "buffer_throughput_Wh", "peak_uc_current_A")
-BENCHMARK_KEYS = ("dp_cost_As", "replay_cost_As", "replay_cost_rel_diff", "audit_residual_rel")
+BENCHMARK_KEYS = ("dp_cost_As", "replay_cost_As", "replay_cost_rel_diff", "audit_residual_rel", "soe_grid_error_Wh",
+                  "soe_grid_error_pct", "soe_grid_error_method")
 TERMINAL_PENALTY = 1e6   # As per unit SOE away from the start SOE (eq 138 as a stiff linear penalty)
 DP_BIG = 1e9             # the DP's penalty for an infeasible grid neighbour (As), kept at its value before the
                          # engine scaled it from the problem: the optimum along infeasible edges depends on it
@@ -90,9 +94,10 @@ def describe_uc(uc, cycle: DriveCycle, settings, k: int) -> str:
 
 
 def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, settings,
-                  sweep_step_pct: float = 0.5) -> HVResult:
+                  sweep_step_pct: float = 0.5, grid_error: bool = True) -> HVResult:
     """The DP benchmark of ``vehicle`` (an assembly of a buffered architecture: :data:`ARCHITECTURES`) on
-    ``cycle`` from SOC ``soc0`` and buffer SOE ``soe0`` (None: the start-SOE sweep picks it)."""
+    ``cycle`` from SOC ``soc0`` and buffer SOE ``soe0`` (None: the start-SOE sweep picks it); ``grid_error``: with
+    the SOE grid's discretisation estimate (:func:`soe_grid_error`)."""
     arch = ARCHITECTURES[vehicle.architecture]
     t0 = time.perf_counter()
     n = cycle.steps(settings.dt_s)["v_mps"].size
@@ -133,7 +138,43 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     summary["replay_cost_As"] = float(np.sum(trace["i_bat_a"] * trace["dt_s"]))
     summary["replay_cost_rel_diff"] = (summary["replay_cost_As"] - sol.stage_cost_sum) / sol.stage_cost_sum
     summary["audit_residual_rel"] = audit["residual_rel"]
+    if grid_error:         # the SOE grid's discretisation error (the sweep's solve at the chosen start SOE, if any)
+        coarse = (*solved[soe0], sweep_step_pct) if sweep else None
+        summary.update(soe_grid_error(vehicle, cycle, soe0, soc, soc0, settings, summary, coarse))
     return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
+
+
+#: a solve at least this many times coarser than the final one serves the grid-error estimate as it is
+GRID_ERROR_MIN_RATIO = 4.0
+#: an estimated discretisation error above this share of the cycle energy is worth a warning [%]
+GRID_ERROR_LIMIT_PCT = 0.5
+
+
+def soe_grid_error(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, soc0: float, settings,
+                   summary: dict, coarse: tuple | None = None) -> dict:
+    """Estimate of the SOE grid's discretisation error of ``cycle_energy_Wh`` (the DP's answer converges to first
+    order in the SOE step h): from a solve at a step H >= 4 h at the same start SOE (``coarse`` = (solution,
+    problem, H): the start-SOE sweep's, at no extra cost), error = (E_H - E_h) h / (H - h); otherwise from a second
+    solve at 2 h (half the work of the final solve), error = E_2h - E_h. ``soe_grid_error_pct`` is in % of the
+    cycle energy (of the battery throughput where the cycle energy is a near-zero share of it)."""
+    h = settings.soe_step_pct
+    if coarse is not None and coarse[2] >= GRID_ERROR_MIN_RATIO * h:
+        sol, problem, step = coarse
+        method = f"extrapolated from the start-SOE sweep's solve at {step:g} %"
+    else:
+        step = 2 * h
+        method = f"a second solve at twice the step ({step:g} %)"
+        try:
+            sol, problem = solve_once(vehicle, cycle, soe0, soc, settings, step)
+        except Infeasible:
+            return {"soe_grid_error_Wh": None, "soe_grid_error_pct": None, "soe_grid_error_method": method,
+                    "soe_grid_error_note": f"the {vehicle.architecture} vehicle cannot follow the cycle on the "
+                                           f"{step:g} % grid"}
+    coarse_trace = ARCHITECTURES[vehicle.architecture].replay(problem, sol.x[:, 0], sol.u, soc0)
+    e_coarse = float(np.sum(coarse_trace["p_chem_w"] * coarse_trace["dt_s"]) / 3600.0)
+    error = (e_coarse - summary["cycle_energy_Wh"]) * h / (step - h)
+    pct = 100 * net_or_gross_share(error, summary["cycle_energy_Wh"], summary["battery_throughput_Wh"])
+    return {"soe_grid_error_Wh": error, "soe_grid_error_pct": pct, "soe_grid_error_method": method}
 
 
 def start_soc(cycle_name: str) -> float:
@@ -157,27 +198,27 @@ def _wh(trace: dict, p) -> float:
 
 
 def common_summary(trace: dict, soc0: float, soe0: float) -> dict:
-    """The figures every buffered vehicle's trace gives (:data:`COMMON_KEYS`): energies, losses, battery peaks."""
+    """The figures every buffered vehicle's trace gives (:data:`COMMON_KEYS`): energies, losses, battery peaks; a
+    ratio that means nothing is null with ``<key>_note`` (:mod:`fwbev_ocp.ratios`)."""
     dt = trace["dt_s"]
     distance_km = float(np.sum(trace["v_mps"] * dt) / 1e3)
     e_term, e_loss = _wh(trace, trace["p_bat_w"]), _wh(trace, trace["p_bat_loss_w"])
-    p_mech = trace["p_em_mech_w"]
-    # EM energy out: shaft energy while motoring plus electric energy returned while generating
-    em_out = _wh(trace, np.where(p_mech > 0, p_mech, 0.0)) + _wh(trace, np.where(p_mech < 0, -trace["p_em_w"], 0.0))
-    em_loss = _wh(trace, trace["p_em_loss_w"])
+    throughput = chemistry_throughput_wh(trace)
     duration = float(np.sum(dt))
-    return {
-        "start_soc_pct": 100 * soc0, "start_soe_pct": 100 * soe0, "final_soe_pct": 100 * float(trace["soe_next"][-1]),
-        "distance_km": distance_km, "motoring_energy_Wh": _wh(trace, np.maximum(trace["p_whl_w"], 0.0)),
-        "cycle_energy_Wh": e_term + e_loss, "terminal_energy_Wh": e_term,
-        "energy_Wh_per_km": (e_term + e_loss) / distance_km, "battery_losses_Wh": e_loss,
-        "rt_battery_efficiency_pct": 100 * e_term / (e_term + e_loss), "em_losses_Wh": em_loss,
-        "em_efficiency_pct": 100 * em_out / (em_out + em_loss) if em_out > 0 else float("nan"),
-        "friction_brake_Wh": -_wh(trace, trace["p_friction_w"]), "aux_losses_Wh": _wh(trace, trace["p_aux_w"]),
-        "peak_current_A": float(np.max(np.abs(trace["i_bat_a"]))),
-        "peak_battery_power_kW": float(np.max(np.abs(trace["p_bat_w"])) / 1e3),
-        "avg_battery_power_kW": e_term / (duration / 3600) / 1e3,
-    }
+    out = {"start_soc_pct": 100 * soc0, "start_soe_pct": 100 * soe0,
+           "final_soe_pct": 100 * float(trace["soe_next"][-1]), "distance_km": distance_km,
+           "motoring_energy_Wh": _wh(trace, np.maximum(trace["p_whl_w"], 0.0)), "cycle_energy_Wh": e_term + e_loss,
+           "terminal_energy_Wh": e_term, "battery_throughput_Wh": throughput}
+    put(out, "energy_Wh_per_km", per_unit(e_term + e_loss, distance_km, "the distance"))
+    out["battery_losses_Wh"] = e_loss
+    put(out, "rt_battery_efficiency_pct", round_trip_pct(e_term, e_loss, throughput))
+    out["em_losses_Wh"] = _wh(trace, trace["p_em_loss_w"])
+    put(out, "em_efficiency_pct", em_efficiency_pct(trace["p_em_mech_w"], trace["p_em_w"], trace["p_em_loss_w"], dt))
+    out.update({"friction_brake_Wh": -_wh(trace, trace["p_friction_w"]), "aux_losses_Wh": _wh(trace, trace["p_aux_w"]),
+                "peak_current_A": float(np.max(np.abs(trace["i_bat_a"]))),
+                "peak_battery_power_kW": float(np.max(np.abs(trace["p_bat_w"])) / 1e3)})
+    put(out, "avg_battery_power_kW", per_unit(e_term / 1e3, duration / 3600, "the cycle's duration"))
+    return out
 
 
 def hv_summary(trace: dict, soc0: float, soe0: float) -> dict:
@@ -188,13 +229,13 @@ def hv_summary(trace: dict, soc0: float, soe0: float) -> dict:
     cvt_out = _wh(trace, np.where(p_fw > 0, p_cvt_out, -p_fw))
     into_fw = _wh(trace, trace["p_into_fw_w"])
     out = common_summary(trace, soc0, soe0)
-    out.update({
-        "cvt_losses_Wh": _wh(trace, trace["p_cvt_loss_w"]),
-        "cvt_efficiency_pct": 100 * cvt_out / cvt_in if cvt_in > 0 else float("nan"),
-        "fw_losses_Wh": _wh(trace, trace["p_fw_loss_w"]), "clutch_losses_Wh": _wh(trace, trace["p_slip_w"]),
-        "fw_energy_from_em_pct": 100 * _wh(trace, trace["p_em_to_fw_w"]) / into_fw if into_fw > 0 else 0.0,
-    })
-    return {k: out[k] for k in SUMMARY_KEYS}
+    out["cvt_losses_Wh"] = _wh(trace, trace["p_cvt_loss_w"])
+    put(out, "cvt_efficiency_pct", share_pct(cvt_out, cvt_in, "the CVT's input energy", bounded=True))
+    out.update({"fw_losses_Wh": _wh(trace, trace["p_fw_loss_w"]), "clutch_losses_Wh": _wh(trace, trace["p_slip_w"])})
+    put(out, "fw_energy_from_em_pct", share_pct(_wh(trace, trace["p_em_to_fw_w"]), into_fw,
+                                                "the energy into the flywheel", bounded=True))
+    notes = {k: v for k, v in out.items() if k not in SUMMARY_KEYS}
+    return {**{k: out[k] for k in SUMMARY_KEYS}, **notes}
 
 
 def uc_summary(trace: dict, soc0: float, soe0: float) -> dict:
@@ -229,12 +270,12 @@ ARCHITECTURES = {
 
 
 def bev_summary(summary: dict, soc0: float) -> dict:
-    """The BEV baseline's figures under the benchmark's key names."""
-    return {
+    """The BEV baseline's figures under the benchmark's key names (with the reasons of null ratios)."""
+    out = {
         "start_soc_pct": 100 * soc0, "start_soe_pct": None, "final_soe_pct": None,
         "distance_km": summary["distance_km"], "motoring_energy_Wh": summary["motoring_energy_Wh"],
         "cycle_energy_Wh": summary["cycle_energy_chem_Wh"], "terminal_energy_Wh": summary["energy_Wh"],
-        "energy_Wh_per_km": summary["cycle_energy_chem_Wh"] / summary["distance_km"],
+        "battery_throughput_Wh": summary["battery_throughput_Wh"],
         "battery_losses_Wh": summary["battery_losses_Wh"],
         "rt_battery_efficiency_pct": summary["rt_battery_efficiency_pct"], "em_losses_Wh": summary["em_losses_Wh"],
         "em_efficiency_pct": summary["em_efficiency_pct"], "cvt_losses_Wh": None, "cvt_efficiency_pct": None,
@@ -243,3 +284,9 @@ def bev_summary(summary: dict, soc0: float) -> dict:
         "peak_battery_power_kW": summary["peak_battery_power_kW"], "avg_battery_power_kW": summary["avg_power_kW"],
         "fw_energy_from_em_pct": None,
     }
+    put(out, "energy_Wh_per_km", per_unit(out["cycle_energy_Wh"], out["distance_km"], "the distance"))
+    for key, theirs in (("rt_battery_efficiency_pct", "rt_battery_efficiency_pct"),
+                        ("em_efficiency_pct", "em_efficiency_pct"), ("avg_battery_power_kW", "avg_power_kW")):
+        if note_key(theirs) in summary:
+            out[note_key(key)] = summary[note_key(theirs)]
+    return out

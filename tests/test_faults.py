@@ -201,7 +201,8 @@ def test_an_interrupted_rerun_keeps_the_previous_complete_run(tmp_path):
     # a re-run that completes replaces the whole folder: nothing of the first run is left beside it
     rc, stdout, err = run("studies.benchmark", *QUICK["benchmark"], "--start-soe-pct", "20", "--soc-iterations",
                           "1", "--out", str(out), "--quiet")
-    assert rc == 0 and stdout == "" and err == "", err                      # --quiet: nothing but problems
+    # --quiet: nothing but problems (here the 0.5 % grid's warning)
+    assert rc == 0 and stdout == "" and all(line.startswith("warning: ") for line in err.splitlines()), err
     assert status(out) == "complete" and not (out / "fig78_launch_comparison.png").exists()
     assert not staging.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["bench"]
 

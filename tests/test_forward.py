@@ -116,6 +116,7 @@ def test_clutch_a_engages_only_synchronised_within_ratio_range_and_rate(hv, us06
     assert np.max(rate) <= hv.ratio_rate_per_s * 1.05
     slip = tr["clutch_a"] == SLIP
     assert np.all(tr["p_slip_w"][slip] >= 0)
+    assert np.all(tr["p_slip_w"] >= 0) and us06_pair[1].summary["clutch_losses_Wh"] >= 0   # closing loses too
     # the powertrain delivered what the driver asked for, except where the driver's demand exceeds it
     assert np.mean(np.abs(tr["t_em_nm"] + tr["t_cvt_nm"] - np.maximum(tr["t_dem_nm"], 0))[tr["t_dem_nm"] > 0]) < 1.0
 

@@ -12,7 +12,7 @@ import fwbev_ocp
 from fwbev_ocp.errors import UserError
 from fwbev_ocp.io import atomic_write_json
 from fwbev_ocp.study import Benchmark, BEVStudy, MPC, Transmission
-from fwbev_ocp.study.base import relative_pct
+from fwbev_ocp.ratios import relative_pct
 from fwbev_ocp.study.benchmark import BenchmarkSettings, compare
 from fwbev_ocp.study.output import OutputFolder
 
@@ -141,7 +141,7 @@ def test_percentages_of_a_meaningless_base_are_null_with_the_reason():
     for base, scale in ((-7.5, 50.0), (0.0, 50.0), (1.0, 100.0)):
         value, reason = relative_pct(4.5, base, scale, "the BEV's cycle energy")
         assert value is None and "the BEV's cycle energy" in reason
-    out = compare({"cycle_energy_Wh": 4.5}, {"cycle_energy_Wh": -7.5, "motoring_energy_Wh": 20.0})
+    out = compare({"cycle_energy_Wh": 4.5}, {"cycle_energy_Wh": -7.5, "battery_throughput_Wh": 20.0})
     assert out["hv_vs_bev_energy_pct"] is None and out["hv_minus_bev_energy_Wh"] == 12.0
     assert "not positive" in out["hv_vs_bev_energy_note"]
 

@@ -45,8 +45,10 @@ def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
     """Drive ``cycle`` in the forward model; the summary has the backward loop's keys plus driver tracking."""
     dt = settings.dt_s
     n = int(round(cycle.duration_s / dt))
-    replanner = Replanner(hv, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below)
-    plant = HVForwardPlant(hv, soe0, soc0, dt, settings.sync_tolerance, settings.battery_model)
+    replanner = Replanner(hv, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below,
+                          soc0)
+    plant = HVForwardPlant(hv, soe0, soc0, dt, settings.sync_tolerance, settings.battery_model,
+                           v0_mps=float(cycle.speed_mps[0]))
     split = TorqueSplit(hv)
     driver = PIDriver.for_mass(hv.m_equivalent_kg)
     reference = CycleReference(cycle)

@@ -6,7 +6,7 @@ benchmark). Each rule takes CasADi symbols, numpy arrays or floats.
 
 from __future__ import annotations
 
-from .ops import fmax, logic_and
+from .ops import fmax, logic_and, where
 
 #: relative tolerance of the ratio-range test (the flywheel sits exactly on r_min at the engagement speed)
 RATIO_TOLERANCE = 1e-9
@@ -33,3 +33,23 @@ def within_capacity(t_nm, capacity_nm: float):
 def slip_power_w(t_nm, omega_in_rad_s, omega_out_rad_s):
     """Power a slipping clutch dissipates: torque times slip speed (>= 0 when the torque drives the slower side)."""
     return t_nm * (omega_in_rad_s - omega_out_rad_s)
+
+
+def slip_torque_nm(t_nm, omega_in_rad_s, omega_out_rad_s):
+    """The torque a slipping clutch can carry: friction drives the slower side, so a commanded torque that would
+    drive the faster side carries nothing (and the slip power is never negative)."""
+    return where(t_nm * (omega_in_rad_s - omega_out_rad_s) >= 0.0, t_nm, 0.0)
+
+
+def engagement_loss_j(inertia_kgm2: float, omega_free_rad_s, omega_drs_rad_s):
+    """Energy clutch A dissipates when it closes between a free inertia (the CVT output, J at omega_free) and the
+    driveshaft (the vehicle, an inertia far larger, at omega_drs): J (omega_free - omega_drs)^2 / 2 >= 0 whichever
+    side is faster. The rest of the free inertia's kinetic-energy change, J (omega_free - omega_drs) omega_drs, is
+    work on the driveshaft: the momentum J (omega_free - omega_drs) (:func:`engagement_momentum`) goes into it."""
+    return 0.5 * inertia_kgm2 * (omega_free_rad_s - omega_drs_rad_s) ** 2
+
+
+def engagement_momentum(inertia_kgm2: float, omega_free_rad_s, omega_drs_rad_s):
+    """Angular momentum [N m s] the free inertia hands the driveshaft when clutch A closes (see
+    :func:`engagement_loss_j`)."""
+    return inertia_kgm2 * (omega_free_rad_s - omega_drs_rad_s)

@@ -11,7 +11,8 @@ import numpy as np
 
 from ..cycles import DriveCycle
 from ..vehicles.bev import BEV
-from ..vehicles.metrics import energy_audit, summary
+from ..ratios import put, relative_pct
+from ..vehicles.metrics import energy_audit, round_trip_pct, summary
 from .backward import simulate_backward
 from .battery_run import run_battery
 from .forward import simulate_forward, tracking_error
@@ -30,13 +31,16 @@ def simulate(bev: BEV, cycle: DriveCycle, model: str, soc0: float, dt_s: float |
     return simulate_forward(bev, cycle, dt_s, soc0, battery_model)
 
 
-def rt_efficiency_at_constant_power(bev: BEV, p_w: float, duration_s: float, dt_s: float, soc0: float,
-                                    battery_model: str) -> float:
-    """Round-trip efficiency of the battery alone delivering ``p_w`` for ``duration_s`` (Table 7)."""
-    n = int(round(duration_s / dt_s))
+def rt_efficiency_at_constant_power(bev: BEV, p_w: float | None, duration_s: float, dt_s: float, soc0: float,
+                                    battery_model: str) -> tuple:
+    """Round-trip efficiency of the battery alone delivering ``p_w`` for ``duration_s`` (Table 7), or null with
+    the reason (no positive average power: the battery charged on balance)."""
+    if p_w is None or p_w <= 0:
+        return None, "the average battery power is not positive: the battery delivers nothing at it"
+    n = max(1, int(round(duration_s / dt_s)))
     out = run_battery(bev.storage(battery_model), np.full(n, p_w), dt_s, soc0)
-    e_term, e_loss = float(np.sum(out["p_bat_w"])), float(np.sum(out["p_bat_loss_w"]))
-    return 100.0 * e_term / (e_term + e_loss)
+    e_term, e_loss = float(np.sum(out["p_bat_w"])) * dt_s / 3600, float(np.sum(out["p_bat_loss_w"])) * dt_s / 3600
+    return round_trip_pct(e_term, e_loss, float(np.sum(np.abs(out["p_chem_w"]))) * dt_s / 3600)
 
 
 def evaluate_cycle(bev: BEV, cycle: DriveCycle, model: str, soc0: float = 0.9, dt_s: float | None = None,
@@ -47,10 +51,13 @@ def evaluate_cycle(bev: BEV, cycle: DriveCycle, model: str, soc0: float = 0.9, d
     trace = simulate(bev, cycle, model, soc0, dt_s, battery_model)
     out = summary(trace)
     full = summary(simulate(bev, cycle, model, 1.0, dt_s, battery_model))
-    out["energy_Wh_per_km_soc100"] = full["energy_Wh_per_km"]
-    out["regen_improvement_pct"] = 100.0 * (1.0 - out["energy_Wh_per_km"] / full["energy_Wh_per_km"])
-    out["rt_eff_at_avg_power_pct"] = rt_efficiency_at_constant_power(
-        bev, out["avg_power_kW"] * 1e3, out["duration_s"], dt_s, soc0, battery_model)
+    put(out, "energy_Wh_per_km_soc100", (full["energy_Wh_per_km"], full.get("energy_Wh_per_km_note")))
+    improvement = relative_pct(out["energy_Wh"], full["energy_Wh"], full["battery_throughput_Wh"],
+                               "the energy at 100 % start SOC")
+    put(out, "regen_improvement_pct", (None if improvement[0] is None else -improvement[0], improvement[1]))
+    avg_w = None if out["avg_power_kW"] is None else out["avg_power_kW"] * 1e3
+    put(out, "rt_eff_at_avg_power_pct",
+        rt_efficiency_at_constant_power(bev, avg_w, out["duration_s"], dt_s, soc0, battery_model))
     out["audit_residual_rel"] = energy_audit(trace)["residual_rel"]
     out["battery_model"] = battery_model
     out["dt_s"] = dt_s

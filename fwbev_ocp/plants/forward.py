@@ -12,6 +12,8 @@ Explicit time stepping at ``dt_s`` (default 10 ms, the thesis's maximum step). E
 4. the battery (two-RC by default) supplies EM + auxiliaries; the vehicle accelerates with
    m_eq dv/dt = F_wheel - F_road (eq 134 solved for the acceleration).
 
+The vehicle starts at the cycle's first speed (a cycle may start moving).
+
 The trace has the backward model's fields plus ``v_ref_mps``, the road-load power and the kinetic energy, so the
 energy audit closes against physics (kinetic energy change + road losses) rather than against the wheel power.
 """
@@ -50,7 +52,7 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
             "v_bat_v", "p_bat_loss_w", "p_chem_w", "soc", "feasible", "regen_active", "em_limited",
             "power_limited", "accel_pedal", "brake_pedal")
     rec = {k: [0.0] * n for k in keys}
-    v = 0.0
+    v = 0.0 if full_load else float(cycle.speed_mps[0])      # the vehicle starts at the cycle's first speed
     for k in range(n):
         t = k * dt_s
         v_ref, slope, grade = reference.at(t)

@@ -13,9 +13,11 @@ brake force) and advances the state over one step ``dt`` (10 ms by default):
   commanded; open, the output is speed controlled: its ratio to the flywheel follows
   clip(omega_drs / omega_FW, r_min, r_max) at no more than the variator's rate limit, and the power that
   speeds it up or slows it down flows through the CVT from or to the flywheel. Clutch A closes only when the
-  two sides are synchronised (within ``sync_tolerance``; the small speed difference is absorbed by the
-  clutch as an engagement loss) or slips under control: slipping, the output runs at r_min omega_FW and the
-  clutch loses T (omega_out - omega_drs);
+  two sides are synchronised (within ``sync_tolerance``: closing, the output jumps to the driveshaft speed, the
+  clutch loses J_out (omega_out - omega_drs)^2 / 2 whichever side was faster and the output's momentum
+  J_out (omega_out - omega_drs) enters the driveshaft in that step, :func:`~fwbev_ocp.models.clutch.engagement_loss_j`)
+  or slips under control: slipping, the output runs at r_min omega_FW and the clutch loses
+  T (omega_out - omega_drs), with T driving the slower side only (:func:`~fwbev_ocp.models.clutch.slip_torque_nm`);
 - battery: two-RC (chapter 3.2) at the step (or Rint, to separate the battery model from the dynamics when
   comparing with the backward model), with the battery management system's limit: above the pack's maximum
   power the EM torque is reduced to what the battery can give.
@@ -73,7 +75,7 @@ class HVForwardPlant:
     """State and one-step dynamics of the hybrid; :meth:`measure` then :meth:`step`, once per time step."""
 
     def __init__(self, hv: HV, soe0: float, soc0: float, dt_s: float = 0.01, sync_tolerance: float = 0.005,
-                 battery_model: str = "two_rc"):
+                 battery_model: str = "two_rc", v0_mps: float = 0.0):
         self.hv, self.dt = hv, dt_s
         c = constants(hv, dt_s)
         self.eta_forward, self.eta_reverse = c.eta_forward, c.eta_reverse
@@ -88,7 +90,7 @@ class HVForwardPlant:
         self.battery = StorageStepper(hv.storage(battery_model), soc0)
         self._road = hv.road_load.scalar
         # state
-        self.v = 0.0
+        self.v = float(v0_mps)                          # the cycle's first speed (0: from standstill)
         self.omega_fw = hv.flywheel.omega_from_soe_rad_s(soe0)
         self.omega_out = self.r_min * self.omega_fw
         self.engaged = False
@@ -156,10 +158,11 @@ class HVForwardPlant:
         p_bat = p_em + hv.p_aux_w
         # clutch A, CVT output shaft and the power the flywheel gives the CVT
         clutch_a, t_cvt = act.clutch_a, act.t_cvt_nm
-        p_slip = 0.0
+        p_slip, t_engage = 0.0, 0.0
         if clutch_a == ENGAGED:
             if not self.engaged:                       # closing at (nearly) synchronous speed
-                p_slip = 0.5 * self.j_out * (self.omega_out**2 - w_drs**2) / dt
+                p_slip = clutch.engagement_loss_j(self.j_out, self.omega_out, w_drs) / dt
+                t_engage = clutch.engagement_momentum(self.j_out, self.omega_out, w_drs) / dt
                 self.omega_out = w_drs
             r = w_drs / w_fw
             p_out = t_cvt * w_drs                       # CVT output power (the driveshaft side)
@@ -171,7 +174,7 @@ class HVForwardPlant:
             step = self.rate * dt
             r_next = r_out + min(max(target - r_out, -step), step)
             w_out_next = r_next * w_fw
-            t_clutch = t_cvt if clutch_a == SLIP else 0.0
+            t_clutch = float(clutch.slip_torque_nm(t_cvt, self.omega_out, w_drs)) if clutch_a == SLIP else 0.0
             p_slip = clutch.slip_power_w(t_clutch, self.omega_out, w_drs)
             r = r_out
             # speeding up or slowing the output inertia, plus what the slipping clutch transmits
@@ -182,7 +185,8 @@ class HVForwardPlant:
         p_fw = cvt.flywheel_power_of_output_w(p_out, eta_f, eta_r)
         fw = self._fw(w_fw, p_fw / w_fw, dt)            # eq 131 with the loss torque of eq 123
         # vehicle: driveshaft torque through the final drive, friction brakes, road load
-        t_sum = t_em + t_drs_cvt
+        t_delivered = t_em + t_drs_cvt
+        t_sum = t_delivered + t_engage                  # the output's momentum enters in the closing step
         f_pt = vehicle.wheel_torque_nm(t_sum, hv.final_drive) / hv.wheel_radius_m
         f_road = self._road(v, 0.0, grade_pct).f_whl_n
         engaged_now = clutch_a == ENGAGED
@@ -192,7 +196,8 @@ class HVForwardPlant:
         if v <= 0.0 and a < 0.0:                        # the brakes hold the car at standstill
             a, f_fric = 0.0, 0.0
         values = {"v_mps": v, "a_mps2": a, "grade_pct": grade_pct, "p_whl_w": (f_pt - f_fric) * v,
-                  "p_road_w": f_road * v, "p_friction_w": -f_fric * v, "t_em_nm": t_em, "t_cvt_nm": t_drs_cvt,
+                  "p_road_w": f_road * v, "p_friction_w": -f_fric * v, "t_em_nm": t_em,
+                  "t_cvt_nm": t_drs_cvt + t_engage,
                   "clutch_a": clutch_a, "omega_em_rad_s": w_drs, "omega_fw_rad_s": w_fw,
                   "omega_out_rad_s": self.omega_out, "r_cvt": r if engaged_now else math.nan, "soe": soe,
                   "p_em_mech_w": t_em * w_drs, "p_em_w": p_em, "p_em_loss_w": p_em_loss,
@@ -211,4 +216,4 @@ class HVForwardPlant:
         self.omega_out = self.v * self.k_drs if engaged_now else w_out_next
         self.battery.commit(bat)
         rec["soe_next"][k] = self.soe()
-        return power_limited or t_sum < act.t_dem_nm - 1e-6
+        return power_limited or t_delivered < act.t_dem_nm - 1e-6

@@ -13,7 +13,7 @@ import numpy as np
 from ..models.vehicle import driveshaft_power_w, wheel_power_w
 from ..powertrain.hybrid import ENGAGED, MODE_MOTORING
 from ..powertrain.hybrid_problem import HybridProblem
-from ..vehicles.metrics import wheel_net_wh
+from ..vehicles.metrics import audit_residual_rel, chemistry_throughput_wh, wheel_net_wh
 from .battery_run import run_battery
 
 #: what the step model gives per step, copied into the trace
@@ -79,4 +79,5 @@ def hv_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
              "fw_energy_change_Wh": float(trace["e_fw_end_j"] - trace["e_fw_start_j"]) / 3600.0}
     chem = wh(trace["p_chem_w"])
     total = sum(terms.values())
-    return {"chemistry_Wh": chem, **terms, "sum_Wh": total, "residual_rel": (chem - total) / abs(chem)}
+    return {"chemistry_Wh": chem, **terms, "sum_Wh": total,
+            "residual_rel": audit_residual_rel(chem, total, chemistry_throughput_wh(trace))}

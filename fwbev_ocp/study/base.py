@@ -34,23 +34,6 @@ def safe_name(name: str) -> str:
     return name.replace(":", "_").replace("/", "_")
 
 
-def relative_pct(value: float, base: float, scale: float | None = None, what: str = "the baseline",
-                 min_share: float = 0.05) -> tuple[float | None, str | None]:
-    """``100 (value / base - 1)`` and None, or None and the reason when the percentage would mean nothing: the
-    baseline is not positive, or (with ``scale``, the gross flow the baseline is the net of) below ``min_share``
-    of it, so that the percentage would mostly measure the small net."""
-    import math
-
-    if not (math.isfinite(value) and math.isfinite(base)):
-        return None, f"{what} or the compared value is not finite"
-    if base <= 0:
-        return None, f"{what} is {base:.4g} (not positive): a percentage of it means nothing"
-    if scale is not None and math.isfinite(scale) and base < min_share * abs(scale):
-        return None, (f"{what} ({base:.4g}) is below {100 * min_share:g} % of its gross flow ({abs(scale):.4g}): "
-                      "a percentage of it would measure the small net, not the difference")
-    return 100.0 * (value / base - 1.0), None
-
-
 @dataclass
 class Result:
     """What a study run gives: see the module docstring."""
@@ -216,6 +199,7 @@ class Study:
         :class:`Progress`; ``workdir``, when given, receives each finished item's files as it finishes (the
         command line passes its ``.incomplete`` folder, so that an interrupted run keeps what finished)."""
         self.workdir = Path(workdir) if workdir is not None else None
+        self.warnings: list[str] = []
         bar = progress if isinstance(progress, Progress) else Progress(self.plan(), self.name, progress)
         try:
             result = self._run(bar)
@@ -229,6 +213,19 @@ class Study:
 
     def _run(self, progress: Progress) -> Result:
         raise NotImplementedError
+
+    def warn(self, text: str) -> None:
+        """A warning of this run: logged now and listed in ``summary["warnings"]``."""
+        self.warnings.append(text)
+        log.warning("warning: %s", text)
+
+    def follow(self, vehicle, trace: dict, cycle_name: str, who: str) -> None:
+        """The policy on a cycle the vehicle cannot follow (:mod:`fwbev_ocp.plants.following`): a UserError, or
+        with ``allow_shortfall`` a warning."""
+        from ..plants.following import check
+
+        for text in check(vehicle, trace, cycle_name, who, getattr(self.settings, "allow_shortfall", False)):
+            self.warn(text)
 
     def checkpoint(self, name: str, frame: pd.DataFrame) -> None:
         """Write one finished item's table into the work folder right away (when there is one)."""

@@ -27,8 +27,9 @@ from ..sweep.metrics import ANY, CYCLE
 from ..transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS
 from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
 from ..vehicles.metrics import BATTERY_STRESS_KEYS
-from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, relative_pct, safe_name
-from .options import StudySettings, option
+from ..ratios import put, relative_pct, shown
+from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
+from .options import StudySettings, allow_shortfall_option, option
 from .trajectory import trajectory_frame
 
 TABLE20_ROWS = ["start_soc_pct", "start_soe_pct", "motoring_energy_Wh", "cycle_energy_Wh", "battery_losses_Wh",
@@ -74,6 +75,7 @@ class BenchmarkSettings(StudySettings):
                                          "(chapter 5.5)", kind=bool)
     explore_soe_step_pct: float = option(0.05, "SOE grid step of the comparison solves (default 0.05 %)",
                                          lo=0.001, hi=10.0)
+    allow_shortfall: bool = allow_shortfall_option()
 
     def step_pct(self, architecture: str) -> float:
         return self.soe_step_pct if self.soe_step_pct is not None else DEFAULT_SOE_STEP_PCT[architecture]
@@ -137,8 +139,10 @@ class Benchmark(Study):
         step = s.step_pct(self.params.architecture)
         coarse = max(step, 0.05)
         if s.start_soe() is None:
-            return [START_SOE_SWEEP_STEP_PCT] * 11 + [coarse] * max(0, s.soc_iterations - 2) + [step]
-        return [coarse] * (s.soc_iterations - 1) + [step]
+            steps = [START_SOE_SWEEP_STEP_PCT] * 11 + [coarse] * max(0, s.soc_iterations - 2) + [step]
+        else:
+            steps = [coarse] * (s.soc_iterations - 1) + [step]
+        return steps + grid_error_steps(step, s.start_soe() is None)
 
     def plan(self) -> list[tuple[str, float]]:
         s = self.settings
@@ -155,7 +159,7 @@ class Benchmark(Study):
         return items
 
     def _run(self, progress) -> Result:
-        from ..benchmark import run_benchmark, start_soc
+        from ..benchmark import start_soc
         from ..vehicles.bev import BEV
         from ..vehicles.registry import build_vehicle
 
@@ -167,9 +171,11 @@ class Benchmark(Study):
         results, traces, sweeps, timing, explorations, trajectories = {}, {}, {}, {}, {}, {}
         for name, cycle in self.cycles.items():
             soc0 = s.soc_start if s.soc_start is not None else start_soc(name)
-            base = baseline(bev, cycle, s.dt_s, soc0)
+            base, bev_trace = baseline(bev, cycle, s.dt_s, soc0)
+            self.follow(bev, bev_trace, name, "the BEV baseline (backward model)")
             progress.done(f"{name} BEV baseline")
-            res = run_benchmark(vehicle, cycle, soc0, s.start_soe(), s.dp(architecture=arch))
+            res = self._buffered(vehicle, cycle, soc0)
+            warn_grid(self, name, res.summary, s.step_pct(arch))
             progress.done(f"{name} {arch.upper()} DP ({res.timing_s:.1f} s)")
             results[name] = {"bev": base, arch: res.summary, **compare(res.summary, base, arch)}
             traces[name], sweeps[name], timing[name] = res.trace, res.sweep, res.timing_s
@@ -180,12 +186,31 @@ class Benchmark(Study):
                                                progress).items():
                     explorations.setdefault(kind, {})[name] = row
         summary = {"cycles": results, "timing_s": timing, "settings": self._summary_settings(),
-                   "start_soe_sweep": sweeps, "explorations": explorations}
-        lines = [f"{n}: BEV {r['bev']['energy_Wh_per_km']:.1f} Wh/km, {arch.upper()} {r[arch]['energy_Wh_per_km']:.1f}"
-                 f" Wh/km ({_pct_text(r[f'{arch}_vs_bev_energy_pct'])}), start SOE {r[arch]['start_soe_pct']:.0f} %, "
-                 f"{timing[n]:.1f} s" for n, r in results.items()]
+                   "start_soe_sweep": sweeps, "explorations": explorations, "warnings": self.warnings}
+        lines = [f"{n}: BEV {shown(r['bev']['energy_Wh_per_km'], '.1f', 'Wh/km')}, {arch.upper()} "
+                 f"{shown(r[arch]['energy_Wh_per_km'], '.1f', 'Wh/km')} "
+                 f"({shown(r[f'{arch}_vs_bev_energy_pct'], '+.2f', '%')}), "
+                 f"start SOE {r[arch]['start_soe_pct']:.0f} %, {timing[n]:.1f} s" for n, r in results.items()]
         return Result(self.name, summary, {"table20": table20(results, arch)}, trajectories, key_table="table20",
                       lines=lines, draw=lambda: figures(results, traces, sweeps, explorations, arch))
+
+    def _buffered(self, vehicle, cycle, soc0: float):
+        """The buffered vehicle's DP optimum; a cycle it cannot follow stops the run with where and why (the DP
+        cannot drive below the cycle's demand, so ``--allow-shortfall`` cannot accept it)."""
+        from ..benchmark import run_benchmark
+
+        s = self.settings
+        arch = vehicle.architecture
+        try:
+            return run_benchmark(vehicle, cycle, soc0, s.start_soe(), s.dp(architecture=arch))
+        except UserError as exc:
+            where = _where_hybrid_fails(vehicle, cycle, soc0, s) \
+                if arch == "hv" and s.start_soe() is None else None
+            message = f"{exc}: {where}" if where else str(exc)
+            if s.allow_shortfall:
+                message += (" (--allow-shortfall accepts what the BEV and forward models leave undelivered; the "
+                            f"{arch} vehicle's DP cannot drive below the cycle's demand)")
+            raise UserError(message) from None
 
     def _explore(self, hv, cycle, soc0: float, start: float, progress) -> dict:
         """The optional comparison solves at the chosen start SOE: charge [Ah] with the flywheel launching
@@ -197,7 +222,7 @@ class Benchmark(Study):
         out = {}
 
         def charge_ah(vehicle, settings) -> float:
-            return run_benchmark(vehicle, cycle, soc0, start, settings).summary["dp_cost_As"] / 3600
+            return run_benchmark(vehicle, cycle, soc0, start, settings, grid_error=False).summary["dp_cost_As"] / 3600
 
         if s.compare_launch:
             charge = {}
@@ -224,9 +249,28 @@ class Benchmark(Study):
                 "bev_shares": list(SHARED_SECTIONS)}
 
 
-def baseline(bev, cycle, dt_s: float, soc0: float) -> dict:
+def _where_hybrid_fails(hv, cycle, soc0: float, s: BenchmarkSettings) -> str | None:
+    """Where the hybrid's EM falls furthest short of the driveshaft demand (what the flywheel would have to supply),
+    for the message when no start SOE lets the hybrid follow ``cycle``; None when the EM alone never falls short."""
+    import numpy as np
+
+    from ..powertrain.hybrid import stages
+
+    st = stages(hv, cycle, s.dt_s)
+    envelope = np.asarray(hv.machine.envelope_nm(st.w_drs), dtype=float)
+    short = st.t_drs - envelope
+    if not (short > 0).any():
+        return None
+    k = int(np.argmax(short))
+    top = " (above its top speed)" if st.w_drs[k] > hv.em_max_speed_rad_s else ""
+    return (f"the EM falls furthest short at t = {k * st.dt:.1f} s ({st.v[k] * 3.6:.0f} km/h): the driveshaft needs "
+            f"{st.t_drs[k]:.0f} Nm, the EM gives at most {envelope[k]:.0f} Nm{top}, and the flywheel cannot supply "
+            "the rest")
+
+
+def baseline(bev, cycle, dt_s: float, soc0: float) -> tuple[dict, dict]:
     """The BEV baseline on one cycle (backward model, Rint battery): Table 20's keys, battery stress and the
-    traction it could not deliver."""
+    traction it could not deliver; and its trace."""
     from ..plants.backward import simulate_backward
     from ..benchmark import bev_summary
     from ..vehicles.metrics import battery_stress
@@ -235,7 +279,29 @@ def baseline(bev, cycle, dt_s: float, soc0: float) -> dict:
     trace = simulate_backward(bev, cycle, dt_s, soc0, "rint")
     figures_ = bev_metrics(trace)
     return {**bev_summary(figures_, soc0), **battery_stress(trace, bev.pack.capacity_ah),
-            "traction_shortfall_Wh": figures_["shortfall_Wh"]}
+            "traction_shortfall_Wh": figures_["shortfall_Wh"]}, trace
+
+
+def grid_error_steps(step_pct: float, swept: bool) -> list[float]:
+    """The solve the grid-error estimate adds (fwbev_ocp.benchmark.soe_grid_error): none after a start-SOE sweep
+    at least GRID_ERROR_MIN_RATIO times coarser, else one at twice the step."""
+    from ..benchmark import GRID_ERROR_MIN_RATIO
+
+    return [] if swept and START_SOE_SWEEP_STEP_PCT >= GRID_ERROR_MIN_RATIO * step_pct else [2 * step_pct]
+
+
+def warn_grid(study: Study, name: str, summary: dict, step_pct: float, option: str = "--soe-step-pct") -> None:
+    """``study`` warns when the benchmark's estimated SOE-grid error exceeds GRID_ERROR_LIMIT_PCT of the cycle
+    energy: the answer depends on the grid, and a coarse benchmark is no longer a lower bound."""
+    from ..benchmark import GRID_ERROR_LIMIT_PCT
+
+    pct = summary.get("soe_grid_error_pct")
+    if pct is None or abs(pct) <= GRID_ERROR_LIMIT_PCT:
+        return
+    study.warn(f"{name}: the benchmark's SOE grid ({step_pct:g} % steps) puts its cycle energy about "
+               f"{summary['soe_grid_error_Wh']:+.2f} Wh ({pct:+.2f} %, limit {GRID_ERROR_LIMIT_PCT:g} %; "
+               f"{summary['soe_grid_error_method']}) from the converged answer: it is not converged and no longer a "
+               f"lower bound for a controller; use a finer {option}")
 
 
 def table20(results: dict, arch: str = "hv") -> pd.DataFrame:
@@ -251,19 +317,12 @@ def table20(results: dict, arch: str = "hv") -> pd.DataFrame:
 
 
 def compare(buffered: dict, bev: dict, arch: str = "hv") -> dict:
-    """The buffered vehicle against the BEV on one cycle: the energy difference in Wh and in % (null with the
-    reason when the BEV's cycle energy is not positive or below 5 % of its motoring energy)."""
-    pct, reason = relative_pct(buffered["cycle_energy_Wh"], bev["cycle_energy_Wh"], bev["motoring_energy_Wh"],
-                               "the BEV's cycle energy")
-    out = {f"{arch}_vs_bev_energy_pct": pct,
-           f"{arch}_minus_bev_energy_Wh": buffered["cycle_energy_Wh"] - bev["cycle_energy_Wh"]}
-    if reason:
-        out[f"{arch}_vs_bev_energy_note"] = reason
-    return out
-
-
-def _pct_text(pct) -> str:
-    return "n/a" if pct is None else f"{pct:+.2f} %"
+    """The buffered vehicle (``arch``) against the BEV on one cycle: the energy difference in Wh and in % (null
+    with the reason when the BEV's cycle energy is not positive or below 5 % of its battery throughput,
+    fwbev_ocp.ratios)."""
+    out = {f"{arch}_minus_bev_energy_Wh": buffered["cycle_energy_Wh"] - bev["cycle_energy_Wh"]}
+    return put(out, f"{arch}_vs_bev_energy_pct", relative_pct(buffered["cycle_energy_Wh"], bev["cycle_energy_Wh"],
+                                                              bev["battery_throughput_Wh"], "the BEV's cycle energy"))
 
 
 def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch: str = "hv") -> dict:
@@ -275,16 +334,7 @@ def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch:
     figs = {}
     buffer = "flywheel" if arch == "hv" else "ultracapacitor"
     if any(sweeps.values()):
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for name, sweep in sweeps.items():
-            if sweep:
-                ax.plot([r["start_soe_pct"] for r in sweep], [r["charge_Ah"] for r in sweep], "o-", label=name)
-        ax.set_xlabel(f"start {buffer} SOE [%]")
-        ax.set_ylabel("cycle charge [Ah]")
-        ax.set_title(f"Fig. 77: cycle charge vs initial {buffer} SOE")
-        ax.legend()
-        ax.grid(alpha=0.3)
-        figs["fig77_charge_vs_start_soe"] = fig
+        figs["fig77_charge_vs_start_soe"] = start_soe_figure(results, sweeps, arch)
     if "launch" in explorations:
         fig, ax = plt.subplots(figsize=(6, 4))
         names = list(explorations["launch"])
@@ -305,54 +355,99 @@ def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch:
     fig.tight_layout()
     figs["fig79_speed_and_soe"] = fig
     if arch == "hv":
-        figs["fig80_driveshaft_and_em_torque"] = _torque_figure(plt, traces)
+        figs["fig80_driveshaft_and_em_torque"] = torque_figure(traces)
     else:
-        figs["fig80_bus_power_split"] = _bus_power_figure(plt, traces)
+        figs["fig80_bus_power_split"] = bus_power_figure(traces)
+    figs["fig81_energy_economy"] = economy_figure(results, arch)
+    return figs
+
+
+def start_soe_figure(results: dict, sweeps: dict, arch: str = "hv"):
+    """Fig. 77: the cycle charge against the start SOE of the sweep, the chosen start SOE marked."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for i, (name, sweep) in enumerate(sweeps.items()):
+        if not sweep:
+            continue
+        colour = f"C{i % 10}"
+        ax.plot([r["start_soe_pct"] for r in sweep], [r["charge_Ah"] for r in sweep], "o-", ms=4, color=colour,
+                label=name)
+        chosen = results[name][arch]["start_soe_pct"]
+        row = min(sweep, key=lambda r: abs(r["start_soe_pct"] - chosen))
+        ax.plot(row["start_soe_pct"], row["charge_Ah"], "*", ms=14, color=colour, mec="k", mew=0.6, zorder=3)
+        ax.annotate(f"chosen {chosen:.0f} %", (row["start_soe_pct"], row["charge_Ah"]), xytext=(7, 5),
+                    textcoords="offset points", fontsize=7, color=colour)
+    ax.plot([], [], "*", ms=10, color="0.5", mec="k", mew=0.6, label="chosen start SOE (least charge)")
+    buffer = "flywheel" if arch == "hv" else "ultracapacitor"
+    ax.set_xlabel(f"start {buffer} SOE [%]")
+    ax.set_ylabel("cycle charge [Ah]")
+    ax.set_title(f"Fig. 77: cycle charge vs initial {buffer} SOE")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def torque_figure(traces: dict):
+    """Fig. 80: driveshaft demand, EM and CVT (flywheel) torque at the driveshaft; the legend above the panels."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(traces), 1, figsize=(9, 2.8 * len(traces) + 0.6), squeeze=False)
+    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
+        ax.plot(tr["t_s"], tr["t_drs_nm"], "k", lw=0.9, label="driveshaft demand")
+        ax.plot(tr["t_s"], tr["t_em_nm"], "tab:blue", lw=0.6, label="EM")
+        ax.plot(tr["t_s"], tr["t_cvt_nm"], "tab:red", lw=0.6, label="CVT output (flywheel)")
+        ax.axhline(0, color="0.7", lw=0.5)
+        ax.set_ylabel("torque [Nm]")
+        ax.set_title(name, fontsize=9)
+    axes[-1, 0].set_xlabel("time [s]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.suptitle("Fig. 80: driveshaft, EM and CVT torque")
+    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, bbox_to_anchor=(0.5, 0.955), frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    return fig
+
+
+def bus_power_figure(traces: dict):
+    """The buffer vehicle's counterpart of Fig. 80: the DC bus's demand and the battery's and the bank's shares."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(traces), 1, figsize=(9, 2.8 * len(traces) + 0.6), squeeze=False)
+    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
+        ax.plot(tr["t_s"], (tr["p_bat_w"] + tr["p_uc_bus_w"]) / 1e3, "k", lw=0.9, label="DC bus demand")
+        ax.plot(tr["t_s"], tr["p_bat_w"] / 1e3, "tab:blue", lw=0.6, label="battery")
+        ax.plot(tr["t_s"], tr["p_uc_bus_w"] / 1e3, "tab:red", lw=0.6, label="ultracapacitor (bus side)")
+        ax.axhline(0, color="0.7", lw=0.5)
+        ax.set_ylabel("power [kW]")
+        ax.set_title(name, fontsize=9)
+    axes[-1, 0].set_xlabel("time [s]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.suptitle("DC bus power: battery and ultracapacitor shares (the buffer vehicle's Fig. 80)")
+    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, bbox_to_anchor=(0.5, 0.955), frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    return fig
+
+
+def economy_figure(results: dict, arch: str = "hv"):
+    """Fig. 81: energy per km of the BEV and the buffered vehicle per cycle, its difference in % above the bars (a
+    null, e.g. a cycle that never moves, shows as n/a)."""
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6, 4))
     names = list(results)
     x = np.arange(len(names))
     bev = [results[n]["bev"]["energy_Wh_per_km"] for n in names]
     hv = [results[n][arch]["energy_Wh_per_km"] for n in names]
-    ax.bar(x - 0.2, bev, 0.4, label="BEV")
-    ax.bar(x + 0.2, hv, 0.4, label=f"{arch.upper()} (DP)")
+    ax.bar(x - 0.2, [np.nan if v is None else v for v in bev], 0.4, label="BEV")
+    ax.bar(x + 0.2, [np.nan if v is None else v for v in hv], 0.4, label=f"{arch.upper()} (DP)")
     for i, n in enumerate(names):
-        pct = results[n][f"{arch}_vs_bev_energy_pct"]
-        ax.annotate("n/a" if pct is None else f"{pct:+.1f} %",
-                    (x[i], max(bev[i], hv[i])), ha="center", va="bottom", fontsize=8)
+        top = max([v for v in (bev[i], hv[i]) if v is not None], default=0.0)
+        ax.annotate(shown(results[n][f"{arch}_vs_bev_energy_pct"], "+.1f", "%"), (x[i], top), ha="center",
+                    va="bottom", fontsize=8)
     ax.set_xticks(x, names)
+    ax.margins(y=0.12)
     ax.set_ylabel("cycle energy [Wh/km]")
     ax.set_title(f"Fig. 81: energy economy, BEV vs {arch.upper()}")
     ax.legend()
-    figs["fig81_energy_economy"] = fig
-    return figs
-
-
-def _torque_figure(plt, traces: dict):
-    """Fig. 80: driveshaft demand and EM torque of the hybrid."""
-    fig, axes = plt.subplots(len(traces), 1, figsize=(8, 2.6 * len(traces)), squeeze=False)
-    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
-        ax.plot(tr["t_s"], tr["t_drs_nm"], "k", lw=0.6, label="driveshaft demand")
-        ax.plot(tr["t_s"], tr["t_em_nm"], "tab:blue", lw=0.6, label="EM")
-        ax.set_ylabel("torque [Nm]")
-        ax.set_title(name)
-        ax.legend(fontsize=7, loc="upper right")
-    axes[-1, 0].set_xlabel("time [s]")
-    fig.suptitle("Fig. 80: driveshaft and EM torque")
-    fig.tight_layout()
-    return fig
-
-
-def _bus_power_figure(plt, traces: dict):
-    """The buffer vehicle's counterpart of Fig. 80: the DC bus's demand and the battery's and the bank's shares."""
-    fig, axes = plt.subplots(len(traces), 1, figsize=(8, 2.6 * len(traces)), squeeze=False)
-    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
-        ax.plot(tr["t_s"], (tr["p_bat_w"] + tr["p_uc_bus_w"]) / 1e3, "k", lw=0.6, label="DC bus demand")
-        ax.plot(tr["t_s"], tr["p_bat_w"] / 1e3, "tab:blue", lw=0.6, label="battery")
-        ax.plot(tr["t_s"], tr["p_uc_bus_w"] / 1e3, "tab:red", lw=0.6, label="ultracapacitor (bus side)")
-        ax.set_ylabel("power [kW]")
-        ax.set_title(name)
-        ax.legend(fontsize=7, loc="upper right")
-    axes[-1, 0].set_xlabel("time [s]")
-    fig.suptitle("DC bus power: battery and ultracapacitor shares (the buffer vehicle's Fig. 80)")
-    fig.tight_layout()
     return fig

@@ -15,7 +15,7 @@ import pandas as pd
 from ..models.battery import STORAGE_MODELS
 from ..sweep.metrics import ANY, CYCLE
 from .base import Result, Study, cycle_ref, load_cycles
-from .options import StudySettings, option
+from .options import StudySettings, allow_shortfall_option, option
 
 THESIS_CYCLES = ("nedc", "ftp72", "ja1015", "hwfet", "us06", "la92", "artemis_urban")
 #: a battery that limits nothing (0.1 mOhm, no current limit): the 0-100 km/h time the EM alone allows
@@ -40,6 +40,7 @@ class BEVSettings(StudySettings):
     forward_battery: str = option("two_rc", "battery model of the forward model", kind=str,
                                   choices=tuple(sorted(STORAGE_MODELS)))
     no_calibration: bool = option(False, "skip the Table 20 runs at the thesis's SOCs", kind=bool)
+    allow_shortfall: bool = allow_shortfall_option()
 
     def models(self) -> list[str]:
         from ..plants.evaluate import MODELS
@@ -89,6 +90,7 @@ class BEVStudy(Study):
         for model in models:
             for name, cycle in self.cycles.items():
                 res, trace = evaluate_cycle(bev, cycle, model, s.soc_start, battery_model=battery[model])
+                self.follow(bev, trace, name, f"the BEV ({model} model)")
                 results[model][name] = res
                 if model == "forward" or "forward" not in models:
                     traces[name] = trace
@@ -112,7 +114,7 @@ class BEVStudy(Study):
                             "residual": 100 * (accel / 10.99 - 1), "residual_unit": "%"})
         summary = {m: results[m] for m in models}
         summary.update(accel_0_100_s=accel, accel_0_100_em_limited_s=accel_em, soc_start=s.soc_start,
-                       params=self.params.name, parameter_files=self.params.files)
+                       params=self.params.name, parameter_files=self.params.files, warnings=self.warnings)
         tables = {"results": pd.DataFrame([{"model": m, "cycle": c, **r} for m in models
                                            for c, r in results[m].items()]),
                   "calibration": pd.DataFrame(calibration)}

@@ -14,10 +14,8 @@ n_fallbacks`` and, forward, ``tracking_rms_kph, tracking_max_kph, sim_time_s``;
 
 from __future__ import annotations
 
-import logging
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import pandas as pd
 
@@ -26,12 +24,11 @@ from ..control.closed_loop import LOOP_KEYS
 from ..control.forward_loop import FORWARD_KEYS
 from ..sweep.metrics import CYCLE
 from ..transmission.vehicle_cvt import TRANSMISSIONS
+from ..ratios import put, shown
 from .base import Result, Study, cycle_ref, load_cycles, safe_name
-from .figures import caught
+from .benchmark import warn_grid
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
-from .options import StudySettings, option
-
-log = logging.getLogger("fwbev_ocp.study")
+from .options import StudySettings, allow_shortfall_option, option
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
 #: the forward energy audit closes within this (relative); beyond it the step is too coarse for the dynamics
@@ -51,6 +48,7 @@ class ForwardSettings(StudySettings):
     benchmark_soe_step_pct: float = option(0.05, "SOE step of the DP benchmark that picks the start SOE [%] "
                                            "(default 0.05)", lo=0.001, hi=10.0)
     transmission: str = option("oc3", "transmission", kind=str, choices=tuple(sorted(TRANSMISSIONS)))
+    allow_shortfall: bool = allow_shortfall_option()
 
 
 def make_planner(name: str, hv):
@@ -93,31 +91,32 @@ class Forward(Study):
         s = self.settings
         hv = HV(self.params, s.transmission)
         settings = LoopForwardSettings(dt_s=s.dt_s, battery_model=s.battery)
-        results, traces, audits, trajectories, warnings = {}, {}, {}, {}, []
+        results, traces, audits, trajectories = {}, {}, {}, {}
         for name, cycle in self.cycles.items():
             soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
             progress.done(f"{name} DP benchmark (start SOE {100 * soe0:.0f} %)")
+            warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
             bwd = run_backward(hv, cycle, make_planner(s.planner, hv), soe0, soc0)
-            progress.done(f"{name} backward: {bwd.summary['energy_Wh_per_km']:.2f} Wh/km")
+            progress.done(f"{name} backward: {shown(bwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
             t0 = time.perf_counter()
             fwd = run_forward(hv, cycle, make_planner(s.planner, hv), soe0, soc0, settings)
             fwd.summary["sim_time_s"] = time.perf_counter() - t0
+            self.follow(hv, fwd.trace, name, "the hybrid (forward model)")
             diff, reason = gap_to_benchmark(fwd.summary, bwd.summary)
-            progress.done(f"{name} forward: {fwd.summary['energy_Wh_per_km']:.2f} Wh/km")
-            results[name] = {"backward": bwd.summary, "forward": fwd.summary, "energy_diff_pct": diff,
+            progress.done(f"{name} forward: {shown(fwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
+            results[name] = {"backward": bwd.summary, "forward": fwd.summary,
                              "benchmark_energy_Wh_per_km": bench.summary["energy_Wh_per_km"]}
-            if reason:
-                results[name]["energy_diff_note"] = reason.replace("the benchmark's", "the backward model's")
+            put(results[name], "energy_diff_pct",
+                (diff, reason and reason.replace("the benchmark's", "the backward model's")))
             residual = fwd.summary["audit_residual_rel"]
             if abs(residual) > AUDIT_LIMIT_REL:
-                warnings.append(f"{name}: the forward energy audit closes only to {100 * residual:+.2f} % (limit "
-                                f"{100 * AUDIT_LIMIT_REL:g} %): the {s.dt_s:g} s step is too coarse; try --dt-s 0.01")
-                log.warning("warning: %s", warnings[-1])
+                self.warn(f"{name}: the forward energy audit closes only to {100 * residual:+.2f} % (limit "
+                          f"{100 * AUDIT_LIMIT_REL:g} %): the {s.dt_s:g} s step is too coarse; try --dt-s 0.01")
             traces[name] = {"backward": bwd.trace, "forward": fwd.trace}
             audits[name] = fwd.audit
             trajectories[name] = stacked(traces[name])
             self.checkpoint(f"trajectory_{safe_name(name)}", trajectories[name])
-        summary = {"cycles": results, "warnings": warnings,
+        summary = {"cycles": results, "warnings": self.warnings,
                    "settings": {"planner": s.planner, "dt_s": s.dt_s, "battery_model": s.battery,
                                 "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
                                 "params": self.params.name, "parameter_files": self.params.files}}
@@ -134,14 +133,14 @@ class Forward(Study):
         tables = {"table23": pd.DataFrame(rows)}
         for name, audit in audits.items():
             tables[f"audit_{safe_name(name)}"] = pd.DataFrame([{"term": k, "value": v} for k, v in audit.items()])
-        lines = [f"{row['cycle']}: backward {row['backward_energy_Wh_per_km']:.2f} Wh/km, forward "
-                 f"{row['forward_energy_Wh_per_km']:.2f} Wh/km ("
-                 f"{'n/a' if row['energy_diff_pct'] is None else format(row['energy_diff_pct'], '+.2f') + ' %'}), "
+        lines = [f"{row['cycle']}: backward {shown(row['backward_energy_Wh_per_km'], '.2f', 'Wh/km')}, forward "
+                 f"{shown(row['forward_energy_Wh_per_km'], '.2f', 'Wh/km')} "
+                 f"({shown(row['energy_diff_pct'], '+.2f', '%')}), "
                  f"SOE delta {row['backward_delta_fw_soe_pct']:+.2f} / {row['forward_delta_fw_soe_pct']:+.2f} %, "
                  f"tracking RMS {row['tracking_rms_kph']:.2f} km/h" for row in rows]
 
         def draw() -> dict:
-            return caught(trace_figures, trace_figures.soe_and_em_torque, Path("."), traces, (87, 88),
-                          "forward vs backward simulation", "forward_vs_backward", "backward")
+            return trace_figures.soe_and_em_torque(traces, (87, 88), "forward vs backward simulation",
+                                                   "forward_vs_backward", "backward")
 
         return Result(self.name, summary, tables, trajectories, key_table="table23", lines=lines, draw=draw)

@@ -12,9 +12,7 @@ per cycle (one block of rows per run: ``run`` = benchmark, nlp, dp); Figs. 82-84
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass
-from pathlib import Path
 
 import pandas as pd
 
@@ -24,13 +22,12 @@ from ..sweep.metrics import CYCLE
 from ..transmission.vehicle_cvt import TRANSMISSIONS
 from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
 from ..vehicles.metrics import BATTERY_STRESS_KEYS
-from .base import Result, Study, cycle_ref, dp_units, load_cycles, relative_pct, safe_name
-from .benchmark import START_SOE_SWEEP_STEP_PCT
-from .figures import caught
+from ..ratios import put, relative_pct, shown
+from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
+from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
 from .options import StudySettings, option
 from .trajectory import trajectory_frame
 
-log = logging.getLogger("fwbev_ocp.study")
 
 TABLE22_ROWS = ["start_soc_pct", "start_soe_pct", "delta_fw_soe_pct", "energy_Wh_per_km", "gap_to_benchmark_pct",
                 "battery_losses_Wh", "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct",
@@ -44,7 +41,7 @@ NLP_UNITS_PER_STEP = 300.0           # an NLP closed loop per 0.1 s plant step, 
 
 def benchmark_units(n_stages: int, step_pct: float) -> float:
     """The start-state benchmark of the controller studies (start-SOE sweep, then the fine solve)."""
-    return dp_units(n_stages, [START_SOE_SWEEP_STEP_PCT] * 11 + [step_pct])
+    return dp_units(n_stages, [START_SOE_SWEEP_STEP_PCT] * 11 + [step_pct] + grid_error_steps(step_pct, True))
 
 
 @dataclass(frozen=True)
@@ -95,11 +92,12 @@ def make_planner(name: str, hv, horizon, soe_step_pct: float, plant_dt_s: float)
 
 def gap_to_benchmark(summary: dict, bench: dict) -> tuple[float | None, str | None]:
     """The energy per km against the benchmark's, in % (null with the reason when the benchmark's is not a
-    meaningful base: not positive, or below 5 % of its motoring energy per km)."""
-    distance = bench.get("distance_km") or 0.0
-    scale = bench["motoring_energy_Wh"] / distance if distance > 0 else None
-    return relative_pct(summary["energy_Wh_per_km"], bench["energy_Wh_per_km"], scale,
-                        "the benchmark's energy per km")
+    meaningful base: null, not positive, or below 5 % of its battery throughput per km, fwbev_ocp.ratios)."""
+    base = bench["energy_Wh_per_km"]
+    if base is None or summary["energy_Wh_per_km"] is None:
+        return None, bench.get("energy_Wh_per_km_note") or summary.get("energy_Wh_per_km_note")
+    gross = bench["battery_throughput_Wh"] / bench["distance_km"]
+    return relative_pct(summary["energy_Wh_per_km"], base, gross, "the benchmark's energy per km")
 
 
 def stacked(runs: dict) -> pd.DataFrame:
@@ -144,21 +142,23 @@ class MPC(Study):
         hv = build_vehicle(self.params, transmission=s.transmission) if arch == "hv" else build_vehicle(self.params)
         loop = LoopSettings(horizon=s.horizon, value_above=s.value_above, value_below=s.value_below,
                             plant=ARCHITECTURES[arch].settings())
-        results, traces, sweeps, plan_rows, trajectories, warnings = {}, {}, {}, {}, {}, []
+        results, traces, sweeps, plan_rows, trajectories = {}, {}, {}, {}, {}
         for name, cycle in self.cycles.items():
             soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
             progress.done(f"{name} DP benchmark ({bench.timing_s:.1f} s, start SOE {100 * soe0:.0f} %)")
+            warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
             results[name] = {"benchmark": bench.summary}
             traces[name] = {"benchmark": bench.trace}
             for planner_name in s.planners():
-                res = self._loop(hv, cycle, planner_name, soe0, soc0, loop, bench.summary, warnings)
+                res = self._loop(hv, cycle, planner_name, soe0, soc0, loop, bench.summary)
                 results[name][planner_name], traces[name][planner_name] = res.summary, res.trace
                 plan_rows[(name, planner_name)] = res.plans
-                progress.done(f"{name} {planner_name}: {_pct(res.summary['gap_to_benchmark_pct'])} vs benchmark, "
+                gap = shown(res.summary["gap_to_benchmark_pct"], "+.2f", "%")
+                progress.done(f"{name} {planner_name}: {gap} vs benchmark, "
                               f"compute {res.summary['compute_time_s']:.2f} s, {res.summary['n_fallbacks']} fallbacks")
             rows = []
             for step in s.sweep_steps():
-                res = self._loop(hv, cycle, step, soe0, soc0, loop, bench.summary, [])
+                res = self._loop(hv, cycle, step, soe0, soc0, loop, bench.summary)
                 rows.append({"soe_step_pct": step, **{k: res.summary[k] for k in ("energy_Wh_per_km",
                              "compute_time_s", "gap_to_benchmark_pct")}})
                 progress.done(f"{name} DP planner at {step:g} % SOE")
@@ -166,29 +166,30 @@ class MPC(Study):
                 sweeps[name] = rows
             trajectories[name] = stacked(traces[name])
             self.checkpoint(f"trajectory_{safe_name(name)}", trajectories[name])
-        summary = {"cycles": results, "resolution_sweep": sweeps, "warnings": warnings,
+        summary = {"cycles": results, "resolution_sweep": sweeps, "warnings": self.warnings,
                    "settings": {"architecture": arch, "horizon": s.horizon, "planners": s.planners(),
                                 "soe_step_pct": s.soe_step_pct,
                                 "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
                                 "plant_dt_s": loop.plant.dt_s, "value_above": s.value_above,
                                 "value_below": s.value_below, "params": self.params.name,
                                 "parameter_files": self.params.files}}
-        lines = [f"{name}: benchmark {r['benchmark']['energy_Wh_per_km']:.1f} Wh/km; " + ", ".join(
-                 f"{p} {r[p]['energy_Wh_per_km']:.1f} Wh/km ({_pct(r[p]['gap_to_benchmark_pct'])}, "
+        lines = [f"{name}: benchmark {shown(r['benchmark']['energy_Wh_per_km'], '.1f', 'Wh/km')}; " + ", ".join(
+                 f"{p} {shown(r[p]['energy_Wh_per_km'], '.1f', 'Wh/km')} "
+                 f"({shown(r[p]['gap_to_benchmark_pct'], '+.2f', '%')}, "
                  f"{r[p]['compute_time_s']:.2f} s)" for p in s.planners()) for name, r in results.items()]
 
         def draw() -> dict:
             figs = {"fig82_resolution_vs_time_and_energy": resolution_figure(sweeps)} if sweeps else {}
-            figs.update(caught(trace_figures, trace_figures.soe_and_em_torque, Path("."), traces, (83, 84),
-                               "benchmark vs predictive controller", "vs_benchmark", "benchmark"))
+            figs.update(trace_figures.soe_and_em_torque(traces, (83, 84), "benchmark vs predictive controller",
+                                                        "vs_benchmark", "benchmark"))
             return figs
 
         return Result(self.name, summary, self._tables(results, plan_rows), trajectories, key_table="table22",
                       lines=lines, draw=draw)
 
-    def _loop(self, hv, cycle, planner, soe0: float, soc0: float, loop, bench: dict, warnings: list):
+    def _loop(self, hv, cycle, planner, soe0: float, soc0: float, loop, bench: dict):
         """One closed loop: ``planner`` is "nlp", "dp" or a DP planner's SOE step [%]; the summary gets its gap to
-        the benchmark (null with ``gap_note``); a planner below the benchmark adds a warning."""
+        the benchmark (null with ``gap_to_benchmark_note``); a planner below the benchmark adds a warning."""
         from ..control.closed_loop import run as run_loop
         from ..control.dp_planner import DPPlanner, DPPlannerSettings
 
@@ -198,15 +199,11 @@ class MPC(Study):
         else:
             made = DPPlanner(hv, DPPlannerSettings(soe_step_pct=planner))
         res = run_loop(hv, cycle, made, soe0, soc0, loop)
-        gap, reason = gap_to_benchmark(res.summary, bench)
-        res.summary["gap_to_benchmark_pct"] = gap
-        if reason:
-            res.summary["gap_note"] = reason
-        elif gap < -LOWER_BOUND_SLACK_PCT and isinstance(planner, str):
-            warnings.append(f"{cycle.name}: the {planner} planner is {-gap:.2f} % below the benchmark: the "
-                            f"benchmark at {s.benchmark_soe_step_pct:g} % SOE steps is not a lower bound here; "
-                            "use a finer --benchmark-soe-step-pct")
-            log.warning("warning: %s", warnings[-1])
+        gap = put(res.summary, "gap_to_benchmark_pct", gap_to_benchmark(res.summary, bench))["gap_to_benchmark_pct"]
+        if gap is not None and gap < -LOWER_BOUND_SLACK_PCT and isinstance(planner, str):
+            self.warn(f"{cycle.name}: the {planner} planner is {-gap:.2f} % below the benchmark: the benchmark at "
+                      f"{s.benchmark_soe_step_pct:g} % SOE steps is not a lower bound here; use a finer "
+                      "--benchmark-soe-step-pct")
         return res
 
     def _tables(self, results: dict, plan_rows: dict) -> dict:
@@ -226,28 +223,30 @@ class MPC(Study):
         return tables
 
 
-def _pct(value) -> str:
-    return "n/a" if value is None else f"{value:+.2f} %"
-
-
 def resolution_figure(sweeps: dict):
-    """Fig. 82: the DP planner's energy and compute time against its SOE resolution (relative to 0.7 %)."""
+    """Fig. 82: the DP planner's energy gap to the benchmark (solid, left) and its compute time (dashed, right)
+    against its SOE resolution; a null gap (no meaningful benchmark) is left out."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(6.5, 4))
     ax2 = ax.twinx()
-    for name, rows in sweeps.items():
-        x = [r["soe_step_pct"] for r in rows]
-        ref = [r for r in rows if abs(r["soe_step_pct"] - 0.7) < 1e-9] or rows[:1]
-        ax.plot(x, [r["energy_Wh_per_km"] / ref[0]["energy_Wh_per_km"] for r in rows], "o-", label=name)
-        ax2.plot(x, [r["compute_time_s"] / ref[0]["compute_time_s"] for r in rows], "s--", alpha=0.6)
-    ax.set_xlabel("DP planner SOE resolution [%]")
-    ax.set_ylabel("energy / energy at 0.7 % (solid)")
-    ax2.set_ylabel("compute time / time at 0.7 % (dashed)")
-    ax.legend(fontsize=8)
-    ax.set_title("Fig. 82: computation time vs energy consumption")
+    for i, (name, rows) in enumerate(sweeps.items()):
+        rows = sorted(rows, key=lambda r: r["soe_step_pct"])
+        gaps = [(r["soe_step_pct"], r["gap_to_benchmark_pct"]) for r in rows if r["gap_to_benchmark_pct"] is not None]
+        if gaps:
+            ax.plot(*zip(*gaps), "o-", color=f"C{i}", label=f"{name}: energy gap")
+        ax2.plot([r["soe_step_pct"] for r in rows], [r["compute_time_s"] for r in rows], "s--", color=f"C{i}",
+                 alpha=0.6, label=f"{name}: compute time")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("DP planner SOE step [%]")
+    ax.set_ylabel("energy per km vs benchmark [%] (solid)")
+    ax2.set_ylabel("compute time [s] (dashed)")
+    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    ax.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="best")
+    ax.grid(alpha=0.3)
+    ax.set_title("Fig. 82: DP planner's SOE step vs energy gap to the benchmark\nand compute time", fontsize=10)
     fig.tight_layout()
     return fig

@@ -39,6 +39,16 @@ def option(default, help: str = "", **spec) -> Any:
     return field(default=default, metadata={"option": Spec(help=help, **spec)})
 
 
+def allow_shortfall_option() -> Any:
+    """The option of every study that drives a cycle: accept a cycle the vehicle cannot follow
+    (:mod:`fwbev_ocp.plants.following`)."""
+    from ..plants.following import SHORTFALL_LIMIT_PCT, TRACKING_LIMIT_KPH
+
+    return option(False, "accept a cycle the vehicle cannot follow (traction shortfall above "
+                  f"{SHORTFALL_LIMIT_PCT:g} % of the demand, or a forward model more than {TRACKING_LIMIT_KPH:g} "
+                  "km/h behind): the summary carries the shortfall and a warning (default: exit 2)", kind=bool)
+
+
 def spec_of(f: dataclasses.Field) -> Spec:
     return f.metadata.get("option", Spec())
 

@@ -119,7 +119,7 @@ def figures(rows: list[dict], events: np.ndarray, summary: dict) -> dict:
         ("fig50_speed_vs_rms_accel.png", "avg_speed_kph", "rms_accel_mps2", "RMS acceleration [m/s$^2$]",
          "Fig. 50: average speed vs RMS acceleration"),
         ("fig51_speed_vs_rms_grade.png", "avg_speed_kph", "rms_grade_pct", "RMS grade [%]",
-         "Fig. 51: average speed vs RMS grade" + ("" if summary["has_grade"] else " (no elevation in this data)")),
+         "Fig. 51: average speed vs RMS grade"),
         ("fig52_peak_to_avg_power.png", "avg_power_kW", "peak_to_avg_power", "peak / average wheel power [-]",
          "Fig. 52: peak-to-average power vs average power"),
         ("fig54_max_dke_11s.png", "avg_speed_kph", "max_dke_11s_Wh", "largest KE rise in 11 s [Wh]",
@@ -128,7 +128,14 @@ def figures(rows: list[dict], events: np.ndarray, summary: dict) -> dict:
     for name, xk, yk, ylabel, title in pairs:
         fig, ax = plt.subplots(figsize=(6, 4))
         y = col[yk]
-        ax.scatter(col[xk], np.nan_to_num(y, nan=0.0) if summary["has_grade"] or yk != "rms_grade_pct" else y, s=8)
+        if not np.isfinite(y).any():             # e.g. no elevation, no grade: say so instead of an empty axes
+            ax.text(0.5, 0.5, f"no {ylabel.split(' [')[0]} to show:\n"
+                    + ("these trips carry no elevation" if yk == "rms_grade_pct" else "no finite values"),
+                    transform=ax.transAxes, ha="center", va="center", fontsize=11, color="0.3")
+            ax.set_xticks([])
+            ax.set_yticks([])
+        else:
+            ax.scatter(col[xk], y, s=8)
         if yk == "max_dke_11s_Wh":
             ax.axhline(summary["ke_100kph_Wh"], color="r", lw=1, label="KE at 100 km/h")
             ax.axhline(summary["flywheel_capacity_Wh"], color="k", ls="--", lw=1, label="flywheel capacity")

@@ -13,12 +13,20 @@ Definitions (all energies in Wh over the cycle, sums of power x step):
   ``powertrain_eff_regen_pct``: electric energy the EM returns / wheel braking demand in steps with
   regeneration (chapter 3.6; auxiliaries excluded from both);
 - ``peak_current_A``, ``peak_battery_power_kW``: largest magnitudes in either direction; ``avg_power_kW``:
-  terminal energy / duration (Table 7); ``peak_to_avg_power`` their ratio.
+  terminal energy / duration (Table 7); ``peak_to_avg_power`` their ratio;
+- ``battery_throughput_Wh``: gross energy through the chemistry, out and in (the flow the cycle energy is the
+  net of).
+
+A ratio that means nothing is null with the reason beside it (``<name>_note``, :mod:`fwbev_ocp.ratios`):
+per-km figures of a cycle that never moves, an efficiency whose denominator is not a positive gross flow or is a
+near-zero share of its gross flow (a cycle that only decelerates or runs downhill), an efficiency outside 0-100 %.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from ..ratios import net_or_gross_share, per_unit, put, ratio, share_pct
 
 WH = 1 / 3600.0
 
@@ -27,52 +35,81 @@ def _wh(p_w: np.ndarray, dt: np.ndarray) -> float:
     return float(np.sum(p_w * dt) * WH)
 
 
-def summary(trace: dict[str, np.ndarray]) -> dict[str, float]:
+def chemistry_throughput_wh(trace: dict[str, np.ndarray]) -> float:
+    """Gross energy through the cell chemistry, out and in (the flow the cycle energy is the net of)."""
+    return _wh(np.abs(trace["p_chem_w"]), trace["dt_s"])
+
+
+def round_trip_pct(e_term_wh: float, e_loss_wh: float, throughput_wh: float) -> tuple:
+    """Battery round-trip efficiency (chapter 3.5): net terminal energy / (net terminal energy + losses), null with
+    the reason when the battery's net energy is not a meaningful base (it charged on balance, or its net is a
+    near-zero share of its throughput)."""
+    return share_pct(e_term_wh, e_term_wh + e_loss_wh, "the battery's net chemistry energy", throughput_wh,
+                     bounded=True)
+
+
+def em_efficiency_pct(p_mech_w: np.ndarray, p_em_w: np.ndarray, p_loss_w: np.ndarray, dt: np.ndarray) -> tuple:
+    """EM efficiency over the cycle: energy out / (out + losses), out = shaft energy when motoring + electric
+    energy when generating (null when the EM carried no energy)."""
+    out = _wh(np.where(p_mech_w > 0, p_mech_w, 0.0), dt) + _wh(np.where(p_mech_w < 0, -p_em_w, 0.0), dt)
+    return share_pct(out, out + _wh(p_loss_w, dt), "the EM's gross energy", bounded=True)
+
+
+def distance_km(trace: dict[str, np.ndarray]) -> float:
+    return float(np.sum(trace["v_mps"] * trace["dt_s"]) / 1e3)
+
+
+def summary(trace: dict[str, np.ndarray]) -> dict:
+    """The figures above; a ratio that means nothing (a cycle that never moves, only decelerates or runs
+    downhill) is null with its reason (:mod:`fwbev_ocp.ratios`)."""
     dt = trace["dt_s"]
-    v = trace["v_mps"]
     duration = float(np.sum(dt))
-    distance_km = float(np.sum(v * dt) / 1e3)
+    distance = distance_km(trace)
     p_whl, p_em, p_mech = trace["p_whl_w"], trace["p_em_w"], trace["p_em_mech_w"]
     e_term = _wh(trace["p_bat_w"], dt)
     e_loss = _wh(trace["p_bat_loss_w"], dt)
-    e_em_loss = _wh(trace["p_em_loss_w"], dt)
-    motoring = p_mech > 0
-    generating = p_mech < 0
-    em_out = _wh(np.where(motoring, p_mech, 0.0), dt) + _wh(np.where(generating, -p_em, 0.0), dt)
+    throughput = chemistry_throughput_wh(trace)
     traction = _wh(np.maximum(p_whl, 0.0), dt)
     drawn_motoring = _wh(np.where(p_whl > 0, p_em, 0.0), dt)
     regen_steps = trace["regen_active"]
     braking_demand_regen = _wh(np.where(regen_steps, -np.minimum(p_whl, 0.0), 0.0), dt)
     returned = _wh(np.where(regen_steps, -np.minimum(p_em, 0.0), 0.0), dt)
     peak_power_kw = float(np.max(np.abs(trace["p_bat_w"])) / 1e3)
-    avg_power_kw = e_term / (duration / 3600.0) / 1e3
-    out = {
-        "distance_km": distance_km,
-        "duration_s": duration,
-        "energy_Wh": e_term,
-        "energy_Wh_per_km": e_term / distance_km,
-        "cycle_energy_chem_Wh": e_term + e_loss,
-        "rt_battery_efficiency_pct": 100.0 * e_term / (e_term + e_loss),
-        "avg_power_kW": avg_power_kw,
-        "peak_to_avg_power": peak_power_kw / avg_power_kw if avg_power_kw > 0 else float("nan"),
+    avg_power = per_unit(e_term / 1e3, duration / 3600.0, "the cycle's duration")
+    gross_power_kw = throughput / 1e3 / (duration / 3600.0) if duration > 0 else None
+    out = {"distance_km": distance, "duration_s": duration, "energy_Wh": e_term}
+    put(out, "energy_Wh_per_km", per_unit(e_term, distance, "the distance"))
+    out["cycle_energy_chem_Wh"] = e_term + e_loss
+    out["battery_throughput_Wh"] = throughput
+    put(out, "rt_battery_efficiency_pct", round_trip_pct(e_term, e_loss, throughput))
+    put(out, "avg_power_kW", avg_power)
+    put(out, "peak_to_avg_power", avg_power if avg_power[0] is None else
+        ratio(peak_power_kw, avg_power[0], "the average battery power", gross_power_kw))
+    out.update({
         "motoring_energy_Wh": traction,
         "braking_energy_Wh": _wh(np.maximum(-p_whl, 0.0), dt),
         "battery_losses_Wh": e_loss,
-        "em_losses_Wh": e_em_loss,
-        "em_efficiency_pct": 100.0 * em_out / (em_out + e_em_loss),
+        "em_losses_Wh": _wh(trace["p_em_loss_w"], dt),
+    })
+    put(out, "em_efficiency_pct", em_efficiency_pct(p_mech, p_em, trace["p_em_loss_w"], dt))
+    out.update({
         "gear_losses_Wh": _wh(trace["p_gear_loss_w"], dt),
         "aux_losses_Wh": _wh(trace["p_aux_w"], dt),
         "friction_brake_Wh": -_wh(trace["p_friction_w"], dt),
         "peak_current_A": float(np.max(np.abs(trace["i_bat_a"]))),
         "peak_battery_power_kW": peak_power_kw,
-        "powertrain_eff_motoring_pct": 100.0 * traction / drawn_motoring if drawn_motoring > 0 else float("nan"),
-        "powertrain_eff_regen_pct": 100.0 * returned / braking_demand_regen if braking_demand_regen > 0 else float("nan"),
+    })
+    put(out, "powertrain_eff_motoring_pct", share_pct(traction, drawn_motoring, "the EM's motoring energy",
+                                                      bounded=True))
+    put(out, "powertrain_eff_regen_pct", share_pct(returned, braking_demand_regen,
+                                                   "the braking demand while regenerating", bounded=True))
+    out.update({
         "soc_start": float(trace["soc"][0]),
         "soc_end": float(trace["soc_end"]),
         "n_steps_em_limited": int(np.sum(trace["em_limited"])),
         "shortfall_Wh": _wh(trace.get("p_shortfall_w", np.zeros_like(dt)), dt),
         "n_steps_battery_infeasible": int(np.sum(trace["feasible"] == 0)),
-    }
+    })
     return out
 
 
@@ -83,7 +120,8 @@ def battery_stress(trace: dict[str, np.ndarray], capacity_ah: float) -> dict[str
     """Battery stress next to energy (thesis 7.5, battery life): RMS current, charge throughput, peak C-rate and
     the time spent above 2C (in either direction)."""
     dt, i = trace["dt_s"], trace["i_bat_a"]
-    return {"rms_current_A": float(np.sqrt(np.sum(i**2 * dt) / np.sum(dt))),
+    duration = float(np.sum(dt))
+    return {"rms_current_A": float(np.sqrt(np.sum(i**2 * dt) / duration)) if duration > 0 else 0.0,
             "charge_throughput_Ah": float(np.sum(np.abs(i) * dt) / 3600.0),
             "peak_c_rate": float(np.max(np.abs(i)) / capacity_ah),
             "time_above_2c_s": float(np.sum(dt[np.abs(i) > 2.0 * capacity_ah]))}
@@ -106,7 +144,7 @@ def energy_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     demand (so that the energy recovered appears as a credit).
     In a forward trace (with ``p_road_w`` and ``kinetic_Wh``) the net wheel energy is the change of kinetic
     energy (with the rotating inertias) plus the road losses, so the audit also checks the time integration.
-    Returns the terms and the residual relative to the chemistry energy.
+    Returns the terms and the residual (:func:`audit_residual_rel`).
     """
     dt = trace["dt_s"]
     chem = _wh(trace["p_chem_w"], dt)
@@ -119,4 +157,11 @@ def energy_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
         "aux_Wh": _wh(trace["p_aux_w"], dt),
     }
     total = sum(terms.values())
-    return {"chemistry_Wh": chem, **terms, "sum_Wh": total, "residual_rel": (chem - total) / abs(chem)}
+    return {"chemistry_Wh": chem, **terms, "sum_Wh": total,
+            "residual_rel": audit_residual_rel(chem, total, chemistry_throughput_wh(trace))}
+
+
+def audit_residual_rel(chem_wh: float, total_wh: float, throughput_wh: float) -> float:
+    """The audit's residual relative to the chemistry energy, or to the chemistry's gross throughput where the net
+    is a near-zero share of it (a cycle downhill), so that a small net does not inflate a small residual."""
+    return net_or_gross_share(chem_wh - total_wh, chem_wh, throughput_wh)
