@@ -13,6 +13,18 @@ Each architecture supplies its DP problem (``build``), its plant (``replay``), i
    replayed charge must equal the DP's cost (checked and reported as ``replay_cost_rel_diff``);
 4. the SOE grid's discretisation error of the cycle energy is estimated (:func:`soe_grid_error`, at no extra cost
    after a start-SOE sweep, otherwise one solve at twice the step).
+
+Trip boundaries (the settings' ``boundary``, :data:`BOUNDARIES`):
+
+- ``cyclic`` (eq 138, the thesis's): the final SOE equals the start SOE (a stiff linear penalty), the start SOE
+  from the sweep or given;
+- ``cold-start`` (the hybrid only; what the thesis lists as left out, 7.3 and 7.5): the trip starts with the
+  flywheel at rest, or at the energy left after ``parked_min`` minutes parked (eq 123 coast-down,
+  :func:`~fwbev_ocp.models.flywheel.coast_down_energy_j`, from ``parked_from_soe_pct``), below its window; the SOE
+  grid reaches down to the flywheel at rest (SOE = -E_min / E_cap = -1/3), where the step model's spin-up mode
+  (clutch A slipping, :func:`~fwbev_ocp.powertrain.hybrid.spinup_terms`) is the only way up. The trip ends parked:
+  the final SOE is free and worth nothing (zero terminal cost), so the energy left in the flywheel is lost (the
+  audit's ``parked_loss_Wh``) unless the DP discharges it into the drive before arrival.
 """
 
 from __future__ import annotations
@@ -43,6 +55,9 @@ _AFTER_EM = COMMON_KEYS.index("em_efficiency_pct") + 1
 #: keys of :func:`hv_summary` (and of :func:`bev_summary`), the benchmark's own, in the order written
 SUMMARY_KEYS = COMMON_KEYS[:_AFTER_EM] + ("cvt_losses_Wh", "cvt_efficiency_pct", "fw_losses_Wh", "clutch_losses_Wh") \
     + COMMON_KEYS[_AFTER_EM:] + ("fw_energy_from_em_pct",)
+#: the trip-boundary figures of the hybrid's summary (zero for a cyclic run): the spin-up's energy at the driveshaft,
+#: its slip loss and duration, the energy the flywheel started with and the energy lost when it parks
+BOUNDARY_KEYS = ("spinup_energy_Wh", "spinup_slip_Wh", "spinup_s", "fw_start_energy_Wh", "parked_loss_Wh")
 #: keys of :func:`uc_summary`
 UC_SUMMARY_KEYS = COMMON_KEYS + ("ultracap_losses_Wh", "dcdc_losses_Wh", "buffer_throughput_Wh", "peak_uc_current_A")
 BENCHMARK_KEYS = ("dp_cost_As", "replay_cost_As", "replay_cost_rel_diff", "audit_residual_rel", "soe_grid_error_Wh",
@@ -61,24 +76,68 @@ class HVResult:
     timing_s: float = 0.0
 
 
-def _grid(step_pct: float) -> UniformGrid:
-    n = int(round(100.0 / step_pct)) + 1
-    return UniformGrid(0.0, 1.0, n)
+#: the trip boundaries of the benchmark (see the module docstring)
+BOUNDARIES = ("cyclic", "cold-start")
+
+
+def boundary_of(settings) -> str:
+    """The settings' trip boundary (an architecture without the option is cyclic)."""
+    kind = getattr(settings, "boundary", "cyclic")
+    if kind not in BOUNDARIES:
+        raise ValueError(f"boundary {kind!r}: one of {', '.join(BOUNDARIES)}")
+    return kind
+
+
+def grid_lo(vehicle, settings) -> float:
+    """The SOE grid's lower edge: 0 (the window's, eq 139), or the flywheel at rest for a cold start."""
+    return vehicle.flywheel.soe_at_rest if boundary_of(settings) == "cold-start" else 0.0
+
+
+def cold_start_soe(vehicle, settings) -> float:
+    """A cold start's start SOE: at rest, or what ``parked_min`` minutes of coast-down (eq 123) leave of a flywheel
+    parked at ``parked_from_soe_pct``."""
+    fw = vehicle.flywheel
+    if settings.parked_min is None:
+        return fw.soe_at_rest
+    e0 = fw.energy_from_soe_j(settings.parked_from_soe_pct / 100.0)
+    return max(fw.soe_from_energy(fw.coast_down_j(e0, 60.0 * settings.parked_min)), fw.soe_at_rest)
+
+
+def terminal_cost(grid: UniformGrid, soe0: float, settings) -> np.ndarray:
+    """The terminal cost on the grid: eq 138's stiff penalty away from the start SOE (cyclic), or nothing (a
+    parked trip's end: the energy left is worth zero)."""
+    if boundary_of(settings) == "cold-start":
+        return np.zeros(grid.n)
+    return TERMINAL_PENALTY * np.abs(grid.values - soe0)
+
+
+def _grid(step_pct: float, lo: float = 0.0) -> UniformGrid:
+    n = int(round((1.0 - lo) * 100.0 / step_pct)) + 1
+    return UniformGrid(lo, 1.0, n)
 
 
 def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings, step_pct: float | None = None):
     """One DP solve at a given SOC trajectory; returns (solution, problem)."""
-    grid = _grid(step_pct or settings.soe_step_pct)
+    lo = grid_lo(vehicle, settings)
+    grid = _grid(step_pct or settings.soe_step_pct, lo)
     problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings)
     dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, settings.store,
             big=DP_BIG)
-    j_terminal = TERMINAL_PENALTY * np.abs(grid.values - soe0)
-    bounds = problem.soe_bounds(soe0) if settings.prune else None
+    j_terminal = terminal_cost(grid, soe0, settings)
+    bounds = problem.soe_bounds(soe0, lo) if settings.prune else None
     return dp.solve(soe0, j_terminal, bounds), problem
 
 
 def describe_hv(hv: HV, cycle: DriveCycle, settings, k: int) -> str:
     st = hybrid_problem.hybrid.stages(hv, cycle, settings.dt_s)
+    if boundary_of(settings) == "cold-start":
+        short = np.flatnonzero(st.t_drs > np.asarray(hv.machine.envelope_nm(st.w_drs), dtype=float))
+        if short.size:
+            j = int(short[0])
+            return (f"from a cold start the flywheel cannot be spun up into its window before t = {j * st.dt:.1f} s "
+                    f"({st.v[j] * 3.6:.1f} km/h, {st.a[j]:.2f} m/s2), where the driveshaft needs "
+                    f"{st.t_drs[j]:.0f} Nm and the EM gives at most "
+                    f"{float(hv.machine.envelope_nm(st.w_drs[j])):.0f} Nm")
     return (f"the hybrid cannot follow the cycle: at t = {k * st.dt:.1f} s ({st.v[k] * 3.6:.1f} km/h, "
             f"{st.a[k]:.2f} m/s2) the driveshaft needs {st.t_drs[k]:.0f} Nm; the EM gives at most "
             f"{float(hv.machine.envelope_nm(st.w_drs[k])):.0f} Nm and the flywheel "
@@ -100,6 +159,11 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     the SOE grid's discretisation estimate (:func:`soe_grid_error`)."""
     arch = ARCHITECTURES[vehicle.architecture]
     t0 = time.perf_counter()
+    if boundary_of(settings) == "cold-start":
+        if vehicle.architecture != "hv":
+            raise UserError(f"the cold-start boundary is the flywheel's (spin-up through clutch A); the "
+                            f"{vehicle.architecture} vehicle has only the cyclic one")
+        soe0 = cold_start_soe(vehicle, settings)
     n = cycle.steps(settings.dt_s)["v_mps"].size
     soc = np.full(n, soc0)
     sweep = []
@@ -231,11 +295,18 @@ def hv_summary(trace: dict, soc0: float, soe0: float) -> dict:
     out = common_summary(trace, soc0, soe0)
     out["cvt_losses_Wh"] = _wh(trace, trace["p_cvt_loss_w"])
     put(out, "cvt_efficiency_pct", share_pct(cvt_out, cvt_in, "the CVT's input energy", bounded=True))
-    out.update({"fw_losses_Wh": _wh(trace, trace["p_fw_loss_w"]), "clutch_losses_Wh": _wh(trace, trace["p_slip_w"])})
+    spin = trace["spinning_up"] > 0 if "spinning_up" in trace else np.zeros(trace["dt_s"].size, dtype=bool)
+    out.update({"fw_losses_Wh": _wh(trace, trace["p_fw_loss_w"]),
+                "clutch_losses_Wh": _wh(trace, np.where(spin, 0.0, trace["p_slip_w"]))})
     put(out, "fw_energy_from_em_pct", share_pct(_wh(trace, trace["p_em_to_fw_w"]), into_fw,
                                                 "the energy into the flywheel", bounded=True))
-    notes = {k: v for k, v in out.items() if k not in SUMMARY_KEYS}
-    return {**{k: out[k] for k in SUMMARY_KEYS}, **notes}
+    out.update({"spinup_energy_Wh": _wh(trace, np.where(spin, -trace["t_cvt_nm"] * trace["omega_em_rad_s"], 0.0)),
+                "spinup_slip_Wh": _wh(trace, np.where(spin, trace["p_slip_w"], 0.0)),
+                "spinup_s": float(np.sum(np.where(spin, trace["dt_s"], 0.0))),
+                "fw_start_energy_Wh": float(trace["e_fw_start_j"]) / 3600.0,
+                "parked_loss_Wh": float(trace.get("parked_loss_j", 0.0)) / 3600.0})
+    notes = {k: v for k, v in out.items() if k not in SUMMARY_KEYS + BOUNDARY_KEYS}
+    return {**{k: out[k] for k in SUMMARY_KEYS + BOUNDARY_KEYS}, **notes}
 
 
 def uc_summary(trace: dict, soc0: float, soe0: float) -> dict:

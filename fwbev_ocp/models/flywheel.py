@@ -84,6 +84,34 @@ def energy_next_j(e_j, p_out_w, p_loss_w, dt_s):
     return e_j - (p_out_w + p_loss_w) * dt_s
 
 
+def coast_down_energy_j(e0_j: float, duration_s: float, inertia_kgm2: float, decay_1_s: float,
+                        windage_nm_s2: float, step_s: float = 1.0) -> float:
+    """Energy left after the flywheel coasts (clutch A open, parked) for ``duration_s`` from ``e0_j``: eq 123's
+    loss (plus eq 9's windage when enabled) integrated with :func:`loss_power_from_energy_w`, dE/dt = -P_loss(E).
+
+    Without windage the loss is decay E and the answer is exact, E0 exp(-decay t) (2 %/min: 0.98 per minute);
+    with windage the ODE is integrated by classical Runge-Kutta in steps of at most ``step_s``.
+    """
+    e = float(e0_j)
+    if duration_s <= 0.0 or e <= 0.0:
+        return max(e, 0.0)
+    if windage_nm_s2 == 0.0:
+        return e * math.exp(-decay_1_s * duration_s)
+    n = max(1, int(math.ceil(duration_s / step_s)))
+    h = duration_s / n
+
+    def rate(x):
+        return -loss_power_from_energy_w(max(x, 0.0), inertia_kgm2, decay_1_s, windage_nm_s2)
+
+    for _ in range(n):
+        k1 = rate(e)
+        k2 = rate(e + 0.5 * h * k1)
+        k3 = rate(e + 0.5 * h * k2)
+        k4 = rate(e + h * k3)
+        e = max(e + h * (k1 + 2 * k2 + 2 * k3 + k4) / 6.0, 0.0)
+    return e
+
+
 def flywheel_model(fw: dict) -> ScalarModel:
     """(omega_fw_rad_s, t_out_nm, dt_s) -> energy, SOE, loss torque and power, speed after dt, speed feasibility.
 
@@ -123,3 +151,13 @@ class Flywheel:
     def loss_power_w(self, e_j):
         """Loss power at stored energy E (eqs 9, 123)."""
         return loss_power_from_energy_w(e_j, self.inertia_kgm2, self.loss["decay_1_s"], self.loss["windage_nm_s2"])
+
+    @property
+    def soe_at_rest(self) -> float:
+        """The SOE of the flywheel at standstill (eq 132 below its window: -E_min / E_cap, -1/3 for a 2:1 window)."""
+        return -self.e_min_j / self.e_cap_j
+
+    def coast_down_j(self, e0_j: float, duration_s: float) -> float:
+        """Energy left after coasting ``duration_s`` (:func:`coast_down_energy_j`, eq 123)."""
+        return coast_down_energy_j(e0_j, duration_s, self.inertia_kgm2, self.loss["decay_1_s"],
+                                   self.loss["windage_nm_s2"])

@@ -17,7 +17,8 @@ from ..vehicles.metrics import audit_residual_rel, chemistry_throughput_wh, whee
 from .battery_run import run_battery
 
 #: what the step model gives per step, copied into the trace
-STEP_COLUMNS = ("soe_next", "t_em_nm", "t_cvt_nm", "p_fw_out_w", "p_cvt_out_w", "p_slip_w")
+STEP_COLUMNS = ("soe_next", "t_em_nm", "t_cvt_nm", "p_fw_out_w", "p_cvt_out_w", "p_slip_w", "spinning_up",
+                "p_fw_loss_w")
 
 
 def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) -> dict[str, np.ndarray]:
@@ -37,7 +38,9 @@ def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) 
     p_bat = p_em + hv.p_aux_w
     bat = run_battery(hv.storage(problem.settings.battery), p_bat, dt, soc0)
     fw = hv.flywheel
-    e_fw = fw.energy_from_soe_j(cols["soe"])
+    e_fw = np.maximum(fw.energy_from_soe_j(cols["soe"]), 0.0)
+    e_end = max(float(fw.energy_from_soe_j(cols["soe_next"][-1])), 0.0)
+    parked = getattr(problem.settings, "boundary", "cyclic") == "cold-start"
     motoring = mode == MODE_MOTORING
     p_cvt_drs = cols["t_cvt_nm"] * w                                            # CVT's share at the driveshaft
     p_drs = driveshaft_power_w(st.p_whl, hv.final_drive)                        # demand at the driveshaft
@@ -48,12 +51,12 @@ def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) 
         "r_cvt": np.where(cols["engaged"] > 0, w / fw.omega_from_soe_rad_s(cols["soe"]), np.nan),
         "p_em_mech_w": cols["t_em_nm"] * w, "p_em_w": p_em, "p_em_loss_w": p_em_loss,
         "p_gear_loss_w": np.where(motoring, p_drs - st.p_whl, p_cvt_drs - p_whl_cvt),
-        "p_cvt_loss_w": cols["p_fw_out_w"] - cols["p_cvt_out_w"], "p_fw_loss_w": fw.loss_power_w(e_fw),
+        "p_cvt_loss_w": cols["p_fw_out_w"] - cols["p_cvt_out_w"],
         "p_friction_w": np.where(motoring, 0.0, st.p_whl - p_whl_cvt),
         "p_aux_w": np.full(n, hv.p_aux_w), "p_bat_w": p_bat, "i_bat_a": bat["i_bat_a"], "v_bat_v": bat["v_bat_v"],
         "p_bat_loss_w": bat["p_bat_loss_w"], "p_chem_w": bat["p_chem_w"], "soc": bat["soc"],
-        "soc_end": bat["soc_end"], "e_fw_start_j": np.array(e_fw[0]),
-        "e_fw_end_j": np.array(fw.energy_from_soe_j(cols["soe_next"][-1])),
+        "soc_end": bat["soc_end"], "e_fw_start_j": np.array(e_fw[0]), "e_fw_end_j": np.array(e_end),
+        "parked_loss_j": np.array(e_end if parked else 0.0),
         "feasible": np.ones(n), "regen_active": np.zeros(n, dtype=bool), "em_limited": np.zeros(n, dtype=bool),
         "p_em_to_fw_w": np.where(motoring & (cols["t_cvt_nm"] < 0), -cols["p_fw_out_w"], 0.0),
         "p_into_fw_w": np.where(cols["p_fw_out_w"] < 0, -cols["p_fw_out_w"], 0.0),
@@ -61,7 +64,12 @@ def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) 
 
 
 def hv_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
-    """chemistry = net wheel + gear + EM + CVT + flywheel + clutch + friction + battery + aux + change of E_FW.
+    """chemistry = net wheel + gear + EM + CVT + flywheel + clutch + spin-up slip + friction + battery + aux
+    + parked loss + change of E_FW.
+
+    A trip that ends parked (cold-start boundary) loses the flywheel's end energy (``parked_loss_Wh``), and the
+    change of stored energy it keeps is then minus its start energy; the spin-up's slip (mode ``SPINUP``) is its
+    own term, apart from the launch slip (``clutch_Wh``). A trace without these columns (forward plant) has none.
 
     The net wheel energy of a forward trace is the change of kinetic energy plus the road losses
     (:func:`~fwbev_ocp.vehicles.metrics.wheel_net_wh`), so the audit also checks the time integration.
@@ -71,12 +79,15 @@ def hv_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     def wh(p):
         return float(np.sum(p * dt) / 3600.0)
 
+    spin = trace["spinning_up"] > 0 if "spinning_up" in trace else np.zeros(dt.size, dtype=bool)
+    parked = float(trace.get("parked_loss_j", 0.0))
     terms = {"wheel_net_Wh": wheel_net_wh(trace), "gear_Wh": wh(trace["p_gear_loss_w"]),
              "em_Wh": wh(trace["p_em_loss_w"]), "cvt_Wh": wh(trace["p_cvt_loss_w"]),
-             "fw_Wh": wh(trace["p_fw_loss_w"]), "clutch_Wh": wh(trace["p_slip_w"]),
+             "fw_Wh": wh(trace["p_fw_loss_w"]), "clutch_Wh": wh(np.where(spin, 0.0, trace["p_slip_w"])),
+             "spinup_slip_Wh": wh(np.where(spin, trace["p_slip_w"], 0.0)),
              "friction_Wh": -wh(trace["p_friction_w"]), "battery_Wh": wh(trace["p_bat_loss_w"]),
-             "aux_Wh": wh(trace["p_aux_w"]),
-             "fw_energy_change_Wh": float(trace["e_fw_end_j"] - trace["e_fw_start_j"]) / 3600.0}
+             "aux_Wh": wh(trace["p_aux_w"]), "parked_loss_Wh": parked / 3600.0,
+             "fw_energy_change_Wh": float(trace["e_fw_end_j"] - parked - trace["e_fw_start_j"]) / 3600.0}
     chem = wh(trace["p_chem_w"])
     total = sum(terms.values())
     return {"chemistry_Wh": chem, **terms, "sum_Wh": total,

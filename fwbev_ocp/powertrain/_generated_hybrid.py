@@ -9,7 +9,7 @@ from math import exp as _exp, log as _log, sqrt as _sqrt, sin as _sin, cos as _c
 import numba as nb
 
 
-hybrid_state_outputs = namedtuple('hybrid_state_outputs', ['e_j', 'omega_fw_rad_s', 'p_fw_loss_w', 'engageable', 'slip_possible', 'r_cvt', 'r_out', 'e_engage_next_j', 'e_rate_lo_j', 'e_rate_hi_j'])
+hybrid_state_outputs = namedtuple('hybrid_state_outputs', ['e_j', 'omega_fw_rad_s', 'p_fw_loss_w', 'engageable', 'slip_possible', 'r_cvt', 'r_out', 'e_engage_next_j', 'e_rate_lo_j', 'e_rate_hi_j', 'in_window'])
 
 
 @nb.njit(cache=True, error_model='numpy', inline='always')
@@ -18,251 +18,468 @@ def hybrid_state(soe, omega_drs_rad_s, omega_next_rad_s, dt_s, inertia_kgm2, e_m
     w1 = soe
     w2 = e_cap_j
     w1 = (w1*w2)
-    w0 = (w0+w1)
-    o0 = w0
-    w0 = (2.0*w0)
-    w1 = inertia_kgm2
-    w0 = (w0/w1)
-    w2 = _sqrt(w0)
-    o1 = w2
-    w3 = 0.5
-    w3 = (w3*w1)
-    w1 = (w3*w2)
-    w4 = decay_1_s
-    w1 = (w1*w4)
-    w4 = windage_nm_s2
-    w4 = (w4*w0)
-    w1 = (w1+w4)
-    w1 = (w1*w2)
-    o2 = w1
-    w1 = 0.999999999
+    w1 = (w0+w1)
+    w2 = 0.0
+    w1 = (w1 if w1 > w2 else w2)
+    o0 = w1
+    w2 = (2.0*w1)
+    w3 = inertia_kgm2
+    w2 = (w2/w3)
+    w4 = _sqrt(w2)
+    w5 = 1e-06
+    w5 = (w4 if w4 > w5 else w5)
+    o1 = w5
+    w6 = 0.5
+    w6 = (w6*w3)
+    w3 = (w6*w4)
+    w7 = decay_1_s
+    w3 = (w3*w7)
+    w7 = windage_nm_s2
+    w7 = (w7*w2)
+    w3 = (w3+w7)
+    w3 = (w3*w4)
+    o2 = w3
+    w3 = 0.999999999
     w4 = r_min
-    w1 = (w1*w4)
-    w0 = omega_drs_rad_s
-    w5 = (w0/w2)
-    w6 = (1.0 if w1 <= w5 else 0.0)
-    w7 = 1.000000001
-    w8 = r_max
-    w8 = (w7*w8)
-    w8 = (1.0 if w5 <= w8 else 0.0)
-    w6 = (1.0 if (w6 != 0.0 and w8 != 0.0) else 0.0)
-    o3 = w6
-    w1 = (w1*w2)
-    w1 = (1.0 if w0 < w1 else 0.0)
-    o4 = w1
-    o5 = w5
-    w1 = (w4*w2)
-    w0 = (w0 if w0 > w1 else w1)
-    w0 = (w0/w2)
-    o6 = w0
-    w0 = omega_next_rad_s
-    w4 = (w0/w4)
-    w4 = (w4*w4)
-    w4 = (w3*w4)
-    o7 = w4
-    w0 = (w0*w0)
+    w7 = (w3*w4)
+    w2 = omega_drs_rad_s
+    w8 = (w2/w5)
+    w9 = (1.0 if w7 <= w8 else 0.0)
+    w10 = 1.000000001
+    w11 = r_max
+    w12 = (w10*w11)
+    w12 = (1.0 if w8 <= w12 else 0.0)
+    w9 = (1.0 if (w9 != 0.0 and w12 != 0.0) else 0.0)
     w3 = (w3*w0)
-    w0 = ratio_rate_per_s
+    w3 = (1.0 if w3 <= w1 else 0.0)
+    w9 = (1.0 if (w9 != 0.0 and w3 != 0.0) else 0.0)
+    o3 = w9
+    w7 = (w7*w5)
+    w7 = (1.0 if w2 < w7 else 0.0)
+    w7 = (1.0 if (w7 != 0.0 and w3 != 0.0) else 0.0)
+    o4 = w7
+    o5 = w8
+    w7 = (w4*w5)
+    w7 = (w2 if w2 > w7 else w7)
+    w7 = (w7/w5)
+    w7 = (w7 if w3 != 0.0 else 0.0)
+    w9 = (0.0 if w3 != 0.0 else 1.0)
+    w1 = (w11*w5)
+    w1 = (w10*w1)
+    w1 = (1.0 if w2 <= w1 else 0.0)
+    w0 = 1e-12
+    w5 = (w5 if w5 > w0 else w0)
+    w2 = (w2/w5)
+    w2 = (w2 if w1 != 0.0 else 0.0)
+    w1 = (0.0 if w1 != 0.0 else 1.0)
+    w1 = (w11 if w1 != 0.0 else 0.0)
+    w2 = (w2+w1)
+    w9 = (w2 if w9 != 0.0 else 0.0)
+    w7 = (w7+w9)
+    o6 = w7
+    w7 = omega_next_rad_s
+    w4 = (w7/w4)
+    w4 = (w4*w4)
+    w4 = (w6*w4)
+    o7 = w4
+    w7 = (w7*w7)
+    w6 = (w6*w7)
+    w7 = ratio_rate_per_s
     w4 = dt_s
-    w0 = (w0*w4)
-    w7 = (w7*w0)
-    w0 = (w5+w7)
-    w0 = (w0*w0)
-    w0 = (w3/w0)
-    o8 = w0
-    w0 = (1.0 if w7 < w5 else 0.0)
-    w5 = (w5-w7)
-    w7 = 1e-100
-    w5 = (w5 if w5 > w7 else w7)
-    w5 = (w5*w5)
-    w3 = (w3/w5)
-    w3 = (w3 if w0 != 0.0 else 0.0)
-    w0 = (0.0 if w0 != 0.0 else 1.0)
-    w5 = _inf
-    w0 = (w5 if w0 != 0.0 else 0.0)
-    w3 = (w3+w0)
-    o9 = w3
-    return hybrid_state_outputs(o0, o1, o2, o3, o4, o5, o6, o7, o8, o9)
+    w7 = (w7*w4)
+    w10 = (w10*w7)
+    w7 = (w8+w10)
+    w7 = (w7*w7)
+    w7 = (w6/w7)
+    o8 = w7
+    w7 = (1.0 if w10 < w8 else 0.0)
+    w8 = (w8-w10)
+    w10 = 1e-100
+    w8 = (w8 if w8 > w10 else w10)
+    w8 = (w8*w8)
+    w6 = (w6/w8)
+    w6 = (w6 if w7 != 0.0 else 0.0)
+    w7 = (0.0 if w7 != 0.0 else 1.0)
+    w8 = _inf
+    w7 = (w8 if w7 != 0.0 else 0.0)
+    w6 = (w6+w7)
+    o9 = w6
+    o10 = w3
+    return hybrid_state_outputs(o0, o1, o2, o3, o4, o5, o6, o7, o8, o9, o10)
 
-hybrid_control_outputs = namedtuple('hybrid_control_outputs', ['soe_next', 'cost_as', 'feasible', 'engaged', 'slipping', 'p_fw_out_w', 'p_cvt_out_w', 'p_slip_w', 't_friction_nm'])
+hybrid_control_outputs = namedtuple('hybrid_control_outputs', ['soe_next', 'cost_as', 'feasible', 'engaged', 'slipping', 'p_fw_out_w', 'p_cvt_out_w', 'p_slip_w', 't_friction_nm', 'spinning_up', 'p_fw_loss_step_w'])
 
 
 @nb.njit(cache=True, error_model='numpy', inline='always')
-def hybrid_control(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, r_cvt, r_out, e_engage_next_j, e_rate_lo_j, e_rate_hi_j, omega_drs_rad_s, t_drs_nm, clutch_a, t_em_nm, t_cvt_nm, charge_as, eta_forward, eta_reverse, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
-    w0 = e_j
-    w1 = t_cvt_nm
-    w2 = omega_drs_rad_s
-    w3 = r_min
+def hybrid_control(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, r_cvt, r_out, e_engage_next_j, e_rate_lo_j, e_rate_hi_j, in_window, omega_drs_rad_s, t_drs_nm, clutch_a, t_em_nm, t_cvt_nm, charge_as, eta_forward, eta_reverse, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
+    w0 = clutch_a
+    w1 = 3.0
+    w1 = (1.0 if w0 == w1 else 0.0)
+    w2 = 1.000000001
+    w3 = r_max
     w4 = omega_fw_rad_s
-    w3 = (w3*w4)
-    w3 = (w2 if w2 > w3 else w3)
-    w4 = (w1*w3)
-    w5 = 0.0
-    w6 = (w4 if w4 > w5 else w5)
-    w7 = eta_forward
-    w6 = (w6/w7)
-    w7 = (-w4)
-    w7 = (w7 if w7 > w5 else w5)
-    w8 = eta_reverse
-    w7 = (w7*w8)
-    w6 = (w6-w7)
-    w7 = p_fw_loss_w
-    w7 = (w6+w7)
-    w8 = dt_s
-    w7 = (w7*w8)
-    w0 = (w0-w7)
-    w7 = e_min_j
-    w7 = (w0-w7)
-    w8 = e_cap_j
-    w7 = (w7/w8)
-    o0 = w7
-    w7 = clutch_a
-    w8 = 1.0
-    w9 = (1.0 if w7 == w8 else 0.0)
-    w10 = engageable
-    w11 = e_engage_next_j
-    w11 = (1.0 if w11 < w0 else 0.0)
-    w12 = e_rate_lo_j
-    w12 = (1.0 if w12 <= w0 else 0.0)
-    w13 = e_rate_hi_j
-    w13 = (1.0 if w0 <= w13 else 0.0)
-    w12 = (1.0 if (w12 != 0.0 and w13 != 0.0) else 0.0)
-    w11 = (1.0 if (w11 != 0.0 or w12 != 0.0) else 0.0)
-    w10 = (1.0 if (w10 != 0.0 and w11 != 0.0) else 0.0)
-    w0 = (1.0 if w5 < w0 else 0.0)
-    w10 = (1.0 if (w10 != 0.0 and w0 != 0.0) else 0.0)
-    w10 = (w10 if w9 != 0.0 else 0.0)
-    w0 = (0.0 if w9 != 0.0 else 1.0)
-    w11 = 2.0
-    w7 = (1.0 if w7 == w11 else 0.0)
-    w11 = slip_possible
-    w11 = (w11 if w7 != 0.0 else 0.0)
-    w12 = (0.0 if w7 != 0.0 else 1.0)
-    w13 = (1.0 if w1 == w5 else 0.0)
-    w12 = (w13 if w12 != 0.0 else 0.0)
-    w11 = (w11+w12)
-    w0 = (w11 if w0 != 0.0 else 0.0)
-    w10 = (w10+w0)
-    w0 = (-w1)
-    w0 = (w1 if w1 > w0 else w0)
-    w11 = clutch_max_nm
-    w0 = (1.0 if w0 <= w11 else 0.0)
-    w10 = (1.0 if (w10 != 0.0 and w0 != 0.0) else 0.0)
-    w0 = (1.0 if w2 <= w5 else 0.0)
-    w11 = t_drs_nm
-    w12 = t_em_nm
-    w12 = (w11-w12)
-    w12 = (w12-w1)
-    w13 = 1e-09
-    w14 = (-w11)
-    w11 = (w11 if w11 > w14 else w14)
-    w8 = (w8+w11)
-    w13 = (w13*w8)
-    w13 = (1.0 if w12 <= w13 else 0.0)
-    w0 = (1.0 if (w0 != 0.0 or w13 != 0.0) else 0.0)
-    w10 = (1.0 if (w10 != 0.0 and w0 != 0.0) else 0.0)
-    w0 = charge_as
-    w0 = (w0 if w10 != 0.0 else 0.0)
-    w13 = (0.0 if w10 != 0.0 else 1.0)
-    w8 = _inf
-    w13 = (w8 if w13 != 0.0 else 0.0)
-    w0 = (w0+w13)
-    o1 = w0
-    o2 = w10
-    o3 = w9
-    o4 = w7
-    o5 = w6
-    o6 = w4
-    w3 = (w3-w2)
-    w1 = (w1*w3)
-    w7 = (w1 if w7 != 0.0 else 0.0)
-    o7 = w7
-    w12 = (w12 if w12 < w5 else w5)
-    o8 = w12
-    return hybrid_control_outputs(o0, o1, o2, o3, o4, o5, o6, o7, o8)
+    w5 = (w3*w4)
+    w2 = (w2*w5)
+    w5 = omega_drs_rad_s
+    w6 = (1.0 if w2 < w5 else 0.0)
+    w7 = e_j
+    w8 = 0.5
+    w9 = inertia_kgm2
+    w10 = (w8*w9)
+    w11 = dt_s
+    w12 = eta_reverse
+    w13 = t_cvt_nm
+    w14 = (w12*w13)
+    w2 = (1.0 if w5 <= w2 else 0.0)
+    w15 = 1e-12
+    w15 = (w4 if w4 > w15 else w15)
+    w15 = (w5/w15)
+    w15 = (w15 if w2 != 0.0 else 0.0)
+    w2 = (0.0 if w2 != 0.0 else 1.0)
+    w2 = (w3 if w2 != 0.0 else 0.0)
+    w15 = (w15+w2)
+    w14 = (w14*w15)
+    w15 = (w10*w4)
+    w2 = decay_1_s
+    w15 = (w15*w2)
+    w2 = windage_nm_s2
+    w16 = (w4*w4)
+    w2 = (w2*w16)
+    w15 = (w15+w2)
+    w14 = (w14+w15)
+    w14 = (w11*w14)
+    w14 = (w14/w9)
+    w14 = (w4-w14)
+    w9 = 0.0
+    w14 = (w14 if w14 > w9 else w9)
+    w3 = (w5/w3)
+    w14 = (w14 if w14 < w3 else w3)
+    w3 = (w14*w14)
+    w3 = (w3-w16)
+    w10 = (w10*w3)
+    w3 = (w7+w10)
+    w3 = (w3 if w6 != 0.0 else 0.0)
+    w16 = (0.0 if w6 != 0.0 else 1.0)
+    w2 = (w13*w5)
+    w17 = (w2 if w2 > w9 else w9)
+    w17 = (w17/w12)
+    w18 = (-w2)
+    w18 = (w18 if w18 > w9 else w9)
+    w18 = (w18*w12)
+    w17 = (w17-w18)
+    w18 = p_fw_loss_w
+    w19 = (w17+w18)
+    w19 = (w19*w11)
+    w19 = (w7-w19)
+    w20 = (w19 if w16 != 0.0 else 0.0)
+    w3 = (w3+w20)
+    w3 = (w3 if w1 != 0.0 else 0.0)
+    w20 = (0.0 if w1 != 0.0 else 1.0)
+    w21 = r_min
+    w22 = (w21*w4)
+    w22 = (w5 if w5 > w22 else w22)
+    w23 = (w13*w22)
+    w24 = (w23 if w23 > w9 else w9)
+    w25 = eta_forward
+    w24 = (w24/w25)
+    w25 = (-w23)
+    w25 = (w25 if w25 > w9 else w9)
+    w25 = (w25*w12)
+    w24 = (w24-w25)
+    w25 = (w24+w18)
+    w25 = (w25*w11)
+    w7 = (w7-w25)
+    w25 = (w7 if w20 != 0.0 else 0.0)
+    w3 = (w3+w25)
+    w25 = e_min_j
+    w3 = (w3-w25)
+    w26 = e_cap_j
+    w3 = (w3/w26)
+    o0 = w3
+    w3 = 1.0
+    w26 = (1.0 if w0 == w3 else 0.0)
+    w27 = engageable
+    w28 = e_engage_next_j
+    w28 = (1.0 if w28 < w7 else 0.0)
+    w29 = e_rate_lo_j
+    w29 = (1.0 if w29 <= w7 else 0.0)
+    w30 = e_rate_hi_j
+    w30 = (1.0 if w7 <= w30 else 0.0)
+    w29 = (1.0 if (w29 != 0.0 and w30 != 0.0) else 0.0)
+    w28 = (1.0 if (w28 != 0.0 or w29 != 0.0) else 0.0)
+    w27 = (1.0 if (w27 != 0.0 and w28 != 0.0) else 0.0)
+    w29 = (1.0 if w9 < w7 else 0.0)
+    w27 = (1.0 if (w27 != 0.0 and w29 != 0.0) else 0.0)
+    w29 = 0.999999999
+    w25 = (w29*w25)
+    w25 = (1.0 if w25 <= w7 else 0.0)
+    w27 = (1.0 if (w27 != 0.0 and w25 != 0.0) else 0.0)
+    w27 = (w27 if w26 != 0.0 else 0.0)
+    w7 = (0.0 if w26 != 0.0 else 1.0)
+    w30 = 2.0
+    w0 = (1.0 if w0 == w30 else 0.0)
+    w30 = slip_possible
+    w30 = (1.0 if (w30 != 0.0 and w25 != 0.0) else 0.0)
+    w30 = (w30 if w0 != 0.0 else 0.0)
+    w25 = (0.0 if w0 != 0.0 else 1.0)
+    w31 = in_window
+    w31 = (0.0 if w31 != 0.0 else 1.0)
+    w32 = (1.0 if w9 < w5 else 0.0)
+    w31 = (1.0 if (w31 != 0.0 and w32 != 0.0) else 0.0)
+    w32 = (1.0 if w13 <= w9 else 0.0)
+    w31 = (1.0 if (w31 != 0.0 and w32 != 0.0) else 0.0)
+    w32 = (w3 if w6 != 0.0 else 0.0)
+    w29 = (w29*w21)
+    w29 = (w29*w4)
+    w29 = (1.0 if w29 <= w5 else 0.0)
+    w29 = (1.0 if (w29 != 0.0 and w28 != 0.0) else 0.0)
+    w19 = (1.0 if w9 < w19 else 0.0)
+    w29 = (1.0 if (w29 != 0.0 and w19 != 0.0) else 0.0)
+    w29 = (w29 if w16 != 0.0 else 0.0)
+    w32 = (w32+w29)
+    w31 = (1.0 if (w31 != 0.0 and w32 != 0.0) else 0.0)
+    w31 = (w31 if w1 != 0.0 else 0.0)
+    w32 = (1.0 if w13 == w9 else 0.0)
+    w32 = (w32 if w20 != 0.0 else 0.0)
+    w31 = (w31+w32)
+    w31 = (w31 if w25 != 0.0 else 0.0)
+    w30 = (w30+w31)
+    w7 = (w30 if w7 != 0.0 else 0.0)
+    w27 = (w27+w7)
+    w7 = (-w13)
+    w7 = (w13 if w13 > w7 else w7)
+    w30 = clutch_max_nm
+    w7 = (1.0 if w7 <= w30 else 0.0)
+    w27 = (1.0 if (w27 != 0.0 and w7 != 0.0) else 0.0)
+    w7 = (1.0 if w5 <= w9 else 0.0)
+    w30 = t_drs_nm
+    w31 = t_em_nm
+    w31 = (w30-w31)
+    w31 = (w31-w13)
+    w32 = 1e-09
+    w29 = (-w30)
+    w30 = (w30 if w30 > w29 else w29)
+    w3 = (w3+w30)
+    w32 = (w32*w3)
+    w32 = (1.0 if w31 <= w32 else 0.0)
+    w7 = (1.0 if (w7 != 0.0 or w32 != 0.0) else 0.0)
+    w27 = (1.0 if (w27 != 0.0 and w7 != 0.0) else 0.0)
+    w7 = charge_as
+    w7 = (w7 if w27 != 0.0 else 0.0)
+    w32 = (0.0 if w27 != 0.0 else 1.0)
+    w3 = _inf
+    w32 = (w3 if w32 != 0.0 else 0.0)
+    w7 = (w7+w32)
+    o1 = w7
+    o2 = w27
+    o3 = w26
+    o4 = w0
+    w10 = (w10/w11)
+    w8 = (w8*w15)
+    w4 = (w4+w14)
+    w8 = (w8*w4)
+    w10 = (w10+w8)
+    w4 = (-w10)
+    w4 = (w4 if w6 != 0.0 else 0.0)
+    w17 = (w17 if w16 != 0.0 else 0.0)
+    w4 = (w4+w17)
+    w4 = (w4 if w1 != 0.0 else 0.0)
+    w24 = (w24 if w20 != 0.0 else 0.0)
+    w4 = (w4+w24)
+    o5 = w4
+    w10 = (w10/w12)
+    w12 = (-w10)
+    w12 = (w12 if w6 != 0.0 else 0.0)
+    w4 = (w2 if w16 != 0.0 else 0.0)
+    w12 = (w12+w4)
+    w12 = (w12 if w1 != 0.0 else 0.0)
+    w23 = (w23 if w20 != 0.0 else 0.0)
+    w12 = (w12+w23)
+    o6 = w12
+    w22 = (w22-w5)
+    w13 = (w13*w22)
+    w0 = (w13 if w0 != 0.0 else 0.0)
+    w10 = (w10+w2)
+    w10 = (-w10)
+    w10 = (w10 if w6 != 0.0 else 0.0)
+    w10 = (w10 if w1 != 0.0 else 0.0)
+    w25 = (w10 if w25 != 0.0 else 0.0)
+    w0 = (w0+w25)
+    o7 = w0
+    w31 = (w31 if w31 < w9 else w9)
+    o8 = w31
+    o9 = w1
+    w6 = (w8 if w6 != 0.0 else 0.0)
+    w16 = (w18 if w16 != 0.0 else 0.0)
+    w6 = (w6+w16)
+    w1 = (w6 if w1 != 0.0 else 0.0)
+    w20 = (w18 if w20 != 0.0 else 0.0)
+    w1 = (w1+w20)
+    o10 = w1
+    return hybrid_control_outputs(o0, o1, o2, o3, o4, o5, o6, o7, o8, o9, o10)
 
 hybrid_transition_outputs = namedtuple('hybrid_transition_outputs', ['soe_next', 'cost_as'])
 
 
 @nb.njit(cache=True, error_model='numpy', inline='always')
-def hybrid_transition(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, r_cvt, r_out, e_engage_next_j, e_rate_lo_j, e_rate_hi_j, omega_drs_rad_s, t_drs_nm, clutch_a, t_em_nm, t_cvt_nm, charge_as, eta_forward, eta_reverse, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
-    w0 = e_j
-    w1 = t_cvt_nm
-    w2 = omega_drs_rad_s
-    w3 = r_min
+def hybrid_transition(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, r_cvt, r_out, e_engage_next_j, e_rate_lo_j, e_rate_hi_j, in_window, omega_drs_rad_s, t_drs_nm, clutch_a, t_em_nm, t_cvt_nm, charge_as, eta_forward, eta_reverse, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
+    w0 = clutch_a
+    w1 = 3.0
+    w1 = (1.0 if w0 == w1 else 0.0)
+    w2 = 1.000000001
+    w3 = r_max
     w4 = omega_fw_rad_s
-    w3 = (w3*w4)
-    w3 = (w2 if w2 > w3 else w3)
-    w3 = (w1*w3)
-    w4 = 0.0
-    w5 = (w3 if w3 > w4 else w4)
-    w6 = eta_forward
-    w5 = (w5/w6)
-    w3 = (-w3)
-    w3 = (w3 if w3 > w4 else w4)
-    w6 = eta_reverse
-    w3 = (w3*w6)
-    w5 = (w5-w3)
-    w3 = p_fw_loss_w
-    w5 = (w5+w3)
-    w3 = dt_s
-    w5 = (w5*w3)
-    w0 = (w0-w5)
-    w5 = e_min_j
-    w5 = (w0-w5)
-    w3 = e_cap_j
-    w5 = (w5/w3)
-    o0 = w5
-    w5 = clutch_a
-    w3 = 1.0
-    w6 = (1.0 if w5 == w3 else 0.0)
-    w7 = engageable
-    w8 = e_engage_next_j
-    w8 = (1.0 if w8 < w0 else 0.0)
-    w9 = e_rate_lo_j
-    w9 = (1.0 if w9 <= w0 else 0.0)
-    w10 = e_rate_hi_j
-    w10 = (1.0 if w0 <= w10 else 0.0)
-    w9 = (1.0 if (w9 != 0.0 and w10 != 0.0) else 0.0)
-    w8 = (1.0 if (w8 != 0.0 or w9 != 0.0) else 0.0)
-    w7 = (1.0 if (w7 != 0.0 and w8 != 0.0) else 0.0)
-    w0 = (1.0 if w4 < w0 else 0.0)
-    w7 = (1.0 if (w7 != 0.0 and w0 != 0.0) else 0.0)
-    w7 = (w7 if w6 != 0.0 else 0.0)
-    w6 = (0.0 if w6 != 0.0 else 1.0)
-    w0 = 2.0
-    w5 = (1.0 if w5 == w0 else 0.0)
-    w0 = slip_possible
-    w0 = (w0 if w5 != 0.0 else 0.0)
-    w5 = (0.0 if w5 != 0.0 else 1.0)
-    w8 = (1.0 if w1 == w4 else 0.0)
-    w5 = (w8 if w5 != 0.0 else 0.0)
-    w0 = (w0+w5)
-    w6 = (w0 if w6 != 0.0 else 0.0)
-    w7 = (w7+w6)
-    w6 = (-w1)
-    w6 = (w1 if w1 > w6 else w6)
-    w0 = clutch_max_nm
-    w6 = (1.0 if w6 <= w0 else 0.0)
-    w7 = (1.0 if (w7 != 0.0 and w6 != 0.0) else 0.0)
-    w2 = (1.0 if w2 <= w4 else 0.0)
-    w4 = t_drs_nm
-    w6 = t_em_nm
-    w6 = (w4-w6)
-    w6 = (w6-w1)
-    w1 = 1e-09
-    w0 = (-w4)
-    w4 = (w4 if w4 > w0 else w0)
-    w3 = (w3+w4)
-    w1 = (w1*w3)
-    w6 = (1.0 if w6 <= w1 else 0.0)
-    w2 = (1.0 if (w2 != 0.0 or w6 != 0.0) else 0.0)
-    w7 = (1.0 if (w7 != 0.0 and w2 != 0.0) else 0.0)
-    w2 = charge_as
-    w2 = (w2 if w7 != 0.0 else 0.0)
-    w7 = (0.0 if w7 != 0.0 else 1.0)
-    w6 = _inf
-    w7 = (w6 if w7 != 0.0 else 0.0)
-    w2 = (w2+w7)
-    o1 = w2
+    w5 = (w3*w4)
+    w2 = (w2*w5)
+    w5 = omega_drs_rad_s
+    w6 = (1.0 if w2 < w5 else 0.0)
+    w7 = e_j
+    w8 = 0.5
+    w9 = inertia_kgm2
+    w8 = (w8*w9)
+    w10 = dt_s
+    w11 = eta_reverse
+    w12 = t_cvt_nm
+    w13 = (w11*w12)
+    w2 = (1.0 if w5 <= w2 else 0.0)
+    w14 = 1e-12
+    w14 = (w4 if w4 > w14 else w14)
+    w14 = (w5/w14)
+    w14 = (w14 if w2 != 0.0 else 0.0)
+    w2 = (0.0 if w2 != 0.0 else 1.0)
+    w2 = (w3 if w2 != 0.0 else 0.0)
+    w14 = (w14+w2)
+    w13 = (w13*w14)
+    w14 = (w8*w4)
+    w2 = decay_1_s
+    w14 = (w14*w2)
+    w2 = windage_nm_s2
+    w15 = (w4*w4)
+    w2 = (w2*w15)
+    w14 = (w14+w2)
+    w13 = (w13+w14)
+    w13 = (w10*w13)
+    w13 = (w13/w9)
+    w13 = (w4-w13)
+    w9 = 0.0
+    w13 = (w13 if w13 > w9 else w9)
+    w3 = (w5/w3)
+    w13 = (w13 if w13 < w3 else w3)
+    w13 = (w13*w13)
+    w13 = (w13-w15)
+    w8 = (w8*w13)
+    w8 = (w7+w8)
+    w8 = (w8 if w6 != 0.0 else 0.0)
+    w13 = (0.0 if w6 != 0.0 else 1.0)
+    w15 = (w12*w5)
+    w3 = (w15 if w15 > w9 else w9)
+    w3 = (w3/w11)
+    w15 = (-w15)
+    w15 = (w15 if w15 > w9 else w9)
+    w15 = (w15*w11)
+    w3 = (w3-w15)
+    w15 = p_fw_loss_w
+    w3 = (w3+w15)
+    w3 = (w3*w10)
+    w3 = (w7-w3)
+    w14 = (w3 if w13 != 0.0 else 0.0)
+    w8 = (w8+w14)
+    w8 = (w8 if w1 != 0.0 else 0.0)
+    w14 = (0.0 if w1 != 0.0 else 1.0)
+    w2 = r_min
+    w16 = (w2*w4)
+    w16 = (w5 if w5 > w16 else w16)
+    w16 = (w12*w16)
+    w17 = (w16 if w16 > w9 else w9)
+    w18 = eta_forward
+    w17 = (w17/w18)
+    w16 = (-w16)
+    w16 = (w16 if w16 > w9 else w9)
+    w16 = (w16*w11)
+    w17 = (w17-w16)
+    w17 = (w17+w15)
+    w17 = (w17*w10)
+    w7 = (w7-w17)
+    w17 = (w7 if w14 != 0.0 else 0.0)
+    w8 = (w8+w17)
+    w17 = e_min_j
+    w8 = (w8-w17)
+    w10 = e_cap_j
+    w8 = (w8/w10)
+    o0 = w8
+    w8 = 1.0
+    w10 = (1.0 if w0 == w8 else 0.0)
+    w15 = engageable
+    w16 = e_engage_next_j
+    w16 = (1.0 if w16 < w7 else 0.0)
+    w11 = e_rate_lo_j
+    w11 = (1.0 if w11 <= w7 else 0.0)
+    w18 = e_rate_hi_j
+    w18 = (1.0 if w7 <= w18 else 0.0)
+    w11 = (1.0 if (w11 != 0.0 and w18 != 0.0) else 0.0)
+    w16 = (1.0 if (w16 != 0.0 or w11 != 0.0) else 0.0)
+    w15 = (1.0 if (w15 != 0.0 and w16 != 0.0) else 0.0)
+    w11 = (1.0 if w9 < w7 else 0.0)
+    w15 = (1.0 if (w15 != 0.0 and w11 != 0.0) else 0.0)
+    w11 = 0.999999999
+    w17 = (w11*w17)
+    w17 = (1.0 if w17 <= w7 else 0.0)
+    w15 = (1.0 if (w15 != 0.0 and w17 != 0.0) else 0.0)
+    w15 = (w15 if w10 != 0.0 else 0.0)
+    w10 = (0.0 if w10 != 0.0 else 1.0)
+    w7 = 2.0
+    w0 = (1.0 if w0 == w7 else 0.0)
+    w7 = slip_possible
+    w7 = (1.0 if (w7 != 0.0 and w17 != 0.0) else 0.0)
+    w7 = (w7 if w0 != 0.0 else 0.0)
+    w0 = (0.0 if w0 != 0.0 else 1.0)
+    w17 = in_window
+    w17 = (0.0 if w17 != 0.0 else 1.0)
+    w18 = (1.0 if w9 < w5 else 0.0)
+    w17 = (1.0 if (w17 != 0.0 and w18 != 0.0) else 0.0)
+    w18 = (1.0 if w12 <= w9 else 0.0)
+    w17 = (1.0 if (w17 != 0.0 and w18 != 0.0) else 0.0)
+    w6 = (w8 if w6 != 0.0 else 0.0)
+    w11 = (w11*w2)
+    w11 = (w11*w4)
+    w11 = (1.0 if w11 <= w5 else 0.0)
+    w11 = (1.0 if (w11 != 0.0 and w16 != 0.0) else 0.0)
+    w3 = (1.0 if w9 < w3 else 0.0)
+    w11 = (1.0 if (w11 != 0.0 and w3 != 0.0) else 0.0)
+    w13 = (w11 if w13 != 0.0 else 0.0)
+    w6 = (w6+w13)
+    w17 = (1.0 if (w17 != 0.0 and w6 != 0.0) else 0.0)
+    w1 = (w17 if w1 != 0.0 else 0.0)
+    w17 = (1.0 if w12 == w9 else 0.0)
+    w14 = (w17 if w14 != 0.0 else 0.0)
+    w1 = (w1+w14)
+    w0 = (w1 if w0 != 0.0 else 0.0)
+    w7 = (w7+w0)
+    w10 = (w7 if w10 != 0.0 else 0.0)
+    w15 = (w15+w10)
+    w10 = (-w12)
+    w10 = (w12 if w12 > w10 else w10)
+    w7 = clutch_max_nm
+    w10 = (1.0 if w10 <= w7 else 0.0)
+    w15 = (1.0 if (w15 != 0.0 and w10 != 0.0) else 0.0)
+    w5 = (1.0 if w5 <= w9 else 0.0)
+    w9 = t_drs_nm
+    w10 = t_em_nm
+    w10 = (w9-w10)
+    w10 = (w10-w12)
+    w12 = 1e-09
+    w7 = (-w9)
+    w9 = (w9 if w9 > w7 else w7)
+    w8 = (w8+w9)
+    w12 = (w12*w8)
+    w10 = (1.0 if w10 <= w12 else 0.0)
+    w5 = (1.0 if (w5 != 0.0 or w10 != 0.0) else 0.0)
+    w15 = (1.0 if (w15 != 0.0 and w5 != 0.0) else 0.0)
+    w5 = charge_as
+    w5 = (w5 if w15 != 0.0 else 0.0)
+    w15 = (0.0 if w15 != 0.0 else 1.0)
+    w10 = _inf
+    w15 = (w10 if w15 != 0.0 else 0.0)
+    w5 = (w5+w15)
+    o1 = w5
     return hybrid_transition_outputs(o0, o1)

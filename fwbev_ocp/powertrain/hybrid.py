@@ -10,7 +10,10 @@ One step of ``dt`` from flywheel SOE (eq 132) and battery SOC, for a driveshaft 
   driveshaft, the flywheel gives P_CVT / eta_fwd(r) or receives eta_rev(r) P_CVT (eqs 129-130); the variator
   ratio moves at most its rate limit between engaged steps; clutch A carries at most its capacity;
 - ``SLIP`` (only where the CVT cannot turn as slowly as the driveshaft, omega_drs < r_min omega_FW): the CVT output
-  runs at r_min omega_FW and the clutch passes T_CVT to the driveshaft with the slip loss (launch assist).
+  runs at r_min omega_FW and the clutch passes T_CVT to the driveshaft with the slip loss (launch assist);
+- ``SPINUP`` (only below the flywheel's window, E < E_min = J omega_FW,min^2 / 2, about 85 Wh: a cold start, see
+  :func:`spinup_terms`): the driveshaft turns the CVT output through clutch A, slipping, and so accelerates the
+  flywheel into its window; ENGAGED and SLIP need the window (eq 139) at both ends of the step.
 
 The flywheel's energy falls by its loss (eqs 9, 123) and the power it gives the CVT (eq 131); the battery
 supplies EM (eqs 127-128) and auxiliaries (eqs 124-126 through the chosen storage model's planning form). Cost:
@@ -43,15 +46,17 @@ import numpy as np
 from ..cycles import DriveCycle
 from ..models import clutch, cvt, flywheel, vehicle
 from ..models.electric_machine import inverter_on
-from ..models.ops import fmax, fmin, logic_and, logic_or, where
+from ..models.ops import fmax, fmin, logic_and, logic_not, logic_or, where
 from ..vehicles.hv import HV
 
 MODE_STANDSTILL, MODE_MOTORING, MODE_BRAKING = 0, 1, 2
-OPEN, ENGAGED, SLIP = 0, 1, 2
+OPEN, ENGAGED, SLIP, SPINUP = 0, 1, 2, 3
 #: points of the tabulated CVT efficiency the kernel interpolates (generated from the CVT model)
 ETA_TABLE_N = 4001
 #: tolerance of the torque balance (eq 133): a decision may leave no traction demand undelivered
 BALANCE_TOLERANCE_NM = 1e-9
+#: the speed the step takes for a flywheel at rest (its ratios divide by the flywheel's speed) [rad/s]
+OMEGA_REST_RAD_S = 1e-6
 
 #: constants of the step, by name (the CVT efficiency tables are arrays of ``ETA_TABLE_N`` points); the DP kernel
 #: reads them from one numpy record (:func:`constants_record`)
@@ -83,10 +88,10 @@ def constants_record(c: HybridConstants) -> np.ndarray:
 
 #: the named intermediate quantities of :func:`state_terms`
 STATE_TERMS = ("e_j", "omega_fw_rad_s", "p_fw_loss_w", "engageable", "slip_possible", "r_cvt", "r_out",
-               "e_engage_next_j", "e_rate_lo_j", "e_rate_hi_j")
+               "e_engage_next_j", "e_rate_lo_j", "e_rate_hi_j", "in_window")
 #: the named outputs of :func:`control_terms`
 CONTROL_TERMS = ("soe_next", "cost_as", "feasible", "engaged", "slipping", "p_fw_out_w", "p_cvt_out_w",
-                 "p_slip_w", "t_friction_nm")
+                 "p_slip_w", "t_friction_nm", "spinning_up", "p_fw_loss_step_w")
 
 
 def stage_mode(omega_drs_rad_s, t_drs_nm):
@@ -109,23 +114,91 @@ def constants(hv: HV, dt_s: float, launch_flywheel: bool = False) -> HybridConst
 def state_terms(soe, omega_drs, omega_next, c) -> dict:
     """What a step needs from the state alone: flywheel energy and speed (eq 4), loss (eqs 9, 123), whether clutch
     A can close (eq 140) or must slip, the CVT ratio and its output ratio, and the rate window of the next step."""
-    e = c.e_min_j + soe * c.e_cap_j
-    w_fw = flywheel.omega_from_energy_rad_s(c.inertia_kgm2, e)
+    e = fmax(c.e_min_j + soe * c.e_cap_j, 0.0)            # SOE < 0: below the window (a cold start), >= rest
+    w_fw = fmax(flywheel.omega_from_energy_rad_s(c.inertia_kgm2, e), OMEGA_REST_RAD_S)    # no 1/0 at rest
     e_lo, e_hi = cvt.rate_window_energy_j(omega_drs / w_fw, omega_next, c.inertia_kgm2, c.ratio_rate_per_s, c.dt_s)
+    in_window = in_flywheel_window(e, c)
     return {"e_j": e, "omega_fw_rad_s": w_fw,
             "p_fw_loss_w": flywheel.loss_power_from_energy_w(e, c.inertia_kgm2, c.decay_1_s, c.windage_nm_s2),
-            "engageable": clutch.engageable(omega_drs, w_fw, c.r_min, c.r_max),
-            "slip_possible": omega_drs < c.r_min * (1.0 - clutch.RATIO_TOLERANCE) * w_fw,
+            "engageable": logic_and(clutch.engageable(omega_drs, w_fw, c.r_min, c.r_max), in_window),
+            "slip_possible": logic_and(omega_drs < c.r_min * (1.0 - clutch.RATIO_TOLERANCE) * w_fw, in_window),
             "r_cvt": omega_drs / w_fw,
-            "r_out": cvt.output_speed_rad_s(omega_drs, w_fw, c.r_min) / w_fw,
+            "r_out": where(in_window, cvt.output_speed_rad_s(omega_drs, w_fw, c.r_min) / w_fw,
+                           spinup_ratio(omega_drs, w_fw, c.r_max)),
             "e_engage_next_j": clutch.engagement_energy_j(omega_next, c.inertia_kgm2, c.r_min),
-            "e_rate_lo_j": e_lo, "e_rate_hi_j": e_hi}
+            "e_rate_lo_j": e_lo, "e_rate_hi_j": e_hi,
+            "in_window": in_window}
+
+
+#: relative tolerance of the window's lower edge (a flywheel exactly at omega_FW,min is in its window)
+WINDOW_TOLERANCE = 1e-9
+
+
+def in_flywheel_window(e_j, c):
+    """Eq 139 in energy form: E >= E_min (the flywheel turns at least omega_FW,min; the top is the SOE grid's)."""
+    return e_j >= c.e_min_j * (1.0 - WINDOW_TOLERANCE)
+
+
+def spinup_ratio(omega_drs, omega_fw, r_max):
+    """The CVT ratio while the flywheel is spun up: its top ratio r_max while the CVT output cannot turn as fast as
+    the driveshaft (the clutch slips; r_max gives the least slip and the most torque at the flywheel), then
+    omega_drs / omega_FW (the clutch locked, the ratio falling as the flywheel gains speed)."""
+    return where(omega_drs <= r_max * omega_fw * (1.0 + clutch.RATIO_TOLERANCE), omega_drs / fmax(omega_fw, 1e-12),
+                 r_max)
+
+
+def spinup_terms(s: dict, omega_drs, t_cvt, eta_reverse, within_rate, c) -> dict:
+    """One step of the cold-start spin-up (mode ``SPINUP``, below the flywheel's window).
+
+    The layout joins the flywheel to the wheels only through the CVT and clutch A (the EM sits on the final drive
+    behind clutch B), so the only path that brings a flywheel at rest, or below omega_FW,min, into its window is
+    the driveshaft turning the CVT output through clutch A while the EM (or the braking vehicle) supplies the
+    torque T_c = -T_CVT >= 0 (at most the clutch's capacity; the driveshaft drives, so T_CVT <= 0). Two phases,
+    by the state:
+
+    - slipping, while the CVT output, at most r_max omega_FW, turns slower than the driveshaft: the clutch passes
+      T_c; the flywheel receives eta_rev(r_max) T_c r_max at its shaft (eq 130) and its loss torque (eq 123) is
+      held over the step. The energy form of eq 131 is singular at rest (no power at zero speed), so the speed is
+      stepped, omega' = omega + dt (eta T_c r - T_loss(omega)) / J, at most the speed where the CVT output
+      catches the driveshaft (omega_drs / r_max: the clutch locks there), and the flows follow from the energy:
+      P_FW = -(E' - E) / dt - P_loss (P_loss = T_loss times the mean speed), the CVT's output power P_FW / eta,
+      the slip loss what the driveshaft gives the clutch less what the CVT takes, T_c omega_drs + P_out
+      (= T_c times the slip speed omega_drs - r_max (omega + omega') / 2 below the lock; a step that reaches the
+      lock counts the rest of its clutch work as slip, so the DP prefers not to overshoot it). From rest the
+      slip loss is about the energy stored (a clutch accelerating an inertia from rest dissipates as much as it
+      stores), and the slipping phase ends at omega_FW = omega_drs / r_max, well below the window at driving
+      speeds;
+    - locked, once the CVT can match the driveshaft (r = omega_drs / omega_FW in [r_min, r_max]): clutch A
+      closed, the flywheel charged through the CVT as in ``ENGAGED`` (eqs 129-131, the ratio rate limit
+      included), the ratio falling as the flywheel gains speed, until it reaches its window.
+    """
+    w, e = s["omega_fw_rad_s"], s["e_j"]
+    slipping = omega_drs > c.r_max * w * (1.0 + clutch.RATIO_TOLERANCE)     # at the lock speed: locked
+    r = spinup_ratio(omega_drs, w, c.r_max)
+    t_loss = flywheel.loss_torque_from_nm(w, c.inertia_kgm2, c.decay_1_s, c.windage_nm_s2)
+    w_free = w + c.dt_s * (-eta_reverse * t_cvt * r - t_loss) / c.inertia_kgm2
+    w_next = fmin(fmax(w_free, 0.0), omega_drs / c.r_max)
+    e_slip = e + 0.5 * c.inertia_kgm2 * (w_next * w_next - w * w)
+    p_loss_slip = t_loss * 0.5 * (w + w_next)
+    p_fw_slip = -(e_slip - e) / c.dt_s - p_loss_slip
+    p_out_slip = p_fw_slip / eta_reverse
+    p_out_locked = t_cvt * omega_drs
+    p_fw_locked = cvt.flywheel_power_of_output_w(p_out_locked, eta_reverse, eta_reverse)
+    e_locked = flywheel.energy_next_j(e, p_fw_locked, s["p_fw_loss_w"], c.dt_s)
+    locked_ok = logic_and(logic_and(omega_drs >= c.r_min * (1.0 - clutch.RATIO_TOLERANCE) * w, within_rate),
+                          e_locked > 0.0)
+    return {"e_next_j": where(slipping, e_slip, e_locked),
+            "p_fw_w": where(slipping, p_fw_slip, p_fw_locked),
+            "p_loss_w": where(slipping, p_loss_slip, s["p_fw_loss_w"]),
+            "p_out_w": where(slipping, p_out_slip, p_out_locked),
+            "p_slip_w": where(slipping, p_out_slip - t_cvt * omega_drs, 0.0),
+            "ok": where(slipping, 1.0, locked_ok)}
 
 
 def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, eta_forward, eta_reverse, c) -> dict:
     """One decision from the state terms ``s``: next SOE, cost (the battery charge ``charge_as`` of the EM torque,
     inf where infeasible), the flywheel's and the clutch's flows and the friction braking torque."""
-    engaged, slipping = clutch_a == ENGAGED, clutch_a == SLIP
+    engaged, slipping, spin = clutch_a == ENGAGED, clutch_a == SLIP, clutch_a == SPINUP
     w_out = cvt.output_speed_rad_s(omega_drs, s["omega_fw_rad_s"], c.r_min)
     p_out = t_cvt * w_out
     p_fw = cvt.flywheel_power_of_output_w(p_out, eta_forward, eta_reverse)
@@ -133,17 +206,24 @@ def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, e
     unmet = t_drs - t_em - t_cvt          # eq 133: > 0 would be traction not delivered (at rest the brakes hold)
     within_rate = logic_or(e_next > s["e_engage_next_j"],
                            logic_and(e_next >= s["e_rate_lo_j"], e_next <= s["e_rate_hi_j"]))
-    engaged_ok = logic_and(logic_and(s["engageable"], within_rate), e_next > 0.0)
-    slip_ok = s["slip_possible"]
-    mode_ok = where(engaged, engaged_ok, where(slipping, slip_ok, t_cvt == 0.0))
+    sp = spinup_terms(s, omega_drs, t_cvt, eta_reverse, within_rate, c)
+    stays_in_window = in_flywheel_window(e_next, c)
+    engaged_ok = logic_and(logic_and(logic_and(s["engageable"], within_rate), e_next > 0.0), stays_in_window)
+    slip_ok = logic_and(s["slip_possible"], stays_in_window)
+    spinup_possible = logic_and(logic_not(s["in_window"]), omega_drs > 0.0)      # below the window, moving
+    spin_ok = logic_and(logic_and(spinup_possible, t_cvt <= 0.0), sp["ok"])
+    mode_ok = where(engaged, engaged_ok, where(slipping, slip_ok, where(spin, spin_ok, t_cvt == 0.0)))
     delivered = logic_or(omega_drs <= 0.0, unmet <= BALANCE_TOLERANCE_NM * (1.0 + fmax(t_drs, -t_drs)))
     feasible = logic_and(logic_and(mode_ok, clutch.within_capacity(t_cvt, c.clutch_max_nm)), delivered)
-    return {"soe_next": (e_next - c.e_min_j) / c.e_cap_j,
+    e_out = where(spin, sp["e_next_j"], e_next)
+    return {"soe_next": (e_out - c.e_min_j) / c.e_cap_j,
             "cost_as": where(feasible, charge_as, np.inf),
             "feasible": feasible, "engaged": engaged, "slipping": slipping,
-            "p_fw_out_w": p_fw, "p_cvt_out_w": p_out,
-            "p_slip_w": where(slipping, clutch.slip_power_w(t_cvt, w_out, omega_drs), 0.0),
-            "t_friction_nm": fmin(unmet, 0.0)}
+            "p_fw_out_w": where(spin, sp["p_fw_w"], p_fw), "p_cvt_out_w": where(spin, sp["p_out_w"], p_out),
+            "p_slip_w": where(slipping, clutch.slip_power_w(t_cvt, w_out, omega_drs),
+                              where(spin, sp["p_slip_w"], 0.0)),
+            "t_friction_nm": fmin(unmet, 0.0), "spinning_up": spin,
+            "p_fw_loss_step_w": where(spin, sp["p_loss_w"], s["p_fw_loss_w"])}
 
 
 def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s) -> dict:

@@ -49,6 +49,9 @@ class Settings:
     store: str = "float32"
     prune: bool = True
     battery: str = "rint"
+    boundary: str = "cyclic"               # trip boundary (fwbev_ocp.benchmark.BOUNDARIES)
+    parked_min: float | None = None        # cold start: minutes parked before the trip (None: flywheel at rest)
+    parked_from_soe_pct: float = 100.0     # cold start after parking: the SOE the flywheel was parked at
 
 
 def charge_at(hv: HV, storage, st: Stages, soc: np.ndarray, t_em: np.ndarray) -> np.ndarray:
@@ -138,12 +141,13 @@ class HybridProblem:
         """Always True: no decision of the hybrid's stages depends on the SOC (its charge tables do, smoothly)."""
         return True
 
-    def soe_bounds(self, soe0: float) -> np.ndarray:
+    def soe_bounds(self, soe0: float, soe_lo: float = 0.0) -> np.ndarray:
         """Per-stage SOE interval that contains every state reachable from ``soe0`` (reachable-set pruning).
 
         Conservative one-step bounds: the flywheel gains at most what braking or the EM above the demand can give
         it, and loses at most the demand over the worst CVT efficiency (or through the slipping clutch at its top
-        speed) plus its largest idle loss; propagated forward from the start SOE.
+        speed) plus its largest idle loss; propagated forward from the start SOE. ``soe_lo``: the grid's lower
+        edge (below 0 for a cold start; the spin-up gains at most what the clutch takes from the driveshaft).
         """
         hv, st, c = self.hv, self.stages, self.constants[0]
         fw = hv.flywheel
@@ -160,7 +164,7 @@ class HybridProblem:
         lo, hi = np.empty(n), np.empty(n)
         lo[0] = hi[0] = soe0
         for k in range(n - 1):
-            lo[k + 1] = max(lo[k] - down[k], 0.0)
+            lo[k + 1] = max(lo[k] - down[k], soe_lo)
             hi[k + 1] = min(hi[k] + up[k], 1.0)
         return np.column_stack([lo, hi])
 

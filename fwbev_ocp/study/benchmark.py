@@ -25,7 +25,7 @@ import pandas as pd
 from ..errors import UserError
 from ..sweep.metrics import ANY, CYCLE
 from ..transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS
-from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
+from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
 from ..vehicles.metrics import BATTERY_STRESS_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
@@ -75,6 +75,17 @@ class BenchmarkSettings(StudySettings):
                                          "(chapter 5.5)", kind=bool)
     explore_soe_step_pct: float = option(0.05, "SOE grid step of the comparison solves (default 0.05 %)",
                                          lo=0.001, hi=10.0)
+    boundary: str = option("cyclic", "trip boundary: cyclic (eq 138, final SOE = start SOE) or cold-start (the "
+                           "flywheel spun up from rest or after --parked-min through slipping clutch A; the trip "
+                           "ends parked, the energy left in the flywheel lost) (default cyclic)", kind=str,
+                           choices=("cyclic", "cold-start"))
+    parked_min: float | None = option(None, "cold start: minutes parked before the trip, the flywheel coasting "
+                                      "down (eq 123) from --parked-from-soe-pct (default: at rest)", lo=0.0,
+                                      hi=100000.0)
+    parked_from_soe_pct: float = option(100.0, "cold start after --parked-min: the SOE the flywheel was parked at "
+                                        "[%] (default 100)", lo=0.0, hi=100.0)
+    no_grid_error: bool = option(False, "skip the SOE grid's error estimate (one solve fewer per cycle unless the "
+                                 "start-SOE sweep gives it)", kind=bool)
     allow_shortfall: bool = allow_shortfall_option()
 
     def step_pct(self, architecture: str) -> float:
@@ -89,9 +100,14 @@ class BenchmarkSettings(StudySettings):
                                                 soc_iterations=self.soc_iterations)
         return ARCHITECTURES["hv"].settings(dt_s=self.dt_s, soe_step_pct=step,
                                             em_torque_step_nm=self.em_torque_step_nm, launch=launch or self.launch,
-                                            soc_iterations=self.soc_iterations)
+                                            soc_iterations=self.soc_iterations, boundary=self.boundary,
+                                            parked_min=self.parked_min,
+                                            parked_from_soe_pct=self.parked_from_soe_pct)
 
     def start_soe(self) -> float | None:
+        """The start SOE (None: the sweep picks it); a cold start's is the boundary's (``run_benchmark``)."""
+        if self.boundary == "cold-start":
+            return 0.0
         return None if self.start_soe_pct == "sweep" else self.start_soe_pct / 100
 
 
@@ -103,7 +119,7 @@ class Benchmark(Study):
     default_params = "hv"
     PARAM_INPUTS = {"bev_params": ("--bev-params", "name", "bev", "parameter set of the BEV baseline (default bev)"),
                     "bev_sets": ("--bev-set", "list", (), "override one parameter of the BEV baseline (repeatable)")}
-    METRICS = [("cycles", CYCLE, "hv", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS),
+    METRICS = [("cycles", CYCLE, "hv", SUMMARY_KEYS + BOUNDARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS),
                ("cycles", CYCLE, "uc", UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS),
                ("cycles", CYCLE, "bev", SUMMARY_KEYS + BATTERY_STRESS_KEYS + ("traction_shortfall_Wh",)),
                ("cycles", CYCLE, ("hv_vs_bev_energy_pct", "hv_minus_bev_energy_Wh", "uc_vs_bev_energy_pct",
@@ -112,6 +128,9 @@ class Benchmark(Study):
 
     def prepare(self) -> None:
         s = self.settings
+        if self.params.architecture != "hv" and s.boundary == "cold-start":
+            raise UserError("--boundary cold-start is the flywheel's (spin-up through clutch A); --params "
+                            f"{self.params.name} is architecture '{self.params.architecture}'")
         if self.params.architecture != "hv" and (s.compare_launch or s.compare_transmissions):
             raise UserError("--compare-launch and --compare-transmissions are explorations of the flywheel hybrid "
                             f"(--params {self.params.name} is architecture '{self.params.architecture}')")
@@ -142,7 +161,7 @@ class Benchmark(Study):
             steps = [START_SOE_SWEEP_STEP_PCT] * 11 + [coarse] * max(0, s.soc_iterations - 2) + [step]
         else:
             steps = [coarse] * (s.soc_iterations - 1) + [step]
-        return steps + grid_error_steps(step, s.start_soe() is None)
+        return steps + ([] if s.no_grid_error else grid_error_steps(step, s.start_soe() is None))
 
     def plan(self) -> list[tuple[str, float]]:
         s = self.settings
@@ -202,7 +221,8 @@ class Benchmark(Study):
         s = self.settings
         arch = vehicle.architecture
         try:
-            return run_benchmark(vehicle, cycle, soc0, s.start_soe(), s.dp(architecture=arch))
+            return run_benchmark(vehicle, cycle, soc0, s.start_soe(), s.dp(architecture=arch),
+                                 grid_error=not s.no_grid_error)
         except UserError as exc:
             where = _where_hybrid_fails(vehicle, cycle, soc0, s) \
                 if arch == "hv" and s.start_soe() is None else None
@@ -244,7 +264,9 @@ class Benchmark(Study):
                 "soe_step_pct": s.step_pct(self.params.architecture), "em_torque_step_nm": s.em_torque_step_nm,
                 "buffer_power_step_kw": s.buffer_power_step_kw,
                 "transmission": s.transmission, "launch": s.launch, "start_soe": s.start_soe_pct,
-                "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "params": self.params.name,
+                "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "boundary": s.boundary,
+                "parked_min": s.parked_min, "parked_from_soe_pct": s.parked_from_soe_pct,
+                "params": self.params.name,
                 "parameter_files": self.params.files, "bev_params": self.bev_params.name,
                 "bev_shares": list(SHARED_SECTIONS)}
 
