@@ -20,14 +20,11 @@ from __future__ import annotations
 
 import logging
 import shlex
-import shutil
 import sys
 from pathlib import Path
 
 from fwbev_ocp.cli import run, setup_logging
-from fwbev_ocp.errors import Interrupted, UserError
-from fwbev_ocp.processes import signals_deferred
-from fwbev_ocp.study.command import parser_for, study_from_args
+from fwbev_ocp.study.command import parser_for, run_resumable, study_from_args
 from fwbev_ocp.study.output import OutputFolder
 from fwbev_ocp.study.sweep import Sweep
 
@@ -43,17 +40,6 @@ def parse(argv: list[str] | None = None):
     return ap.parse_args(argv)
 
 
-def _reuse_finished(sweep: Sweep, out: Path, staging: Path) -> None:
-    """On --resume: the finished cases of a complete previous run in ``out`` are copied into the new run."""
-    from fwbev_ocp.sweep.runner import case_path, finished
-
-    for case in sweep.spec.cases:
-        src, dst = case_path(out, case.case_id), case_path(staging, case.case_id)
-        if not dst.exists() and finished(out, case.case_id):
-            dst.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dst)
-
-
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
     mode = setup_logging(args)
@@ -63,23 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     spec = sweep.spec
     out = Path(args.out) if args.out else Path("results") / "sweep" / spec.path.stem
     folder = OutputFolder(out).check()
-    staging = folder.begin("sweep", sweep.command, sweep.describe(), keep=args.resume)
-    if args.resume:
-        _reuse_finished(sweep, out, staging)
     log.info("sweep %s: studies.%s, %d cases (%s of %s), %s executor", spec.path.name, spec.study, len(spec.cases),
              spec.combine, ", ".join(a.name for a in spec.axes), args.executor)
-    try:
-        result = sweep.run(progress=mode, workdir=staging)
-        result.write_into(staging)
-    except Interrupted as exc:
-        folder.stop("interrupted", str(exc))
-        exc.where = f"finished cases kept in {staging}/cases (resume with --resume)"
-        raise
-    except BaseException as exc:
-        folder.stop("failed", str(exc) if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}")
-        raise
-    with signals_deferred():
-        folder.commit()
+    result = run_resumable(sweep, folder, mode, args.resume, spec.cases)
     s = result.summary
     if not args.quiet:
         print(f"{s['n_ok']} of {s['n_cases']} cases ok; wrote {out}/summary.json, results.csv, cases.csv, "

@@ -45,10 +45,12 @@ def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) 
     p_cvt_drs = cols["t_cvt_nm"] * w                                            # CVT's share at the driveshaft
     p_drs = driveshaft_power_w(st.p_whl, hv.final_drive)                        # demand at the driveshaft
     p_whl_cvt = np.where(p_cvt_drs < 0, wheel_power_w(p_cvt_drs, hv.final_drive), 0.0)   # flywheel's braking
+    with np.errstate(divide="ignore", invalid="ignore"):           # a flywheel at rest (cold start) has no ratio
+        r_cvt = np.where(cols["engaged"] > 0, w / fw.omega_from_soe_rad_s(cols["soe"]), np.nan)
     return {
         "t_s": np.arange(n) * dt, "dt_s": np.full(n, dt), "v_mps": st.v, "a_mps2": st.a, "mode": mode,
         "p_whl_w": st.p_whl, "t_drs_nm": st.t_drs, "omega_em_rad_s": w, **cols,
-        "r_cvt": np.where(cols["engaged"] > 0, w / fw.omega_from_soe_rad_s(cols["soe"]), np.nan),
+        "r_cvt": r_cvt,
         "p_em_mech_w": cols["t_em_nm"] * w, "p_em_w": p_em, "p_em_loss_w": p_em_loss,
         "p_gear_loss_w": np.where(motoring, p_drs - st.p_whl, p_cvt_drs - p_whl_cvt),
         "p_cvt_loss_w": cols["p_fw_out_w"] - cols["p_cvt_out_w"],

@@ -152,3 +152,34 @@ def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool 
     if kind == "user":
         raise UserError(message)
     raise ReportedFailure("" if kind == "internal" else message)      # internal: its traceback is shown
+
+
+def run_resumable(study, folder: OutputFolder, mode: str, resume: bool, cases) -> object:
+    """Run a study of many cases (a sweep, the fleet) in this process, its workers writing ``cases/<id>.json`` into
+    the staging folder: with ``resume`` the staging folder of a stopped run is kept and the finished cases of a
+    complete previous run in ``<out>`` are copied in first; an interruption keeps every finished case. Returns the
+    result (already written and committed)."""
+    import shutil
+
+    from ..sweep.runner import case_path, finished
+
+    staging = folder.begin(study.name, study.command, strict(study.describe()), keep=resume)
+    if resume:
+        for case in cases:
+            src, dst = case_path(folder.out, case.case_id), case_path(staging, case.case_id)
+            if not dst.exists() and finished(folder.out, case.case_id):
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, dst)
+    try:
+        result = study.run(progress=mode, workdir=staging)
+        result.write_into(staging)
+    except Interrupted as exc:
+        folder.stop("interrupted", str(exc))
+        exc.where = f"finished cases kept in {staging}/cases (resume with --resume)"
+        raise
+    except BaseException as exc:
+        folder.stop("failed", str(exc) if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}")
+        raise
+    with signals_deferred():
+        folder.commit()
+    return result

@@ -6,7 +6,7 @@ import importlib
 
 STUDIES = {"bev": "bev:BEVStudy", "benchmark": "benchmark:Benchmark", "mpc": "mpc:MPC",
            "transmission": "transmission:Transmission", "forward": "forward:Forward",
-           "road_data": "road_data:RoadData", "sweep": "sweep:Sweep"}
+           "road_data": "road_data:RoadData", "sweep": "sweep:Sweep", "fleet": "fleet:Fleet"}
 #: the studies a sweep file may name
 SWEEPABLE = ("bev", "benchmark", "mpc", "transmission", "forward")
 

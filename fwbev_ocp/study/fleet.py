@@ -1,0 +1,318 @@
+"""The flywheel's benefit over a fleet of real trips (issue 20): every kept GPS trip as a cycle, the BEV and the
+hybrid's DP benchmark per trip, cyclic and cold-start boundaries side by side.
+
+``Fleet(boundary="both", workers=2).run(workdir=DIR)``: the fleet (:func:`fwbev_ocp.roads.fleet.load_fleet`, the
+road-data cleaning rules, flat road) is written as canonical cycle CSVs into ``DIR/cycles/``; each (trip,
+boundary) is one case of the sweep runner (:mod:`fwbev_ocp.sweep.runner`: a local pool or Dask, each finished
+case written atomically to ``DIR/cases/<id>.json``, ``resume`` skipping the finished ones), whose study is
+:class:`~fwbev_ocp.study.benchmark.Benchmark` on that one trip (the BEV baseline and the hybrid's DP). A trip
+the hybrid cannot follow (a cold start whose flywheel cannot be in its window before the EM alone falls short)
+is a failed case with the benchmark's one-line reason, counted in the totals as such.
+
+The result: ``summary["fleet"][boundary]`` (distance-weighted totals over the trips both vehicles finish: BEV and
+hybrid energy, saving in %, shares of trips and of km where the hybrid wins, spin-up and parked losses, trips
+the hybrid cannot follow), ``summary["settings"]``, ``summary["runner"]``; table ``trips`` (one row per trip:
+statistics, BEV energy and per boundary the hybrid's energy, difference, saving, spin-up and parked losses,
+battery stress, status); figures: histogram of the saving, saving against trip length and against RMS
+acceleration, cumulative saving over the fleet's km, spin-up cost per trip.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import UserError
+from .base import Result, Study, dp_units, safe_name
+from .options import StudySettings, option
+
+BOUNDARY_CHOICES = ("cyclic", "cold-start", "both")
+#: what each trip row takes from the hybrid's and the BEV's benchmark summary, per vehicle
+HV_COLUMNS = ("cycle_energy_Wh", "spinup_energy_Wh", "spinup_slip_Wh", "spinup_s", "parked_loss_Wh",
+              "fw_losses_Wh", "cvt_losses_Wh", "start_soe_pct", "final_soe_pct", "rms_current_A",
+              "charge_throughput_Ah", "battery_throughput_Wh", "peak_current_A", "soe_grid_error_pct")
+BEV_COLUMNS = ("cycle_energy_Wh", "rms_current_A", "charge_throughput_Ah", "battery_throughput_Wh", "peak_current_A")
+STAT_COLUMNS = ("distance_km", "duration_s", "avg_speed_kph", "max_speed_kph", "rms_accel_mps2", "n_stops",
+                "idle_share_pct", "n_microtrips")
+
+
+@dataclass(frozen=True)
+class FleetSettings(StudySettings):
+    trips: str | None = option(None, "trip directory (default $FWBEV_SHARED/trips/cmap)", kind=str, path=True)
+    format: str = option("cmap", "trip file format", kind=str, choices=("cmap", "generic"))
+    min_trip_km: float = option(1.0, "shortest trip kept [km] (default 1)", lo=0.0, hi=1e6)
+    boundary: str = option("both", "trip boundary of the hybrid's DP: cyclic (eq 138), cold-start (spin-up from "
+                           "rest, ends parked) or both (default both)", kind=str, choices=BOUNDARY_CHOICES)
+    limit: int | None = option(None, "only the first N kept trips (small runs)", kind=int, lo=1, hi=100000)
+    trip: tuple = option((), "only these trips, by name (e.g. 4033363_3-trip000)", kind=str, nargs="+")
+    executor: str = option("local", "where the trips run", kind=str, choices=("local", "dask"))
+    scheduler: str | None = option(None, "address of a Dask scheduler (default: a LocalCluster)", kind=str)
+    workers: int = option(2, "trips at once (default 2)", kind=int, lo=1, hi=1024)
+    resume: bool = option(False, "skip the trips already finished in --out (or its .incomplete folder)", kind=bool)
+    dt_s: float = option(1.0, "time step [s] (default 1, the GPS data's)", flag="--dt", lo=0.01, hi=1.0)
+    soe_step_pct: float = option(0.2, "SOE grid step [%] (default 0.2: within 0.2 % of the trip energy of the "
+                                 "benchmark's 0.005 % grid, docs/fleet.md)", lo=0.001, hi=10.0)
+    em_torque_step_nm: float = option(2.0, "EM torque step [Nm] (default 2)", lo=0.1, hi=50.0)
+    soc_iterations: int = option(1, "solves for the SOC fixed point (default 1: the DP's charge tables at the "
+                                 "start SOC; the replay integrates the battery)", kind=int, lo=1, hi=10)
+    start_soe_pct: float | str = option("sweep", "cyclic: start SOE in % or 'sweep' (default sweep)", lo=0.0,
+                                        hi=100.0, words=("sweep",))
+    soc_start: float = option(0.9, "start SOC 0..1 (default 0.9)", lo=0.05, hi=1.0)
+    parked_min: float | None = option(None, "cold start: minutes parked before each trip (default: flywheel at "
+                                      "rest)", lo=0.0, hi=100000.0)
+    parked_from_soe_pct: float = option(100.0, "cold start after --parked-min: the SOE it was parked at [%]",
+                                        lo=0.0, hi=100.0)
+    grid_error: bool = option(False, "estimate each trip's SOE-grid error (one more solve per cold-start trip)",
+                              kind=bool)
+
+    def check(self) -> None:
+        if self.scheduler and self.executor != "dask":
+            raise UserError("--scheduler needs --executor dask")
+
+    def boundaries(self) -> tuple[str, ...]:
+        return ("cyclic", "cold-start") if self.boundary == "both" else (self.boundary,)
+
+    def benchmark_options(self, cycle_csv: str, boundary: str) -> dict:
+        """The options of the benchmark case of one trip (command-line names without dashes)."""
+        out = {"cycles": [cycle_csv], "dt": self.dt_s, "soe-step-pct": self.soe_step_pct,
+               "em-torque-step-nm": self.em_torque_step_nm, "soc-iterations": self.soc_iterations,
+               "soc-start": self.soc_start, "boundary": boundary, "no-grid-error": not self.grid_error}
+        if boundary == "cyclic":
+            out["start-soe-pct"] = self.start_soe_pct
+        else:
+            out["parked-from-soe-pct"] = self.parked_from_soe_pct
+            if self.parked_min is not None:
+                out["parked-min"] = self.parked_min
+        return out
+
+
+class Fleet(Study):
+    name = "fleet"
+    title = "The flywheel hybrid over a fleet of real trips: cyclic and cold-start boundaries (issue 20)"
+    Settings = FleetSettings
+    architecture = "hv"
+    default_params = "hv"
+    METRICS = []
+
+    def prepare(self) -> None:
+        from ..paths import trips_dir
+        from ..roads.fleet import load_fleet
+
+        s = self.settings
+        if not isinstance(self.params_input, (str, Path)):
+            raise UserError("--params: the fleet's trips run in worker processes; name a parameter set or file")
+        self.root = Path(s.trips) if s.trips else trips_dir()
+        if not self.root.is_dir():
+            raise UserError(f"--trips {self.root}: not a directory")
+        fleet = load_fleet(self.root, s.format, s.min_trip_km)
+        trips = fleet.trips
+        if s.trip:
+            names = {t.name for t in trips}
+            unknown = [n for n in s.trip if n not in names]
+            if unknown:
+                raise UserError(f"--trip {unknown[0]}: no such kept trip in {self.root}")
+            trips = [t for t in trips if t.name in set(s.trip)]
+        if s.limit is not None:
+            trips = trips[:s.limit]
+        if not trips:
+            raise UserError(f"--trips {self.root}: no trip kept")
+        self.fleet, self.trips = fleet, trips
+
+    def describe(self) -> dict:
+        return {**super().describe(), "n_trips": len(self.trips)}
+
+    # ------------------------------------------------------------------------------------------------ cases
+    def sweep(self, workdir: Path, write: bool = True):
+        """The fleet as a sweep of the runner: one benchmark case per (trip, boundary), the trips written as CSV
+        into ``workdir/cycles`` (``write``)."""
+        from ..cycles import canonical_csv
+        from ..io import atomic_write_text
+        from ..sweep.spec import Case, Inputs, Sweep
+
+        s = self.settings
+        base = Inputs(params=str(self.params_input), sets=list(self.sets), overlays=[str(o) for o in self.overlays])
+        values = json.dumps(self.params.values, sort_keys=True, default=str)
+        cases = []
+        for trip in self.trips:
+            text = canonical_csv(trip.cycle)
+            path = workdir / "cycles" / f"{safe_name(trip.name)}.csv"
+            if write and not (path.exists() and path.read_text() == text):
+                atomic_write_text(path, text)
+            for boundary in s.boundaries():
+                options = s.benchmark_options(str(path.resolve()), boundary)
+                blob = json.dumps({"options": {k: v for k, v in options.items() if k != "cycles"}, "trip": text,
+                                   "params": values}, sort_keys=True, default=str)
+                case_id = f"{safe_name(trip.name)}.{boundary}.{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
+                cases.append(Case(len(cases), {"trip": trip.name, "boundary": boundary}, base.plus(Inputs(options)),
+                                  case_id, [trip.name], self._units(trip)))
+        return Sweep(self.root, "benchmark", self.title, base, [], "grid", [], cases)
+
+    def _units(self, trip) -> float:
+        n = int(round(trip.cycle.duration_s / self.settings.dt_s)) + 1
+        return dp_units(n, [self.settings.soe_step_pct])
+
+    def plan(self) -> list[tuple[str, float]]:
+        return [(f"{t.name} {b}", self._units(t)) for t in self.trips for b in self.settings.boundaries()]
+
+    def _run(self, progress) -> Result:
+        if self.workdir is not None:
+            return self._run_in(self.workdir, progress)
+        with tempfile.TemporaryDirectory(prefix="fwbev_fleet_") as tmp:
+            return self._run_in(Path(tmp), progress)
+
+    def _run_in(self, workdir: Path, progress) -> Result:
+        from ..sweep.runner import collect, run_sweep
+
+        s = self.settings
+        spec = self.sweep(workdir)
+        stats = run_sweep(spec, workdir, s.executor, s.workers, s.scheduler, s.resume, progress=progress)
+        results = collect(spec, workdir)
+        table = trips_table(self.trips, spec.cases, results, s.boundaries())
+        totals = {b: fleet_totals(table, b) for b in s.boundaries()}
+        summary = {"fleet": totals, "n_trips": len(self.trips), "trips_dir": str(self.root),
+                   "settings": {**s.to_dict(), "params": self.params.name}, "runner": stats,
+                   "failed": [{"trip": r["axes"]["trip"], "boundary": r["axes"]["boundary"], "error": r["error"]}
+                              for r in results if r["status"] != "ok"]}
+        lines = [f"{b}: {t['n_ok']} of {t['n_trips']} trips, {t['distance_km']:.0f} km, hybrid saves "
+                 f"{_fmt(t['saving_pct'], '+.2f')} % (wins on {_fmt(t['share_trips_hv_wins_pct'], '.0f')} % of "
+                 f"trips, {_fmt(t['share_km_hv_wins_pct'], '.0f')} % of km)" for b, t in totals.items()]
+        return Result(self.name, summary, {"trips": table}, key_table="trips", lines=lines,
+                      draw=lambda: figures(table, s.boundaries()))
+
+
+def _fmt(x, spec: str) -> str:
+    return "n/a" if x is None else format(x, spec)
+
+
+def trips_table(trips, cases, results, boundaries) -> pd.DataFrame:
+    """One row per trip: its statistics, the BEV's energy and stress, per boundary the hybrid's figures."""
+    by_case = {(c.axes["trip"], c.axes["boundary"]): r for c, r in zip(cases, results)}
+    rows = []
+    for trip in trips:
+        row = {"trip": trip.name, "vehicle": trip.vehicle, **{k: trip.stats[k] for k in STAT_COLUMNS}}
+        for b in boundaries:
+            r = by_case[(trip.name, b)]
+            sfx = "" if len(boundaries) == 1 else f"_{b.replace('-', '_')}"
+            row[f"status{sfx}"] = r["status"]
+            row[f"error{sfx}"] = r.get("error", "")
+            cyc = (r.get("summary") or {}).get("cycles", {}).get(trip.name)
+            if cyc is None:
+                continue
+            for k in BEV_COLUMNS:
+                row.setdefault(f"bev_{k}", cyc["bev"][k])
+            for k in HV_COLUMNS:
+                row[f"hv_{k}{sfx}"] = cyc["hv"].get(k)
+            row[f"hv_minus_bev_Wh{sfx}"] = cyc["hv_minus_bev_energy_Wh"]
+            row[f"saving_pct{sfx}"] = None if cyc["hv_vs_bev_energy_pct"] is None else -cyc["hv_vs_bev_energy_pct"]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def suffix(table: pd.DataFrame, boundary: str) -> str:
+    return "" if "status" in table.columns else f"_{boundary.replace('-', '_')}"
+
+
+def fleet_totals(table: pd.DataFrame, boundary: str) -> dict:
+    """Distance-weighted totals of one boundary over the trips it finished (sums of energies: the fleet's Wh/km),
+    the shares of trips and of km where the hybrid uses less energy, and what it could not follow."""
+    sfx = suffix(table, boundary)
+    ok = table[table[f"status{sfx}"] == "ok"]
+    km = float(ok["distance_km"].sum())
+    bev, hv = float(ok["bev_cycle_energy_Wh"].sum()), float(ok[f"hv_cycle_energy_Wh{sfx}"].sum()) if len(ok) else 0.0
+    wins = ok[ok[f"hv_minus_bev_Wh{sfx}"] < 0]
+    failed = table[table[f"status{sfx}"] != "ok"]
+    out = {"n_trips": int(len(table)), "n_ok": int(len(ok)), "distance_km": km,
+           "bev_energy_Wh": bev, "hv_energy_Wh": hv, "hv_minus_bev_Wh": hv - bev,
+           "bev_Wh_per_km": bev / km if km > 0 else None, "hv_Wh_per_km": hv / km if km > 0 else None,
+           "saving_pct": 100 * (bev - hv) / bev if bev > 0 else None,
+           "share_trips_hv_wins_pct": 100 * len(wins) / len(ok) if len(ok) else None,
+           "share_km_hv_wins_pct": 100 * float(wins["distance_km"].sum()) / km if km > 0 else None,
+           "median_trip_saving_pct": float(np.median(ok[f"saving_pct{sfx}"])) if len(ok) else None,
+           "spinup_energy_Wh": float(ok[f"hv_spinup_energy_Wh{sfx}"].sum()),
+           "spinup_slip_Wh": float(ok[f"hv_spinup_slip_Wh{sfx}"].sum()),
+           "parked_loss_Wh": float(ok[f"hv_parked_loss_Wh{sfx}"].sum()),
+           "bev_rms_current_A_mean": float(ok["bev_rms_current_A"].mean()) if len(ok) else None,
+           "hv_rms_current_A_mean": float(ok[f"hv_rms_current_A{sfx}"].mean()) if len(ok) else None,
+           "bev_charge_throughput_Ah": float(ok["bev_charge_throughput_Ah"].sum()),
+           "hv_charge_throughput_Ah": float(ok[f"hv_charge_throughput_Ah{sfx}"].sum()),
+           "n_not_followed": int(len(failed)), "distance_not_followed_km": float(failed["distance_km"].sum())}
+    return out
+
+
+# ------------------------------------------------------------------------------------------------------ figures
+LABELS = {"cyclic": "cyclic (eq 138)", "cold-start": "cold start, parked end"}
+
+
+def _ok(table: pd.DataFrame, b: str) -> tuple[pd.DataFrame, str]:
+    sfx = suffix(table, b)
+    return table[table[f"status{sfx}"] == "ok"], sfx
+
+
+def figures(table: pd.DataFrame, boundaries) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figs = {}
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for b in boundaries:
+        ok, sfx = _ok(table, b)
+        if len(ok):
+            ax.hist(ok[f"saving_pct{sfx}"], bins=30, alpha=0.55, label=f"{LABELS[b]} ({len(ok)} trips)")
+    ax.axvline(0, color="k", lw=0.8)
+    ax.set_xlabel("hybrid's energy saving vs BEV per trip [%] (> 0: the hybrid uses less)")
+    ax.set_ylabel("trips")
+    ax.set_title("Saving per trip over the fleet")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    figs["fleet_saving_histogram"] = fig
+    for name, col, xlabel, log in (("fleet_saving_vs_length", "distance_km", "trip length [km]", True),
+                                   ("fleet_saving_vs_rms_accel", "rms_accel_mps2", "RMS acceleration [m/s2]", False)):
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for b in boundaries:
+            ok, sfx = _ok(table, b)
+            ax.scatter(ok[col], ok[f"saving_pct{sfx}"], s=10, alpha=0.7, label=LABELS[b])
+        ax.axhline(0, color="k", lw=0.8)
+        if log:
+            ax.set_xscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("saving vs BEV [%]")
+        ax.set_title(f"Saving per trip against {xlabel.split(' [')[0]}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        figs[name] = fig
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for b in boundaries:
+        ok, sfx = _ok(table, b)
+        ax.plot(np.cumsum(ok["distance_km"]), np.cumsum(-ok[f"hv_minus_bev_Wh{sfx}"]) / 1e3, lw=1.2, label=LABELS[b])
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xlabel("cumulative distance over the fleet's trips (in fleet order) [km]")
+    ax.set_ylabel("cumulative saving vs BEV [kWh]")
+    ax.set_title("Cumulative saving over the fleet's km")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    figs["fleet_cumulative_saving"] = fig
+    if "cold-start" in boundaries:
+        ok, sfx = _ok(table, "cold-start")
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.scatter(ok["distance_km"], ok[f"hv_spinup_energy_Wh{sfx}"], s=10, label="spin-up energy at the driveshaft")
+        ax.scatter(ok["distance_km"], ok[f"hv_spinup_slip_Wh{sfx}"], s=10, label="of which clutch slip")
+        ax.scatter(ok["distance_km"], ok[f"hv_parked_loss_Wh{sfx}"], s=10, marker="x", label="parked loss at the end")
+        ax.set_xscale("log")
+        ax.set_xlabel("trip length [km]")
+        ax.set_ylabel("energy per trip [Wh]")
+        ax.set_title("Cold start: spin-up cost and parked loss per trip")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        figs["fleet_spinup_cost"] = fig
+    return figs
