@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fwbev_ocp.benchmark import BENCHMARK_KEYS, SUMMARY_KEYS, run_benchmark, solve_once
+from fwbev_ocp.benchmark import BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, run_benchmark, solve_once
 from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.plants.hybrid_replay import replay
 from fwbev_ocp.powertrain import hybrid_dp, hybrid_problem
@@ -122,7 +122,7 @@ def test_benchmark_cli_outputs(tmp_path):
     keys |= {"rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s"}
     assert keys <= set(cyc["hv"]) and keys <= set(cyc["bev"])
     # the keys studies.sweep validates metrics against are the keys written
-    assert set(cyc["hv"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS)
+    assert set(cyc["hv"]) == set(SUMMARY_KEYS + BOUNDARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS)
     assert set(cyc["bev"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS) | {"traction_shortfall_Wh"}
     assert abs(cyc["bev"]["traction_shortfall_Wh"]) < 1e-9      # the BEV follows ECE-15
     assert cyc["hv"]["peak_c_rate"] == pytest.approx(cyc["hv"]["peak_current_A"] / 53)

@@ -1,0 +1,98 @@
+"""The fleet study (issue 20): local and Dask runs give identical numbers; an interrupted run resumes with its
+finished trips kept; totals are the distance-weighted sums of the trip rows."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fwbev_ocp.study.fleet import Fleet, fleet_totals
+
+REPO = Path(__file__).resolve().parents[1]
+#: the three shortest kept trips (170-185 s) and a coarse grid: the runner, not the optimum, is under test
+SHORT = ["4111928_1-trip012", "4116361_1-trip002", "4116880_1-trip002"]
+COARSE = {"soe_step_pct": 2.0, "em_torque_step_nm": 5.0}
+
+
+@pytest.fixture(scope="module")
+def local_and_dask(trips_dir, tmp_path_factory):
+    runs = {}
+    for executor in ("local", "dask"):
+        work = tmp_path_factory.mktemp(f"fleet_{executor}")
+        study = Fleet(trips=str(trips_dir), trip=tuple(SHORT[:2]), executor=executor, workers=2, **COARSE)
+        runs[executor] = study.run(workdir=work), work
+    return runs
+
+
+def test_local_and_dask_identical(local_and_dask):
+    (local, _), (dask, _) = local_and_dask["local"], local_and_dask["dask"]
+    a, b = local.tables["trips"], dask.tables["trips"]
+    assert list(a["trip"]) == SHORT[:2] and (a["status_cyclic"] == "ok").all()
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+    assert local.summary["fleet"] == dask.summary["fleet"]
+
+
+def test_rows_and_totals(local_and_dask):
+    result, work = local_and_dask["local"]
+    table = result.tables["trips"]
+    for _, row in table.iterrows():                       # each row is its case's benchmark summary
+        case = json.loads(next((work / "cases").glob(f"{row['trip']}.cold-start.*.json")).read_text())
+        hv = case["summary"]["cycles"][row["trip"]]["hv"]
+        assert row["hv_cycle_energy_Wh_cold_start"] == hv["cycle_energy_Wh"]
+        assert row["hv_parked_loss_Wh_cold_start"] == hv["parked_loss_Wh"] > 0
+        assert row["saving_pct_cold_start"] == pytest.approx(
+            100 * (row["bev_cycle_energy_Wh"] - hv["cycle_energy_Wh"]) / row["bev_cycle_energy_Wh"], rel=1e-12)
+    t = fleet_totals(table, "cyclic")
+    assert t["distance_km"] == pytest.approx(table["distance_km"].sum(), rel=1e-12)
+    assert t["saving_pct"] == pytest.approx(
+        100 * (1 - table["hv_cycle_energy_Wh_cyclic"].sum() / table["bev_cycle_energy_Wh"].sum()), rel=1e-12)
+    wins = table["hv_minus_bev_Wh_cyclic"] < 0
+    assert t["share_km_hv_wins_pct"] == pytest.approx(100 * table["distance_km"][wins].sum() / t["distance_km"])
+    # the cold start pays the spin-up and the parked loss: it cannot beat the cyclic run of the same trip
+    assert (table["hv_cycle_energy_Wh_cold_start"] > table["hv_cycle_energy_Wh_cyclic"]).all()
+
+
+def _start(*args: str) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    return subprocess.Popen([sys.executable, "-m", "studies.fleet", *args], cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, env=env)
+
+
+def test_interrupted_fleet_run_resumes(trips_dir, tmp_path):
+    """SIGTERM part-way: the finished trips are kept whole in <out>.incomplete/cases; --resume runs only the rest
+    and gives the same trip rows as the interrupted run had for the finished ones."""
+    out = tmp_path / "fleet"
+    cases = tmp_path / "fleet.incomplete" / "cases"
+    args = ["--trips", str(trips_dir), "--trip", *SHORT, "--boundary", "cyclic", "--workers", "1",
+            "--soe-step-pct", "2", "--em-torque-step-nm", "5", "--out", str(out), "-q"]
+    proc = _start(*args)
+    t0 = time.monotonic()
+    while not (cases.is_dir() and any(cases.glob("*.json"))):
+        assert proc.poll() is None, f"finished before it could be interrupted: {proc.communicate()}"
+        assert time.monotonic() - t0 < 600, "no trip finished"
+        time.sleep(0.1)
+    os.kill(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    kept = {p.name: p.read_text() for p in cases.glob("*.json")}
+    assert 1 <= len(kept) < 3 and all(json.loads(t)["status"] == "ok" for t in kept.values())
+    assert json.loads((tmp_path / "fleet.incomplete" / "run.json").read_text())["status"] == "interrupted"
+    proc = _start(*args, "--resume")
+    _, err = proc.communicate(timeout=900)
+    assert proc.returncode == 0, err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["runner"]["n_resumed"] == len(kept) and s["runner"]["n_run"] == 3 - len(kept)
+    assert s["fleet"]["cyclic"]["n_ok"] == 3
+    for name, text in kept.items():                      # the finished trips were not run again
+        assert (out / "cases" / name).read_text() == text
+    table = pd.read_csv(out / "trips.csv")
+    assert list(table["trip"]) == SHORT and np.isfinite(table["hv_cycle_energy_Wh"]).all()
