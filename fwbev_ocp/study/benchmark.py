@@ -84,6 +84,8 @@ class BenchmarkSettings(StudySettings):
                                       hi=100000.0)
     parked_from_soe_pct: float = option(100.0, "cold start after --parked-min: the SOE the flywheel was parked at "
                                         "[%] (default 100)", lo=0.0, hi=100.0)
+    sweep_step_pct: float = option(0.5, "SOE grid step of the start-SOE sweep's solves [%] (default 0.5)", lo=0.01,
+                                   hi=10.0)
     no_grid_error: bool = option(False, "skip the SOE grid's error estimate (one solve fewer per cycle unless the "
                                  "start-SOE sweep gives it)", kind=bool)
     allow_shortfall: bool = allow_shortfall_option()
@@ -158,7 +160,7 @@ class Benchmark(Study):
         step = s.step_pct(self.params.architecture)
         coarse = max(step, 0.05)
         if s.start_soe() is None:
-            steps = [START_SOE_SWEEP_STEP_PCT] * 11 + [coarse] * max(0, s.soc_iterations - 2) + [step]
+            steps = [s.sweep_step_pct] * 11 + [coarse] * max(0, s.soc_iterations - 2) + [step]
         else:
             steps = [coarse] * (s.soc_iterations - 1) + [step]
         return steps + ([] if s.no_grid_error else grid_error_steps(step, s.start_soe() is None))
@@ -222,7 +224,7 @@ class Benchmark(Study):
         arch = vehicle.architecture
         try:
             return run_benchmark(vehicle, cycle, soc0, s.start_soe(), s.dp(architecture=arch),
-                                 grid_error=not s.no_grid_error)
+                                 sweep_step_pct=s.sweep_step_pct, grid_error=not s.no_grid_error)
         except UserError as exc:
             where = _where_hybrid_fails(vehicle, cycle, soc0, s) \
                 if arch == "hv" and s.start_soe() is None else None

@@ -50,14 +50,16 @@ class FleetSettings(StudySettings):
     boundary: str = option("both", "trip boundary of the hybrid's DP: cyclic (eq 138), cold-start (spin-up from "
                            "rest, ends parked) or both (default both)", kind=str, choices=BOUNDARY_CHOICES)
     limit: int | None = option(None, "only the first N kept trips (small runs)", kind=int, lo=1, hi=100000)
-    trip: tuple = option((), "only these trips, by name (e.g. 4033363_3-trip000)", kind=str, nargs="+")
+    trip: tuple = option((), "only these trips, by name (e.g. 4033363_3-trip000)", kind=str, nargs="*")
     executor: str = option("local", "where the trips run", kind=str, choices=("local", "dask"))
     scheduler: str | None = option(None, "address of a Dask scheduler (default: a LocalCluster)", kind=str)
     workers: int = option(2, "trips at once (default 2)", kind=int, lo=1, hi=1024)
     resume: bool = option(False, "skip the trips already finished in --out (or its .incomplete folder)", kind=bool)
     dt_s: float = option(1.0, "time step [s] (default 1, the GPS data's)", flag="--dt", lo=0.01, hi=1.0)
-    soe_step_pct: float = option(0.2, "SOE grid step [%] (default 0.2: within 0.2 % of the trip energy of the "
-                                 "benchmark's 0.005 % grid, docs/fleet.md)", lo=0.001, hi=10.0)
+    soe_step_pct: float = option(0.1, "SOE grid step [%] (default 0.1: within 0.2 % of the trip energy of the "
+                                 "benchmark's 0.005 % grid on three kinds of trip, docs/fleet.md)", lo=0.001, hi=10.0)
+    sweep_step_pct: float = option(2.0, "cyclic: SOE grid step of the start-SOE sweep [%] (default 2)", lo=0.01,
+                                   hi=10.0)
     em_torque_step_nm: float = option(2.0, "EM torque step [Nm] (default 2)", lo=0.1, hi=50.0)
     soc_iterations: int = option(1, "solves for the SOC fixed point (default 1: the DP's charge tables at the "
                                  "start SOC; the replay integrates the battery)", kind=int, lo=1, hi=10)
@@ -85,6 +87,7 @@ class FleetSettings(StudySettings):
                "soc-start": self.soc_start, "boundary": boundary, "no-grid-error": not self.grid_error}
         if boundary == "cyclic":
             out["start-soe-pct"] = self.start_soe_pct
+            out["sweep-step-pct"] = self.sweep_step_pct
         else:
             out["parked-from-soe-pct"] = self.parked_from_soe_pct
             if self.parked_min is not None:
@@ -226,7 +229,7 @@ def fleet_totals(table: pd.DataFrame, boundary: str) -> dict:
     km = float(ok["distance_km"].sum())
     bev, hv = float(ok["bev_cycle_energy_Wh"].sum()), float(ok[f"hv_cycle_energy_Wh{sfx}"].sum()) if len(ok) else 0.0
     wins = ok[ok[f"hv_minus_bev_Wh{sfx}"] < 0]
-    failed = table[table[f"status{sfx}"] != "ok"]
+    failed = table[table[f"status{sfx}"] == "failed"]
     out = {"n_trips": int(len(table)), "n_ok": int(len(ok)), "distance_km": km,
            "bev_energy_Wh": bev, "hv_energy_Wh": hv, "hv_minus_bev_Wh": hv - bev,
            "bev_Wh_per_km": bev / km if km > 0 else None, "hv_Wh_per_km": hv / km if km > 0 else None,
@@ -241,7 +244,8 @@ def fleet_totals(table: pd.DataFrame, boundary: str) -> dict:
            "hv_rms_current_A_mean": float(ok[f"hv_rms_current_A{sfx}"].mean()) if len(ok) else None,
            "bev_charge_throughput_Ah": float(ok["bev_charge_throughput_Ah"].sum()),
            "hv_charge_throughput_Ah": float(ok[f"hv_charge_throughput_Ah{sfx}"].sum()),
-           "n_not_followed": int(len(failed)), "distance_not_followed_km": float(failed["distance_km"].sum())}
+           "n_not_followed": int(len(failed)), "distance_not_followed_km": float(failed["distance_km"].sum()),
+           "n_not_run": int((table[f"status{sfx}"] == "not run").sum())}
     return out
 
 
