@@ -41,7 +41,8 @@ def main() -> None:
     cases = {
         "electric_machine": (electric_machine.em_model(bev["electric_machine"]),
                              [rng.uniform(-250, 250, n), rng.uniform(0, 1000, n)]),
-        "battery_rint": (battery.rint_model(bev["battery"]), [rng.uniform(0, 1, n), rng.uniform(-5e4, 8e4, n)]),
+        "battery_rint": (battery.rint_model(bev["battery"]), [rng.uniform(0, 1, n), rng.uniform(-5e4, 8e4, n),
+                                                             np.full(n, 25.0)]),
         "road_load": (vehicle.road_load_model(bev["vehicle"], m_eq),
                       [rng.uniform(0, 40, n), rng.uniform(-3, 3, n), np.zeros(n)]),
     }

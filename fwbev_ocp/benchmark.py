@@ -31,7 +31,9 @@ from .plants import hybrid_replay, ultracap_replay
 from .powertrain import hybrid_problem, ultracap_problem
 from .vehicles.hv import HV
 from .ratios import net_or_gross_share, note_key, per_unit, put, share_pct
-from .vehicles.metrics import battery_stress, chemistry_throughput_wh, em_efficiency_pct, round_trip_pct
+from .ageing.surrogate import ageing_as, stage_cost_as
+from .vehicles.metrics import (battery_stress, battery_temperature, chemistry_throughput_wh, em_efficiency_pct,
+                               round_trip_pct)
 from .vehicles.thesis_tables import TABLE20
 
 #: the keys every vehicle's summary has (:func:`common_summary`), in the order written
@@ -46,7 +48,8 @@ SUMMARY_KEYS = COMMON_KEYS[:_AFTER_EM] + ("cvt_losses_Wh", "cvt_efficiency_pct",
 #: keys of :func:`uc_summary`
 UC_SUMMARY_KEYS = COMMON_KEYS + ("ultracap_losses_Wh", "dcdc_losses_Wh", "buffer_throughput_Wh", "peak_uc_current_A")
 BENCHMARK_KEYS = ("dp_cost_As", "replay_cost_As", "replay_cost_rel_diff", "audit_residual_rel", "soe_grid_error_Wh",
-                  "soe_grid_error_pct", "soe_grid_error_method")
+                  "soe_grid_error_pct", "soe_grid_error_method", "fixed_point_soc_change", "fixed_point_temp_change_K",
+                  "ageing_weight", "ageing_As")
 TERMINAL_PENALTY = 1e6   # As per unit SOE away from the start SOE (eq 138 as a stiff linear penalty)
 DP_BIG = 1e9             # the DP's penalty for an infeasible grid neighbour (As), kept at its value before the
                          # engine scaled it from the problem: the optimum along infeasible edges depends on it
@@ -66,10 +69,12 @@ def _grid(step_pct: float) -> UniformGrid:
     return UniformGrid(0.0, 1.0, n)
 
 
-def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings, step_pct: float | None = None):
-    """One DP solve at a given SOC trajectory; returns (solution, problem)."""
+def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings, step_pct: float | None = None,
+               temp_c: np.ndarray | None = None, wear_as_per_as: np.ndarray | float = 0.0):
+    """One DP solve at a given SOC trajectory (and cell temperature and ageing-surrogate w per step, for the
+    stage cost); returns (solution, problem)."""
     grid = _grid(step_pct or settings.soe_step_pct)
-    problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings)
+    problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings, temp_c, wear_as_per_as)
     dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, settings.store,
             big=DP_BIG)
     j_terminal = TERMINAL_PENALTY * np.abs(grid.values - soe0)
@@ -93,22 +98,69 @@ def describe_uc(uc, cycle: DriveCycle, settings, k: int) -> str:
             "their current limits) cannot give or take it")
 
 
+@dataclass
+class BatteryPath:
+    """The battery's trajectory the DP's stage cost is tabulated at (the fixed point of :func:`run_benchmark`):
+    SOC, cell temperature (None: isothermal at the tables' temperature) and the ageing surrogate's w per step."""
+
+    soc: np.ndarray
+    temp_c: np.ndarray | None
+    wear_as_per_as: np.ndarray | float
+
+    @classmethod
+    def start(cls, vehicle, settings, n: int, soc0: float) -> "BatteryPath":
+        """Constant at the start SOC and the start temperature (the ambient unless given)."""
+        soc = np.full(n, soc0)
+        thermal = vehicle.pack_thermal(settings.ambient_c, settings.start_temp_c)
+        temp = None if thermal is None else np.full(n, thermal.start_c)
+        return cls(soc, temp, _wear(vehicle, settings, soc, temp))
+
+    def following(self, vehicle, settings, trace: dict) -> "BatteryPath":
+        """The path of a replayed trace (its SOC and, with a thermal model, its temperature)."""
+        temp = None if self.temp_c is None else np.asarray(trace["temp_c"], float)
+        return BatteryPath(trace["soc"], temp, _wear(vehicle, settings, trace["soc"], trace["temp_c"]))
+
+    def solve(self, vehicle, cycle, soe0: float, settings, step_pct: float | None = None):
+        return solve_once(vehicle, cycle, soe0, self.soc, settings, step_pct, self.temp_c, self.wear_as_per_as)
+
+    def change(self, other: "BatteryPath") -> dict:
+        """Largest change of SOC and temperature from ``other`` (the fixed point's last step)."""
+        return {"fixed_point_soc_change": float(np.max(np.abs(self.soc - other.soc))),
+                "fixed_point_temp_change_K": None if self.temp_c is None
+                else float(np.max(np.abs(self.temp_c - other.temp_c)))}
+
+
+def _wear(vehicle, settings, soc, temp_c):
+    """The ageing surrogate's w per step (0 at ageing weight 0: the stage cost is the charge)."""
+    from .ageing.surrogate import trajectory_wear
+
+    if not settings.ageing_weight:
+        return 0.0
+    temp = np.full(np.size(soc), vehicle.storage(settings.battery).pack.ref_temp_c) if temp_c is None else temp_c
+    return trajectory_wear(vehicle.params, temp, soc)
+
+
 def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, settings,
                   sweep_step_pct: float = 0.5, grid_error: bool = True) -> HVResult:
     """The DP benchmark of ``vehicle`` (an assembly of a buffered architecture: :data:`ARCHITECTURES`) on
     ``cycle`` from SOC ``soc0`` and buffer SOE ``soe0`` (None: the start-SOE sweep picks it); ``grid_error``: with
-    the SOE grid's discretisation estimate (:func:`soe_grid_error`)."""
+    the SOE grid's discretisation estimate (:func:`soe_grid_error`).
+
+    With ``settings.ambient_c`` the pack temperature is part of the fixed point: each solve tabulates the battery
+    at the previous replay's SOC and temperature (the first at the start temperature), the replay integrates both
+    (:mod:`fwbev_ocp.plants.battery_run`). With ``settings.ageing_weight`` lambda the stage cost is charge + lambda x
+    ageing (:mod:`fwbev_ocp.ageing.surrogate`, w at the previous replay's temperature and SOC swing)."""
     arch = ARCHITECTURES[vehicle.architecture]
     t0 = time.perf_counter()
     n = cycle.steps(settings.dt_s)["v_mps"].size
-    soc = np.full(n, soc0)
+    path = BatteryPath.start(vehicle, settings, n, soc0)
     sweep = []
     iterations = max(1, settings.soc_iterations)
     if soe0 is None:
         solved = {}
         for s in np.round(np.arange(0.0, 1.0001, 0.1), 3):
             try:
-                solved[float(s)] = solve_once(vehicle, cycle, float(s), soc, settings, sweep_step_pct)
+                solved[float(s)] = path.solve(vehicle, cycle, float(s), settings, sweep_step_pct)
                 sweep.append({"start_soe_pct": 100 * s, "charge_Ah": solved[float(s)][0].stage_cost_sum / 3600,
                               "feasible": True})
             except Infeasible:
@@ -120,27 +172,32 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
         soe0 = min(feasible, key=lambda r: r["charge_Ah"])["start_soe_pct"] / 100
         if iterations > 1:   # the sweep's solve at the chosen start SOE is the first step of the SOC fixed point
             sol, problem = solved[soe0]
-            soc = arch.replay(problem, sol.x[:, 0], sol.u, soc0)["soc"]
+            path = path.following(vehicle, settings, arch.replay(problem, sol.x[:, 0], sol.u, soc0))
             iterations -= 1
     for it in range(iterations):
         last = it == iterations - 1
         try:
-            sol, problem = solve_once(vehicle, cycle, soe0, soc, settings,
-                                      None if last else max(settings.soe_step_pct, 0.05))
+            sol, problem = path.solve(vehicle, cycle, soe0, settings, None if last else max(settings.soe_step_pct, 0.05))
         except Infeasible as exc:
             raise UserError(f"{cycle.name}: {arch.describe(vehicle, cycle, settings, exc.stage)}")
         trace = arch.replay(problem, sol.x[:, 0], sol.u, soc0)
-        soc = trace["soc"]
+        used, path = path, path.following(vehicle, settings, trace)
     audit = arch.audit(trace)
     summary = arch.summary(trace, soc0, soe0)
     summary.update(battery_stress(trace, vehicle.pack.capacity_ah))
+    summary.update(battery_temperature(trace))
+    summary.update(path.change(used))
+    replay_cost = stage_cost_as(trace["i_bat_a"] * trace["dt_s"], trace["i_bat_a"], trace["dt_s"],
+                                used.wear_as_per_as, settings.ageing_weight)
     summary["dp_cost_As"] = sol.stage_cost_sum
-    summary["replay_cost_As"] = float(np.sum(trace["i_bat_a"] * trace["dt_s"]))
+    summary["replay_cost_As"] = float(np.sum(replay_cost))
     summary["replay_cost_rel_diff"] = (summary["replay_cost_As"] - sol.stage_cost_sum) / sol.stage_cost_sum
     summary["audit_residual_rel"] = audit["residual_rel"]
+    summary["ageing_weight"] = settings.ageing_weight
+    summary["ageing_As"] = float(np.sum(ageing_as(trace["i_bat_a"], trace["dt_s"], used.wear_as_per_as)))
     if grid_error:         # the SOE grid's discretisation error (the sweep's solve at the chosen start SOE, if any)
         coarse = (*solved[soe0], sweep_step_pct) if sweep else None
-        summary.update(soe_grid_error(vehicle, cycle, soe0, soc, soc0, settings, summary, coarse))
+        summary.update(soe_grid_error(vehicle, cycle, soe0, used, soc0, settings, summary, coarse))
     return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
 
 
@@ -150,7 +207,7 @@ GRID_ERROR_MIN_RATIO = 4.0
 GRID_ERROR_LIMIT_PCT = 0.5
 
 
-def soe_grid_error(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, soc0: float, settings,
+def soe_grid_error(vehicle, cycle: DriveCycle, soe0: float, path: BatteryPath, soc0: float, settings,
                    summary: dict, coarse: tuple | None = None) -> dict:
     """Estimate of the SOE grid's discretisation error of ``cycle_energy_Wh`` (the DP's answer converges to first
     order in the SOE step h): from a solve at a step H >= 4 h at the same start SOE (``coarse`` = (solution,
@@ -165,7 +222,7 @@ def soe_grid_error(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, soc
         step = 2 * h
         method = f"a second solve at twice the step ({step:g} %)"
         try:
-            sol, problem = solve_once(vehicle, cycle, soe0, soc, settings, step)
+            sol, problem = path.solve(vehicle, cycle, soe0, settings, step)
         except Infeasible:
             return {"soe_grid_error_Wh": None, "soe_grid_error_pct": None, "soe_grid_error_method": method,
                     "soe_grid_error_note": f"the {vehicle.architecture} vehicle cannot follow the cycle on the "

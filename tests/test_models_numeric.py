@@ -24,9 +24,10 @@ def models():
     return [
         (vehicle.road_load_model(bev["vehicle"], m_eq), [u(0, 50), u(-4, 4), u(-15, 15)]),
         (vehicle.front_brake_limit_model(bev["vehicle"]), [u(-8, 4), u(-15, 15)]),
-        (battery.rint_model(bev["battery"]), [u(0, 1), u(-120e3, 200e3)]),
-        (battery.two_rc_model(bev["battery"]), [u(0, 1), u(-0.2, 0.2), u(-0.3, 0.3), u(-120e3, 200e3), u(0.01, 2)]),
-        (battery.RintBattery(bev["battery"]).step, [u(0, 1), u(-120e3, 200e3), u(0.01, 2)]),
+        (battery.rint_model(bev["battery"], bev["thermal"]), [u(0, 1), u(-120e3, 200e3), u(-20, 50)]),
+        (battery.two_rc_model(bev["battery"], bev["thermal"]),
+         [u(0, 1), u(-0.2, 0.2), u(-0.3, 0.3), u(-120e3, 200e3), u(0.01, 2), u(-20, 50)]),
+        (battery.RintBattery(bev["battery"], bev["thermal"]).step, [u(0, 1), u(-120e3, 200e3), u(0.01, 2), u(-20, 50)]),
         (electric_machine.em_model(bev["electric_machine"]), [u(-300, 300), u(0, 1100)]),
         (electric_machine.em_model(hv["electric_machine"]), [u(-200, 200), u(0, 1100)]),
         (electric_machine.em_model(em_map), [u(-300, 300), u(0, 1100)]),

@@ -102,7 +102,7 @@ def test_rint_current_solves_eq_125_and_flags_infeasible_without_nan():
     m = battery.rint_model(b)
     rng = np.random.default_rng(1)
     soc, p = rng.uniform(0.05, 1, 500), rng.uniform(-80e3, 80e3, 500)
-    out = m.named(soc=soc, p_bat_w=p)
+    out = m.named(soc=soc, p_bat_w=p, temp_c=25.0)
     assert out["feasible"].mean() > 0.8
     ok = out["feasible"] == 1
     soc, p, out = soc[ok], p[ok], {k: v[ok] for k, v in out.items()}
@@ -112,16 +112,16 @@ def test_rint_current_solves_eq_125_and_flags_infeasible_without_nan():
     assert np.all((v_oc > 98 * 3.3) & (v_oc < 98 * 4.2))
     # beyond the deliverable power and beyond the current limit: infeasible, finite
     for s in (0.2, 0.9):
-        p_lim = float(m.named(soc=s, p_bat_w=0.0)["p_max_w"])
-        assert float(m.named(soc=s, p_bat_w=0.999 * p_lim)["feasible"]) == 1
-        bad = m.named(soc=s, p_bat_w=1.01 * p_lim)
+        p_lim = float(m.named(soc=s, p_bat_w=0.0, temp_c=25.0)["p_max_w"])
+        assert float(m.named(soc=s, p_bat_w=0.999 * p_lim, temp_c=25.0)["feasible"]) == 1
+        bad = m.named(soc=s, p_bat_w=1.01 * p_lim, temp_c=25.0)
         assert float(bad["feasible"]) == 0 and np.isfinite(bad["i_bat_a"])
-    huge = m.named(soc=0.5, p_bat_w=1e9)
+    huge = m.named(soc=0.5, p_bat_w=1e9, temp_c=25.0)
     assert float(huge["feasible"]) == 0 and np.isfinite(huge["i_bat_a"]) and np.isfinite(huge["v_bat_v"])
-    assert float(m.named(soc=0.5, p_bat_w=-150e3)["feasible"]) == 0                        # charge limit 260 A
+    assert float(m.named(soc=0.5, p_bat_w=-150e3, temp_c=25.0)["feasible"]) == 0                        # charge limit 260 A
     # SOC rate, eq 126: 53 A for one hour empties 53 Ah
-    assert float(m.named(soc=0.5, p_bat_w=20e3)["dsoc_dt_1_s"]) == pytest.approx(
-        -float(m.named(soc=0.5, p_bat_w=20e3)["i_bat_a"]) / (3600 * 53))
+    assert float(m.named(soc=0.5, p_bat_w=20e3, temp_c=25.0)["dsoc_dt_1_s"]) == pytest.approx(
+        -float(m.named(soc=0.5, p_bat_w=20e3, temp_c=25.0)["i_bat_a"]) / (3600 * 53))
 
 
 def test_two_rc_steady_state_and_step_audit():
@@ -131,7 +131,7 @@ def test_two_rc_steady_state_and_step_audit():
     p = 3e3
     currents = []
     for _ in range(3000):  # 3000 s (10 slow time constants) at 1 s: both branches settle to R_k i
-        out = m.named(soc=soc, v1_v=v1, v2_v=v2, p_bat_w=p, dt_s=1.0)
+        out = m.named(soc=soc, v1_v=v1, v2_v=v2, p_bat_w=p, dt_s=1.0, temp_c=25.0)
         assert float(out["p_chem_w"]) == pytest.approx(p + float(out["p_loss_w"]), rel=1e-12)
         v1, v2 = float(out["v1_v_next"]), float(out["v2_v_next"])
         soc_prev, soc = soc, float(out["soc_next"])
@@ -146,7 +146,7 @@ def test_two_rc_steady_state_and_step_audit():
     assert v2 == pytest.approx(r2 * (i - (tau2 - 0.5) * di_dt), rel=2e-4)
     assert soc_prev - soc == pytest.approx(i / (3600 * 53), rel=1e-12)
     # one RC step is the exact exponential of a constant current
-    o = m.named(soc=0.8, v1_v=0.0, v2_v=0.0, p_bat_w=p, dt_s=10.0)
+    o = m.named(soc=0.8, v1_v=0.0, v2_v=0.0, p_bat_w=p, dt_s=10.0, temp_c=25.0)
     assert float(o["v1_v_next"]) == pytest.approx(r1 * float(o["i_bat_a"]) * (1 - math.exp(-10 / tau1)), rel=1e-9)
 
 

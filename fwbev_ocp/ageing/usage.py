@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import UserError
-from ..models.battery import Pack, rint_model
+from ..models.battery import TABLE_TEMP_C, Pack, rint_model
 from ..models.thermal import pack_temperature_c, resistance_factor, thermal_model
 from ..params import ParamSet
 from . import kokam_nmc
@@ -136,7 +136,7 @@ class _Day:
             if self.t[-1] >= DAY_S:
                 raise UserError("usage profile: charging does not finish before midnight; raise charge_power_w "
                                 "or lower daily_km")
-            out = dict(zip(names, self.rint.scalar(self.soc[-1], -self.profile.charge_power_w)))
+            out = dict(zip(names, self.rint.scalar(self.soc[-1], -self.profile.charge_power_w, TABLE_TEMP_C)))
             if not out["feasible"]:
                 raise UserError(f"usage profile: charge_power_w = {self.profile.charge_power_w:g} is beyond the "
                                 f"battery's charge current limit")

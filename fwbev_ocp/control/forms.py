@@ -229,7 +229,7 @@ class UltracapForm:
 
 
 def open_circuit_v(vehicle, soc: float) -> float:
-    return float(vehicle.storage("rint").planning.named(soc=soc, p_bat_w=0.0)["v_bat_v"])
+    return float(vehicle.storage("rint").plan(soc, 0.0).v_bat_v)
 
 
 FORMS = {"hv": HybridForm, "uc": UltracapForm}

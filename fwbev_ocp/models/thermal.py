@@ -21,6 +21,8 @@ The cell resistance follows Arrhenius, R(T) = R(T_ref) f(T) with :func:`resistan
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import casadi as ca
 import numpy as np
 
@@ -85,6 +87,16 @@ def thermal_model(thermal: dict, n_cells: int) -> ScalarModel:
                         "temp_steady_c": t_ss,
                         "q_ambient_j": g_amb * integral_above(t_amb),
                         "q_coolant_j": g_cool * integral_above(t_cool)})
+
+
+@dataclass(frozen=True)
+class PackThermal:
+    """The pack's thermal condition of a run: its :func:`thermal_model`, the ambient and the start temperature
+    [degC] (what a plant needs to integrate the temperature alongside the battery)."""
+
+    model: ScalarModel
+    ambient_c: float
+    start_c: float
 
 
 def pack_temperature_c(model: ScalarModel, thermal: dict, dt_s, p_loss_w, ambient_c, temp0_c: float,

@@ -140,6 +140,8 @@ AGEING = {
     "resistance_r6": F("float", 0, 10, "LAM resistance slope r6"),
     "rate_scale": F("float", 0, 10, "factor on every degradation increment (1 = the published model)"),
     "end_of_life_capacity": F("float", 0.3, 0.99, "relative capacity at the end of the pack's life"),
+    "surrogate_reference_efc": F("float", 1, 1e5, "aged state [EFC] at which the optimisers' ageing surrogate takes "
+                                 "the slope of the cycle ageing (fwbev_ocp/ageing/surrogate.py)"),
 }
 
 COSTS = {

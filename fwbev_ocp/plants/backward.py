@@ -25,12 +25,15 @@ import numpy as np
 from ..cycles import DriveCycle
 from ..powertrain.bev import delivered_wheel_power_w, em_torques
 from ..vehicles.bev import BEV, em_torque_for_power
+from ..models.thermal import PackThermal
 from .battery_run import run_battery
 
 
 def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: float = 0.9,
-                      battery_model: str = "rint") -> dict[str, np.ndarray]:
-    """Backward simulation of ``cycle``; returns the per-step trace (see :mod:`fwbev_ocp.vehicles.metrics`)."""
+                      battery_model: str = "rint", thermal: PackThermal | None = None) -> dict[str, np.ndarray]:
+    """Backward simulation of ``cycle``; returns the per-step trace (see :mod:`fwbev_ocp.vehicles.metrics`). With
+    ``thermal`` (``bev.pack_thermal(ambient_c)``) the pack temperature runs alongside the battery and sets its
+    resistance step by step; ``temp_c`` is in the trace either way."""
     s = cycle.steps(dt_s)
     v, a, grade, dt = s["v_mps"], s["a_mps2"], s["grade_pct"], s["dt_s"]
     road = bev.road_load(v, a, grade)
@@ -45,7 +48,8 @@ def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: floa
     p_em_plain, _ = em_power(t_em_motoring)
     p_em_regen, _ = em_power(t_em_motoring + t_em_regen)
     bat = run_battery(bev.storage(battery_model), p_em_plain + bev.p_aux_w, dt, soc0, bev.regen_max_soc,
-                      p_regen_w=p_em_regen + bev.p_aux_w, regen_possible=regen_possible, limit_power=True)
+                      p_regen_w=p_em_regen + bev.p_aux_w, regen_possible=regen_possible, limit_power=True,
+                      thermal=thermal)
     capped = bat["power_limited"]
     if capped.any():
         w_capped = omega[capped]
@@ -64,5 +68,6 @@ def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: floa
         "p_aux_w": np.full_like(v, bev.p_aux_w), "em_limited": em_limited | capped, "regen_active": active,
     }
     trace.update({k: bat[k] for k in ("soc", "p_bat_w", "i_bat_a", "v_bat_v", "p_bat_loss_w", "p_chem_w",
-                                      "feasible", "soc_end", "power_limited")})
+                                      "feasible", "soc_end", "power_limited", "temp_c",
+                                      "temp_end_c")})
     return trace

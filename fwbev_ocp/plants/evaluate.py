@@ -12,7 +12,8 @@ import numpy as np
 from ..cycles import DriveCycle
 from ..vehicles.bev import BEV
 from ..ratios import put, relative_pct
-from ..vehicles.metrics import energy_audit, round_trip_pct, summary
+from ..models.thermal import PackThermal
+from ..vehicles.metrics import battery_temperature, energy_audit, round_trip_pct, summary
 from .backward import simulate_backward
 from .battery_run import run_battery
 from .forward import simulate_forward, tracking_error
@@ -23,12 +24,12 @@ DEFAULT_BATTERY = {"backward": "rint", "forward": "two_rc"}
 
 
 def simulate(bev: BEV, cycle: DriveCycle, model: str, soc0: float, dt_s: float | None = None,
-             battery_model: str | None = None) -> dict[str, np.ndarray]:
+             battery_model: str | None = None, thermal: PackThermal | None = None) -> dict[str, np.ndarray]:
     dt_s = dt_s or DEFAULT_DT[model]
     battery_model = battery_model or DEFAULT_BATTERY[model]
     if model == "backward":
-        return simulate_backward(bev, cycle, dt_s, soc0, battery_model)
-    return simulate_forward(bev, cycle, dt_s, soc0, battery_model)
+        return simulate_backward(bev, cycle, dt_s, soc0, battery_model, thermal=thermal)
+    return simulate_forward(bev, cycle, dt_s, soc0, battery_model, thermal=thermal)
 
 
 def rt_efficiency_at_constant_power(bev: BEV, p_w: float | None, duration_s: float, dt_s: float, soc0: float,
@@ -44,13 +45,16 @@ def rt_efficiency_at_constant_power(bev: BEV, p_w: float | None, duration_s: flo
 
 
 def evaluate_cycle(bev: BEV, cycle: DriveCycle, model: str, soc0: float = 0.9, dt_s: float | None = None,
-                   battery_model: str | None = None) -> tuple[dict[str, float], dict[str, np.ndarray]]:
-    """Summary keys for one cycle and model, and the trace at the start SOC."""
+                   battery_model: str | None = None,
+                   thermal: PackThermal | None = None) -> tuple[dict[str, float], dict[str, np.ndarray]]:
+    """Summary keys for one cycle and model, and the trace at the start SOC (with ``thermal``: the pack
+    temperature alongside; the constant-power battery run of Table 7 stays at the tables' temperature)."""
     dt_s = dt_s or DEFAULT_DT[model]
     battery_model = battery_model or DEFAULT_BATTERY[model]
-    trace = simulate(bev, cycle, model, soc0, dt_s, battery_model)
+    trace = simulate(bev, cycle, model, soc0, dt_s, battery_model, thermal)
     out = summary(trace)
-    full = summary(simulate(bev, cycle, model, 1.0, dt_s, battery_model))
+    out.update(battery_temperature(trace))
+    full = summary(simulate(bev, cycle, model, 1.0, dt_s, battery_model, thermal))
     put(out, "energy_Wh_per_km_soc100", (full["energy_Wh_per_km"], full.get("energy_Wh_per_km_note")))
     improvement = relative_pct(out["energy_Wh"], full["energy_Wh"], full["battery_throughput_Wh"],
                                "the energy at 100 % start SOC")

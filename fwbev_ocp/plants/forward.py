@@ -28,14 +28,18 @@ from ..cycles import DriveCycle
 from ..models.electric_machine import inverter_on
 from ..models.vehicle import driveshaft_torque_nm, wheel_torque_nm
 from ..vehicles.bev import BEV, em_torque_for_power
-from .battery_run import StorageStepper
+from ..models.thermal import PackThermal
+from .battery_run import StorageStepper, ThermalStepper
 from .driver import CycleReference, PIDriver
 
 
 def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: float = 0.9,
                      battery_model: str = "two_rc", driver: PIDriver | None = None,
-                     full_load: bool = False, t_end_s: float | None = None) -> dict[str, np.ndarray]:
-    """Simulate the vehicle following ``cycle`` (or, with ``full_load``, flooring the accelerator)."""
+                     full_load: bool = False, t_end_s: float | None = None,
+                     thermal: PackThermal | None = None) -> dict[str, np.ndarray]:
+    """Simulate the vehicle following ``cycle`` (or, with ``full_load``, flooring the accelerator); with
+    ``thermal`` (``bev.pack_thermal(ambient_c)``) the pack temperature alongside, setting the battery's
+    resistance step by step (``temp_c`` in the trace either way)."""
     driver = driver or PIDriver.for_mass(bev.m_equivalent_kg)
     reference = CycleReference(cycle)
     t_end = cycle.duration_s if t_end_s is None else t_end_s
@@ -45,12 +49,13 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
     road, brake_lim, em = bev.road_load.scalar, bev.front_brake_limit.scalar, bev.em.scalar
     t_top = bev.machine.max_speed_rad_s
     battery = StorageStepper(bev.storage(battery_model), soc0)
+    heat = ThermalStepper(thermal, battery.storage.pack.ref_temp_c)
     p_aux = bev.p_aux_w
     regen_v, regen_soc = bev.regen_min_speed_mps, bev.regen_max_soc
     keys = ("t_s", "v_mps", "v_ref_mps", "a_mps2", "grade_pct", "p_whl_w", "p_road_w", "p_friction_w", "t_em_nm",
             "omega_em_rad_s", "p_em_mech_w", "p_em_w", "p_em_loss_w", "p_gear_loss_w", "p_bat_w", "i_bat_a",
             "v_bat_v", "p_bat_loss_w", "p_chem_w", "soc", "feasible", "regen_active", "em_limited",
-            "power_limited", "accel_pedal", "brake_pedal")
+            "power_limited", "accel_pedal", "brake_pedal", "temp_c")
     rec = {k: [0.0] * n for k in keys}
     v = 0.0 if full_load else float(cycle.speed_mps[0])      # the vehicle starts at the cycle's first speed
     for k in range(n):
@@ -82,14 +87,15 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
         e = em(t_em, omega) if t_em != 0.0 else em0
         p_em, p_em_loss = (e.p_em_w, e.p_loss_w) if on else (0.0, 0.0)
         p_bat = p_em + p_aux
-        out = battery.evaluate(p_bat, dt_s)
+        temp = heat.temp_c
+        out = battery.evaluate(p_bat, dt_s, temp)
         if p_bat > out.p_max_w:
             p_bat = out.p_max_w * (1 - 1e-9)
             t_em = float(em_torque_for_power(lambda t: em(float(t), omega).p_em_w, p_bat - p_aux, t_em))
             e = em(t_em, omega)
             p_em, p_em_loss = e.p_em_w, e.p_loss_w
             p_bat = p_em + p_aux
-            out = battery.evaluate(p_bat, dt_s)
+            out = battery.evaluate(p_bat, dt_s, temp)
             power_limited = True
         # wheel force delivered by the powertrain (the inverse of eqs 135-136)
         f_em = wheel_torque_nm(t_em, fd) / r
@@ -106,9 +112,10 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
         for key, val in zip(keys[15:], (out.i_bat_a, out.v_bat_v, out.p_loss_w, out.p_chem_w, soc, out.feasible,
                                         regen, limited, power_limited,
                                         min(1.0, max(0.0, t_em / t_max)) if t_max > 0 else 0.0,
-                                        f_friction / (m_eq * 9.81))):
+                                        f_friction / (m_eq * 9.81), temp)):
             rec[key][k] = val
         battery.commit(out)
+        heat.advance(out.p_loss_w, dt_s)
         v = max(0.0, v + a * dt_s)
     trace = {k: np.asarray(val, dtype=float) for k, val in rec.items()}
     for key in ("regen_active", "em_limited", "power_limited"):
@@ -116,6 +123,7 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
     trace["dt_s"] = np.full(n, dt_s)
     trace["p_aux_w"] = np.full(n, p_aux)
     trace["soc_end"] = np.array(battery.soc)
+    trace["temp_end_c"] = np.array(heat.temp_c)
     trace["v_end_mps"] = np.array(v)
     ke = 0.5 * m_eq * np.append(trace["v_mps"], v) ** 2
     trace["kinetic_Wh"] = np.array((ke[-1] - ke[0]) / 3600.0)

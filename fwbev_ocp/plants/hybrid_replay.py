@@ -35,7 +35,7 @@ def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) 
     dt, w, mode = st.dt, st.w_drs, st.mode
     p_em, p_em_loss = hv.machine.electric_power_w(cols["t_em_nm"], w)
     p_bat = p_em + hv.p_aux_w
-    bat = run_battery(hv.storage(problem.settings.battery), p_bat, dt, soc0)
+    bat = run_battery(hv.storage(problem.settings.battery), p_bat, dt, soc0, thermal=problem.thermal)
     fw = hv.flywheel
     e_fw = fw.energy_from_soe_j(cols["soe"])
     motoring = mode == MODE_MOTORING
@@ -52,7 +52,7 @@ def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) 
         "p_friction_w": np.where(motoring, 0.0, st.p_whl - p_whl_cvt),
         "p_aux_w": np.full(n, hv.p_aux_w), "p_bat_w": p_bat, "i_bat_a": bat["i_bat_a"], "v_bat_v": bat["v_bat_v"],
         "p_bat_loss_w": bat["p_bat_loss_w"], "p_chem_w": bat["p_chem_w"], "soc": bat["soc"],
-        "soc_end": bat["soc_end"], "e_fw_start_j": np.array(e_fw[0]),
+        "soc_end": bat["soc_end"], "temp_c": bat["temp_c"], "temp_end_c": bat["temp_end_c"], "e_fw_start_j": np.array(e_fw[0]),
         "e_fw_end_j": np.array(fw.energy_from_soe_j(cols["soe_next"][-1])),
         "feasible": np.ones(n), "regen_active": np.zeros(n, dtype=bool), "em_limited": np.zeros(n, dtype=bool),
         "p_em_to_fw_w": np.where(motoring & (cols["t_cvt_nm"] < 0), -cols["p_fw_out_w"], 0.0),

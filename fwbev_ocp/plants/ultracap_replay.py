@@ -29,7 +29,7 @@ def replay(problem: UltracapProblem, soe: np.ndarray, u: np.ndarray, soc0: float
         cols["cost_dp_as"][k] = out.cost_as
     cols["soe"] = np.asarray(soe[:n], dtype=float).copy()
     p_bat = st.p_bus - cols["p_uc_bus_w"]
-    bat = run_battery(uc.storage(problem.settings.battery), p_bat, st.dt, soc0)
+    bat = run_battery(uc.storage(problem.settings.battery), p_bat, st.dt, soc0, thermal=problem.thermal)
     p_em_mech = st.t_em * st.w_em
     motoring = st.p_whl >= 0
     return {
@@ -40,7 +40,7 @@ def replay(problem: UltracapProblem, soe: np.ndarray, u: np.ndarray, soc0: float
         "p_friction_w": np.where(motoring, 0.0, st.p_whl - st.p_whl_em),
         "p_aux_w": np.full(n, uc.p_aux_w), "p_bat_w": p_bat, "i_bat_a": bat["i_bat_a"], "v_bat_v": bat["v_bat_v"],
         "p_bat_loss_w": bat["p_bat_loss_w"], "p_chem_w": bat["p_chem_w"], "soc": bat["soc"],
-        "soc_end": bat["soc_end"], **cols,
+        "soc_end": bat["soc_end"], "temp_c": bat["temp_c"], "temp_end_c": bat["temp_end_c"], **cols,
         "e_uc_start_j": np.array(uc.bank.energy_from_soe_j(cols["soe"][0])),
         "e_uc_end_j": np.array(uc.bank.energy_from_soe_j(cols["soe_next"][-1])),
         "feasible": np.ones(n), "regen_active": st.regen_active, "em_limited": st.em_limited,

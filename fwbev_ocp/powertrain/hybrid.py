@@ -13,8 +13,9 @@ One step of ``dt`` from flywheel SOE (eq 132) and battery SOC, for a driveshaft 
   runs at r_min omega_FW and the clutch passes T_CVT to the driveshaft with the slip loss (launch assist).
 
 The flywheel's energy falls by its loss (eqs 9, 123) and the power it gives the CVT (eq 131); the battery
-supplies EM (eqs 127-128) and auxiliaries (eqs 124-126 through the chosen storage model's planning form). Cost:
-battery charge i dt (eq 137).
+supplies EM (eqs 127-128) and auxiliaries (eqs 124-126 through the chosen storage model's planning form, at the
+step's cell temperature). Cost: battery charge i dt (eq 137) plus lambda x the step's ageing in As-equivalent
+(:mod:`fwbev_ocp.ageing.surrogate`; lambda = 0: the thesis's cost).
 
 Every rule is a named function of :mod:`fwbev_ocp.models` (final drive, flywheel loss and energy step, CVT power
 by direction and output speed, engagement, capacity, slip power, ratio rate, inverter, storage current). This
@@ -40,6 +41,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..ageing import surrogate
 from ..cycles import DriveCycle
 from ..models import clutch, cvt, flywheel, vehicle
 from ..models.electric_machine import inverter_on
@@ -123,8 +125,8 @@ def state_terms(soe, omega_drs, omega_next, c) -> dict:
 
 
 def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, eta_forward, eta_reverse, c) -> dict:
-    """One decision from the state terms ``s``: next SOE, cost (the battery charge ``charge_as`` of the EM torque,
-    inf where infeasible), the flywheel's and the clutch's flows and the friction braking torque."""
+    """One decision from the state terms ``s``: next SOE, cost (the battery's stage cost ``charge_as`` of the EM
+    torque, :func:`electric_terms`' ``stage_cost_as``: the charge at ageing weight 0; inf where infeasible), the flywheel's and the clutch's flows and the friction braking torque."""
     engaged, slipping = clutch_a == ENGAGED, clutch_a == SLIP
     w_out = cvt.output_speed_rad_s(omega_drs, s["omega_fw_rad_s"], c.r_min)
     p_out = t_cvt * w_out
@@ -146,22 +148,29 @@ def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, e
             "t_friction_nm": fmin(unmet, 0.0)}
 
 
-def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s) -> dict:
+def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s, temp_c=None, wear_as_per_as=0.0,
+                   ageing_weight=0.0) -> dict:
     """The EM and the battery for an EM torque: electric power (eqs 127-128, inverter off at rest), terminal power
-    with the auxiliaries, current of the storage model's planning form and the charge of the step (inf beyond the
-    battery's limits or the EM's envelope and top speed)."""
+    with the auxiliaries, current of the storage model's planning form at the cell temperature ``temp_c`` (None:
+    the tables' own), the charge of the step (inf beyond the battery's limits or the EM's envelope and top speed),
+    its ageing in As-equivalent (``wear_as_per_as`` w |i| dt, :mod:`fwbev_ocp.ageing.surrogate`) and the stage cost
+    charge + ``ageing_weight`` x ageing (the DP's cost; the charge itself at weight 0)."""
     em = hv.em.eval(t_em, omega_drs)
     on = inverter_on(omega_drs, t_em)
     p_em = where(on, em.p_em_w, 0.0)
     p_bat = p_em + hv.p_aux_w
-    bat = storage.planning.eval(soc, p_bat)
+    bat = storage.plan(soc, p_bat, temp_c)
     feasible = logic_and(bat.feasible > 0, em.feasible > 0)      # battery limits (eq 142), EM envelope (eq 141)
+    charge = where(feasible, bat.i_bat_a * dt_s, np.inf)
     return {"p_em_w": p_em, "p_em_loss_w": where(on, em.p_loss_w, 0.0), "p_bat_w": p_bat, "i_bat_a": bat.i_bat_a,
-            "p_bat_max_w": bat.p_max_w, "charge_as": where(feasible, bat.i_bat_a * dt_s, np.inf)}
+            "p_bat_max_w": bat.p_max_w, "charge_as": charge,
+            "ageing_as": surrogate.ageing_as(bat.i_bat_a, dt_s, wear_as_per_as),
+            "stage_cost_as": surrogate.stage_cost_as(charge, bat.i_bat_a, dt_s, wear_as_per_as, ageing_weight)}
 
 
 # ------------------------------------------------------------------------------------------------ the whole step
-STEP_INPUTS = ("soe", "soc", "t_drs_nm", "omega_drs_rad_s", "omega_next_rad_s", "clutch_a", "t_em_nm", "t_cvt_nm")
+STEP_INPUTS = ("soe", "soc", "t_drs_nm", "omega_drs_rad_s", "omega_next_rad_s", "clutch_a", "t_em_nm", "t_cvt_nm",
+               "temp_c", "wear_as_per_as", "ageing_weight")
 
 
 def step_model(hv: HV, storage, dt_s: float, efficiency: str = "exact"):
@@ -183,10 +192,12 @@ def step_model(hv: HV, storage, dt_s: float, efficiency: str = "exact"):
     else:
         eta_f, eta_r = sym("eta_forward", "eta_reverse")
         inputs = {**x, "eta_forward": eta_f, "eta_reverse": eta_r}
-    el = electric_terms(hv, storage, x["t_em_nm"], x["omega_drs_rad_s"], x["soc"], dt_s)
+    el = electric_terms(hv, storage, x["t_em_nm"], x["omega_drs_rad_s"], x["soc"], dt_s, x["temp_c"],
+                        x["wear_as_per_as"], x["ageing_weight"])
     out = control_terms(s, x["t_drs_nm"], x["omega_drs_rad_s"], x["clutch_a"], x["t_em_nm"], x["t_cvt_nm"],
-                        el["charge_as"], eta_f, eta_r, c)
-    outputs = {**out, **{k: s[k] for k in STATE_TERMS}, **{k: v for k, v in el.items() if k != "charge_as"}}
+                        el["stage_cost_as"], eta_f, eta_r, c)
+    outputs = {**out, **{k: s[k] for k in STATE_TERMS},
+               **{k: v for k, v in el.items() if k != "stage_cost_as"}}
     if efficiency == "exact":
         outputs["eta_forward"], outputs["eta_reverse"] = eta_f, eta_r
     return ScalarModel("hybrid_step", inputs, {k: ca.SX(v) if not isinstance(v, ca.SX) else v

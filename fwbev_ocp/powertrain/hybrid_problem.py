@@ -17,6 +17,7 @@ import numpy as np
 
 from dp.kernels import compiled_call
 from ..cycles import DriveCycle
+from ..models.thermal import PackThermal
 from ..vehicles.hv import HV
 from . import hybrid, hybrid_dp
 from .hybrid import MODE_BRAKING, MODE_MOTORING, MODE_STANDSTILL, Stages
@@ -49,33 +50,53 @@ class Settings:
     store: str = "float32"
     prune: bool = True
     battery: str = "rint"
+    ambient_c: float | None = None        # None: the cell at its tables' temperature throughout (no thermal model)
+    start_temp_c: float | None = None     # pack temperature at the start (None: the ambient)
+    ageing_weight: float = 0.0            # lambda of the stage cost charge + lambda x ageing (As-equivalent)
 
 
-def charge_at(hv: HV, storage, st: Stages, soc: np.ndarray, t_em: np.ndarray) -> np.ndarray:
-    """Battery charge [As] per step with the EM at torque ``t_em`` (inf beyond the battery's limits).
+@dataclass(frozen=True)
+class BatteryCondition:
+    """What the battery's stage cost depends on besides the decision, per step: SOC, cell temperature (None: the
+    tables' own), the ageing surrogate's w (:mod:`fwbev_ocp.ageing.surrogate`) and the weight lambda."""
 
-    ``t_em`` is one torque per step, or a table (steps x levels); ``soc`` one value per step.
+    soc: np.ndarray
+    temp_c: np.ndarray | None = None
+    wear_as_per_as: np.ndarray | float = 0.0
+    ageing_weight: float = 0.0
+
+
+def charge_at(hv: HV, storage, st: Stages, battery: BatteryCondition, t_em: np.ndarray) -> np.ndarray:
+    """The battery's stage cost [As] per step with the EM at torque ``t_em``: its charge (inf beyond the battery's
+    limits) plus lambda x ageing (:func:`~.hybrid.electric_terms`' ``stage_cost_as``).
+
+    ``t_em`` is one torque per step, or a table (steps x levels); the condition's arrays one value per step.
     """
     extra = (slice(None),) + (None,) * (np.ndim(t_em) - 1)
-    w, soc = st.w_drs[extra], np.asarray(soc)[extra]
-    return hybrid.electric_terms(hv, storage, np.asarray(t_em, dtype=float), w, soc, st.dt)["charge_as"]
+
+    def per_step(x):
+        return None if x is None else np.broadcast_to(np.asarray(x, float), st.w_drs.shape)[extra]
+
+    return hybrid.electric_terms(hv, storage, np.asarray(t_em, dtype=float), st.w_drs[extra], per_step(battery.soc),
+                                 st.dt, per_step(battery.temp_c), per_step(battery.wear_as_per_as),
+                                 battery.ageing_weight)["stage_cost_as"]
 
 
-def charge_tables(hv: HV, storage, st: Stages, soc: np.ndarray, dt_t_nm: float) -> dict:
-    """Battery charge [As] per step for the EM alone (clutch open), at its envelope, idle, and at every engaged EM
-    torque level up to the envelope (columns beyond a step's levels are inf)."""
+def charge_tables(hv: HV, storage, st: Stages, battery: BatteryCondition, dt_t_nm: float) -> dict:
+    """The battery's stage cost [As] (:func:`charge_at`) per step for the EM alone (clutch open), at its envelope,
+    idle, and at every engaged EM torque level up to the envelope (columns beyond a step's levels are inf)."""
     t_max = hv.machine.envelope_nm(st.w_drs)
     motoring = st.mode == MODE_MOTORING
     n_em = np.where(motoring, np.floor(t_max / dt_t_nm + 1e-9).astype(int) + 2, 0)
     u_max = int(n_em.max()) if n_em.size else 0
     levels = np.minimum(np.arange(max(u_max, 1))[None, :] * dt_t_nm, t_max[:, None])
-    c_open = charge_at(hv, storage, st, soc, np.where(motoring, st.t_drs, 0.0))      # inf beyond the envelope
-    c_levels = charge_at(hv, storage, st, soc, levels)
+    c_open = charge_at(hv, storage, st, battery, np.where(motoring, st.t_drs, 0.0))      # inf beyond the envelope
+    c_levels = charge_at(hv, storage, st, battery, levels)
     # levels 0, dT, ..., floor(t_max / dT) dT and t_max itself (the old tables left the top one out: see CHANGELOG)
     c_levels = np.where(np.arange(c_levels.shape[1])[None, :] < n_em[:, None], c_levels, INF)
     # EM idle: no torque, but while it turns (clutch B closed) its no-load losses come from the battery
-    idle = charge_at(hv, storage, st, soc, np.zeros(st.v.size))
-    return {"open": np.where(motoring, c_open, idle), "idle": idle, "tmax": charge_at(hv, storage, st, soc, t_max),
+    idle = charge_at(hv, storage, st, battery, np.zeros(st.v.size))
+    return {"open": np.where(motoring, c_open, idle), "idle": idle, "tmax": charge_at(hv, storage, st, battery, t_max),
             "levels": c_levels, "n_em": n_em, "t_max": t_max}
 
 
@@ -89,6 +110,8 @@ class HybridProblem:
     constants: np.ndarray     # one record (:func:`~.hybrid.constants_record`)
     n_controls: np.ndarray
     settings: Settings
+    battery: BatteryCondition | None = None
+    thermal: PackThermal | None = None     # the pack's thermal condition of the replay (None: isothermal)
 
     state_names = ("soe",)
 
@@ -165,11 +188,15 @@ class HybridProblem:
         return np.column_stack([lo, hi])
 
 
-def build(hv: HV, cycle: DriveCycle | Stages, soc: np.ndarray, settings: Settings) -> HybridProblem:
-    """The DP problem of ``cycle`` (or of prepared :class:`~.hybrid.Stages` at ``settings.dt_s``) at a SOC per step."""
+def build(hv: HV, cycle: DriveCycle | Stages, soc: np.ndarray, settings: Settings, temp_c: np.ndarray | None = None,
+          wear_as_per_as: np.ndarray | float = 0.0) -> HybridProblem:
+    """The DP problem of ``cycle`` (or of prepared :class:`~.hybrid.Stages` at ``settings.dt_s``) at a SOC per step
+    (and, for the stage cost, a cell temperature and the ageing surrogate's w per step: :class:`BatteryCondition`;
+    the thermal condition of its replay from ``settings.ambient_c``)."""
     st = cycle if isinstance(cycle, Stages) else hybrid.stages(hv, cycle, settings.dt_s)
     storage = hv.storage(settings.battery)
-    tab = charge_tables(hv, storage, st, soc, settings.em_torque_step_nm)
+    battery = BatteryCondition(np.asarray(soc, float), temp_c, wear_as_per_as, settings.ageing_weight)
+    tab = charge_tables(hv, storage, st, battery, settings.em_torque_step_nm)
     n_controls = hybrid_dp.control_counts(st.mode, st.t_drs, tab["n_em"], settings.em_torque_step_nm)
     data = np.zeros(st.v.size, dtype=hybrid.stage_dtype(tab["levels"].shape[1]))
     columns = {"mode": st.mode, "t_drs_nm": st.t_drs, "omega_drs_rad_s": st.w_drs,
@@ -181,5 +208,6 @@ def build(hv: HV, cycle: DriveCycle | Stages, soc: np.ndarray, settings: Setting
     if settings.launch not in ("em", "flywheel"):
         raise ValueError(f"launch {settings.launch!r}: 'em' or 'flywheel'")
     c = hybrid.constants_record(hybrid.constants(hv, st.dt, settings.launch == "flywheel"))
-    return HybridProblem(hv, st, data, c, n_controls, settings)
+    return HybridProblem(hv, st, data, c, n_controls, settings, battery,
+                         hv.pack_thermal(settings.ambient_c, settings.start_temp_c))
 

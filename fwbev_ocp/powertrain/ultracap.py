@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..ageing import surrogate
 from ..cycles import DriveCycle
 from ..models import dcdc, ultracap
 from ..models.battery import source_current
@@ -78,13 +79,17 @@ def control_terms(s: dict, p_uc_bus, charge_as, c) -> dict:
             "p_dcdc_loss_w": p_term - p_uc_bus}
 
 
-def battery_terms(storage, p_bus_w, p_uc_bus_w, soc, dt_s) -> dict:
-    """The battery gives the bus what the buffer does not: its current and the step's charge (inf beyond its
-    limits)."""
+def battery_terms(storage, p_bus_w, p_uc_bus_w, soc, dt_s, temp_c=None, wear_as_per_as=0.0,
+                  ageing_weight=0.0) -> dict:
+    """The battery gives the bus what the buffer does not: its current at the cell temperature ``temp_c`` (None:
+    the tables' own), the step's charge (inf beyond its limits), its ageing in As-equivalent and the stage cost
+    charge + lambda x ageing (:mod:`fwbev_ocp.ageing.surrogate`, as the hybrid's :func:`.hybrid.electric_terms`)."""
     p_bat = p_bus_w - p_uc_bus_w
-    bat = storage.planning.eval(soc, p_bat)
-    return {"p_bat_w": p_bat, "i_bat_a": bat.i_bat_a, "p_bat_max_w": bat.p_max_w,
-            "charge_as": where(bat.feasible > 0, bat.i_bat_a * dt_s, np.inf)}
+    bat = storage.plan(soc, p_bat, temp_c)
+    charge = where(bat.feasible > 0, bat.i_bat_a * dt_s, np.inf)
+    return {"p_bat_w": p_bat, "i_bat_a": bat.i_bat_a, "p_bat_max_w": bat.p_max_w, "charge_as": charge,
+            "ageing_as": surrogate.ageing_as(bat.i_bat_a, dt_s, wear_as_per_as),
+            "stage_cost_as": surrogate.stage_cost_as(charge, bat.i_bat_a, dt_s, wear_as_per_as, ageing_weight)}
 
 
 STEP_INPUTS = ("soe", "soc", "p_bus_w", "p_uc_bus_w")

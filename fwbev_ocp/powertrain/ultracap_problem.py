@@ -14,6 +14,7 @@ import numpy as np
 
 from dp.kernels import compiled_call
 from ..cycles import DriveCycle
+from ..models.thermal import PackThermal
 from ..vehicles.uc import UC
 from . import ultracap, ultracap_dp
 from .ultracap import Stages
@@ -30,6 +31,9 @@ class Settings:
     store: str = "float32"
     prune: bool = True
     battery: str = "rint"
+    ambient_c: float | None = None        # as the hybrid's (hybrid_problem.Settings)
+    start_temp_c: float | None = None
+    ageing_weight: float = 0.0
 
 
 def levels_w(uc: UC, step_kw: float) -> np.ndarray:
@@ -48,6 +52,7 @@ class UltracapProblem:
     constants: np.ndarray     # one record (:func:`~.ultracap.constants_record`)
     n_controls: np.ndarray
     settings: Settings
+    thermal: PackThermal | None = None     # the pack's thermal condition of the replay (None: isothermal)
 
     state_names = ("soe",)
 
@@ -93,13 +98,18 @@ class UltracapProblem:
         return np.column_stack([np.maximum(soe0 - step * k, 0.0), np.minimum(soe0 + step * k, 1.0)])
 
 
-def build(uc: UC, cycle: DriveCycle, soc: np.ndarray, settings: Settings) -> UltracapProblem:
-    """The DP problem of ``cycle`` at a SOC per step."""
+def build(uc: UC, cycle: DriveCycle, soc: np.ndarray, settings: Settings, temp_c: np.ndarray | None = None,
+          wear_as_per_as: np.ndarray | float = 0.0) -> UltracapProblem:
+    """The DP problem of ``cycle`` at a SOC (and a cell temperature and the ageing surrogate's w) per step."""
     st = ultracap.stages(uc, cycle, settings.dt_s, soc)
     storage = uc.storage(settings.battery)
     levels = levels_w(uc, settings.power_step_kw)
-    charge = ultracap.battery_terms(storage, st.p_bus[:, None], levels[None, :], np.asarray(soc)[:, None],
-                                    st.dt)["charge_as"]
+
+    def column(x):
+        return None if x is None else np.broadcast_to(np.asarray(x, float), st.p_bus.shape)[:, None]
+
+    charge = ultracap.battery_terms(storage, st.p_bus[:, None], levels[None, :], np.asarray(soc)[:, None], st.dt,
+                                    column(temp_c), column(wear_as_per_as), settings.ageing_weight)["stage_cost_as"]
     n = st.v.size
     data = np.zeros(n, dtype=ultracap.stage_dtype(levels.size))
     columns = {"mode": st.mode, "p_bus_w": st.p_bus, "n_controls": levels.size, "p_lowest_w": levels[0],
@@ -107,4 +117,5 @@ def build(uc: UC, cycle: DriveCycle, soc: np.ndarray, settings: Settings) -> Ult
     for name, values in columns.items():
         data[name] = values
     c = ultracap.constants_record(ultracap.constants(uc, st.dt))
-    return UltracapProblem(uc, st, data, c, np.full(n, levels.size, dtype=np.int64), settings)
+    return UltracapProblem(uc, st, data, c, np.full(n, levels.size, dtype=np.int64), settings,
+                           uc.pack_thermal(settings.ambient_c, settings.start_temp_c))

@@ -26,7 +26,7 @@ from ..errors import UserError
 from ..sweep.metrics import ANY, CYCLE
 from ..transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS
 from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
-from ..vehicles.metrics import BATTERY_STRESS_KEYS
+from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
 from .options import StudySettings, allow_shortfall_option, option
@@ -43,8 +43,8 @@ UC_TABLE20_ROWS = ["start_soc_pct", "start_soe_pct", "motoring_energy_Wh", "cycl
                    "avg_battery_power_kW", "buffer_throughput_Wh"]
 #: the SOE grid step of each buffered architecture's benchmark when none is given [%]
 DEFAULT_SOE_STEP_PCT = {"hv": 0.005, "uc": 0.05}
-#: the sections the BEV baseline takes from the hybrid's parameter set
-SHARED_SECTIONS = ("battery",)
+#: the sections the BEV baseline takes from the hybrid's parameter set (the same pack, its heat, life and prices)
+SHARED_SECTIONS = ("battery", "thermal", "ageing", "costs")
 START_SOE_SWEEP_STEP_PCT = 0.5        # run_benchmark's sweep grid
 BEV_UNITS_PER_STEP = 20.0             # a backward BEV step costs about as much as 20 DP state-stages
 
@@ -75,6 +75,14 @@ class BenchmarkSettings(StudySettings):
                                          "(chapter 5.5)", kind=bool)
     explore_soe_step_pct: float = option(0.05, "SOE grid step of the comparison solves (default 0.05 %)",
                                          lo=0.001, hi=10.0)
+    ambient_c: float | None = option(None, "ambient temperature [degC]: the pack temperature follows the battery's "
+                                     "losses (lumped thermal model) and sets its resistance (default: the cell at "
+                                     "its tables' 25 degC throughout, no thermal model)", lo=-40.0, hi=60.0)
+    start_temp_c: float | None = option(None, "pack temperature at the start [degC] (default: the ambient; needs "
+                                        "--ambient-c)", lo=-40.0, hi=80.0)
+    ageing_weight: float = option(0.0, "lambda of the DP's stage cost charge + lambda x ageing (As-equivalent of "
+                                  "equal money, fwbev_ocp/ageing/surrogate.py; default 0: the energy optimum)",
+                                  lo=0.0, hi=1e6)
     allow_shortfall: bool = allow_shortfall_option()
 
     def step_pct(self, architecture: str) -> float:
@@ -83,13 +91,14 @@ class BenchmarkSettings(StudySettings):
     def dp(self, step_pct: float | None = None, launch: str | None = None, architecture: str = "hv"):
         """The DP settings of ``architecture``'s benchmark."""
         step = step_pct or self.step_pct(architecture)
+        battery = {"ambient_c": self.ambient_c, "start_temp_c": self.start_temp_c, "ageing_weight": self.ageing_weight}
         if architecture == "uc":
             return ARCHITECTURES["uc"].settings(dt_s=self.dt_s, soe_step_pct=step,
                                                 power_step_kw=self.buffer_power_step_kw,
-                                                soc_iterations=self.soc_iterations)
+                                                soc_iterations=self.soc_iterations, **battery)
         return ARCHITECTURES["hv"].settings(dt_s=self.dt_s, soe_step_pct=step,
                                             em_torque_step_nm=self.em_torque_step_nm, launch=launch or self.launch,
-                                            soc_iterations=self.soc_iterations)
+                                            soc_iterations=self.soc_iterations, **battery)
 
     def start_soe(self) -> float | None:
         return None if self.start_soe_pct == "sweep" else self.start_soe_pct / 100
@@ -103,9 +112,11 @@ class Benchmark(Study):
     default_params = "hv"
     PARAM_INPUTS = {"bev_params": ("--bev-params", "name", "bev", "parameter set of the BEV baseline (default bev)"),
                     "bev_sets": ("--bev-set", "list", (), "override one parameter of the BEV baseline (repeatable)")}
-    METRICS = [("cycles", CYCLE, "hv", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS),
-               ("cycles", CYCLE, "uc", UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS),
-               ("cycles", CYCLE, "bev", SUMMARY_KEYS + BATTERY_STRESS_KEYS + ("traction_shortfall_Wh",)),
+    METRICS = [("cycles", CYCLE, "hv", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BATTERY_TEMPERATURE_KEYS + BENCHMARK_KEYS),
+               ("cycles", CYCLE, "uc", UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS + BATTERY_TEMPERATURE_KEYS
+                + BENCHMARK_KEYS),
+               ("cycles", CYCLE, "bev", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BATTERY_TEMPERATURE_KEYS
+                + ("traction_shortfall_Wh",)),
                ("cycles", CYCLE, ("hv_vs_bev_energy_pct", "hv_minus_bev_energy_Wh", "uc_vs_bev_energy_pct",
                                   "uc_minus_bev_energy_Wh")),
                ("timing_s", CYCLE), ("explorations", ANY, CYCLE, ANY)]
@@ -115,6 +126,8 @@ class Benchmark(Study):
         if self.params.architecture != "hv" and (s.compare_launch or s.compare_transmissions):
             raise UserError("--compare-launch and --compare-transmissions are explorations of the flywheel hybrid "
                             f"(--params {self.params.name} is architecture '{self.params.architecture}')")
+        if s.start_temp_c is not None and s.ambient_c is None:
+            raise UserError("--start-temp-c needs --ambient-c (without it the cell stays at its tables' 25 degC)")
         self.bev_params = self.baseline_params()
         self.cycles = load_cycles(s.cycles, s.cycles_dir)
         if s.grade_pct is not None:
@@ -171,7 +184,7 @@ class Benchmark(Study):
         results, traces, sweeps, timing, explorations, trajectories = {}, {}, {}, {}, {}, {}
         for name, cycle in self.cycles.items():
             soc0 = s.soc_start if s.soc_start is not None else start_soc(name)
-            base, bev_trace = baseline(bev, cycle, s.dt_s, soc0)
+            base, bev_trace = baseline(bev, cycle, s.dt_s, soc0, bev.pack_thermal(s.ambient_c, s.start_temp_c))
             self.follow(bev, bev_trace, name, "the BEV baseline (backward model)")
             progress.done(f"{name} BEV baseline")
             res = self._buffered(vehicle, cycle, soc0)
@@ -244,7 +257,8 @@ class Benchmark(Study):
                 "soe_step_pct": s.step_pct(self.params.architecture), "em_torque_step_nm": s.em_torque_step_nm,
                 "buffer_power_step_kw": s.buffer_power_step_kw,
                 "transmission": s.transmission, "launch": s.launch, "start_soe": s.start_soe_pct,
-                "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "params": self.params.name,
+                "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "ambient_c": s.ambient_c,
+                "start_temp_c": s.start_temp_c, "ageing_weight": s.ageing_weight, "params": self.params.name,
                 "parameter_files": self.params.files, "bev_params": self.bev_params.name,
                 "bev_shares": list(SHARED_SECTIONS)}
 
@@ -268,18 +282,19 @@ def _where_hybrid_fails(hv, cycle, soc0: float, s: BenchmarkSettings) -> str | N
             "the rest")
 
 
-def baseline(bev, cycle, dt_s: float, soc0: float) -> tuple[dict, dict]:
-    """The BEV baseline on one cycle (backward model, Rint battery): Table 20's keys, battery stress and the
-    traction it could not deliver; and its trace."""
+def baseline(bev, cycle, dt_s: float, soc0: float, thermal=None) -> tuple[dict, dict]:
+    """The BEV baseline on one cycle (backward model, Rint battery; with ``thermal``, a
+    :class:`~fwbev_ocp.models.thermal.PackThermal`, the pack temperature alongside): Table 20's keys, battery
+    stress and temperature and the traction it could not deliver; and its trace."""
     from ..plants.backward import simulate_backward
     from ..benchmark import bev_summary
-    from ..vehicles.metrics import battery_stress
+    from ..vehicles.metrics import battery_stress, battery_temperature
     from ..vehicles.metrics import summary as bev_metrics
 
-    trace = simulate_backward(bev, cycle, dt_s, soc0, "rint")
+    trace = simulate_backward(bev, cycle, dt_s, soc0, "rint", thermal=thermal)
     figures_ = bev_metrics(trace)
     return {**bev_summary(figures_, soc0), **battery_stress(trace, bev.pack.capacity_ah),
-            "traction_shortfall_Wh": figures_["shortfall_Wh"]}, trace
+            **battery_temperature(trace), "traction_shortfall_Wh": figures_["shortfall_Wh"]}, trace
 
 
 def grid_error_steps(step_pct: float, swept: bool) -> list[float]:

@@ -40,6 +40,11 @@ class BEVSettings(StudySettings):
     forward_battery: str = option("two_rc", "battery model of the forward model", kind=str,
                                   choices=tuple(sorted(STORAGE_MODELS)))
     no_calibration: bool = option(False, "skip the Table 20 runs at the thesis's SOCs", kind=bool)
+    ambient_c: float | None = option(None, "ambient temperature [degC]: the pack temperature follows the battery's "
+                                     "losses and sets its resistance (default: the cell at its tables' 25 degC; "
+                                     "the Table 20 calibration runs stay there)", lo=-40.0, hi=60.0)
+    start_temp_c: float | None = option(None, "pack temperature at the start [degC] (default: the ambient; needs "
+                                        "--ambient-c)", lo=-40.0, hi=80.0)
     allow_shortfall: bool = allow_shortfall_option()
 
     def models(self) -> list[str]:
@@ -57,6 +62,10 @@ class BEVStudy(Study):
     METRICS = [(("backward", "forward"), CYCLE, ANY), ("accel_0_100_s",), ("accel_0_100_em_limited_s",)]
 
     def prepare(self) -> None:
+        from ..errors import UserError
+
+        if self.settings.start_temp_c is not None and self.settings.ambient_c is None:
+            raise UserError("--start-temp-c needs --ambient-c (without it the cell stays at its tables' 25 degC)")
         self.cycles = load_cycles(self.settings.cycles, self.settings.cycles_dir)
         self.table20_cycles = {}
         if "backward" in self.settings.models() and not self.settings.no_calibration:
@@ -89,7 +98,8 @@ class BEVStudy(Study):
         traces: dict[str, dict] = {}
         for model in models:
             for name, cycle in self.cycles.items():
-                res, trace = evaluate_cycle(bev, cycle, model, s.soc_start, battery_model=battery[model])
+                res, trace = evaluate_cycle(bev, cycle, model, s.soc_start, battery_model=battery[model],
+                                            thermal=bev.pack_thermal(s.ambient_c, s.start_temp_c))
                 self.follow(bev, trace, name, f"the BEV ({model} model)")
                 results[model][name] = res
                 if model == "forward" or "forward" not in models:
@@ -114,6 +124,7 @@ class BEVStudy(Study):
                             "residual": 100 * (accel / 10.99 - 1), "residual_unit": "%"})
         summary = {m: results[m] for m in models}
         summary.update(accel_0_100_s=accel, accel_0_100_em_limited_s=accel_em, soc_start=s.soc_start,
+                       ambient_c=s.ambient_c, start_temp_c=s.start_temp_c,
                        params=self.params.name, parameter_files=self.params.files, warnings=self.warnings)
         tables = {"results": pd.DataFrame([{"model": m, "cycle": c, **r} for m in models
                                            for c, r in results[m].items()]),

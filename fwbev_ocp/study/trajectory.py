@@ -9,7 +9,7 @@ import pandas as pd
 COLUMNS = (("time_s", "t_s", 1.0), ("speed_kph", "v_mps", 3.6), ("speed_ref_kph", "v_ref_mps", 3.6),
            ("t_drs_nm", "t_drs_nm", 1.0), ("t_dem_nm", "t_dem_nm", 1.0), ("t_em_nm", "t_em_nm", 1.0),
            ("t_cvt_nm", "t_cvt_nm", 1.0), ("r_cvt", "r_cvt", 1.0), ("soe_pct", "soe", 100.0),
-           ("soc_pct", "soc", 100.0), ("i_bat_a", "i_bat_a", 1.0))
+           ("soc_pct", "soc", 100.0), ("i_bat_a", "i_bat_a", 1.0), ("pack_temp_c", "temp_c", 1.0))
 MODES = np.array(["standstill", "motoring", "braking"])
 
 

@@ -37,7 +37,9 @@ class BEV:
         self.em = self.machine.model
         self.em_max_speed_rad_s = self.machine.max_speed_rad_s
         self.pack = battery.Pack(params["battery"])
+        self.thermal = params["thermal"] if "thermal" in params else None
         self._storages: dict[str, battery.EnergyStorage] = {}
+        self._thermal_model = None
         self.p_aux_w = self.auxiliary_power_w()
         self.regen_min_speed_mps = params["regen"]["min_speed_kph"] * KPH
         self.regen_max_soc = params["regen"]["max_soc"]
@@ -57,8 +59,34 @@ class BEV:
     def storage(self, name: str = "rint") -> battery.EnergyStorage:
         """The pack as energy-storage model ``name`` (built once)."""
         if name not in self._storages:
-            self._storages[name] = battery.make_storage(name, self.params["battery"])
+            self._storages[name] = battery.make_storage(name, self.params["battery"], self.thermal)
         return self._storages[name]
+
+    def thermal_model(self):
+        """The pack's lumped thermal model (:func:`~fwbev_ocp.models.thermal.thermal_model`, built once)."""
+        from ..errors import UserError
+        from ..models.thermal import thermal_model
+
+        if self.thermal is None:
+            raise UserError(f"parameter set {self.params.name!r} has no 'thermal' section: no pack temperature")
+        if self._thermal_model is None:
+            self._thermal_model = thermal_model(self.thermal, self.pack.n_s * self.pack.n_p)
+        return self._thermal_model
+
+    def pack_thermal(self, ambient_c: float | None, start_temp_c: float | None = None):
+        """The pack's thermal condition at ``ambient_c`` from ``start_temp_c`` (default: the ambient), a
+        :class:`~fwbev_ocp.models.thermal.PackThermal`; None without an ambient (the cell at its tables'
+        temperature throughout: today's isothermal numbers)."""
+        from ..models.thermal import PackThermal
+
+        if ambient_c is None:
+            if start_temp_c is not None:
+                from ..errors import UserError
+
+                raise UserError("a start temperature needs an ambient temperature (--ambient-c)")
+            return None
+        start = float(ambient_c) if start_temp_c is None else float(start_temp_c)
+        return PackThermal(self.thermal_model(), float(ambient_c), start)
 
     def omega_em_rad_s(self, v_mps):
         """EM speed from vehicle speed through the single-speed final drive."""

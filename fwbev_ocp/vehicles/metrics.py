@@ -127,6 +127,19 @@ def battery_stress(trace: dict[str, np.ndarray], capacity_ah: float) -> dict[str
             "time_above_2c_s": float(np.sum(dt[np.abs(i) > 2.0 * capacity_ah]))}
 
 
+BATTERY_TEMPERATURE_KEYS = ("pack_temp_start_c", "pack_temp_end_c", "pack_temp_max_c", "pack_temp_mean_c")
+
+
+def battery_temperature(trace: dict[str, np.ndarray]) -> dict[str, float]:
+    """The pack temperature of a trace (``temp_c`` at the start of each step, ``temp_end_c`` after the last):
+    start, end, highest and time-mean [degC]; constant at the tables' temperature in an isothermal run."""
+    temp, dt = np.asarray(trace["temp_c"], float), trace["dt_s"]
+    end = float(trace.get("temp_end_c", temp[-1]))
+    return {"pack_temp_start_c": float(temp[0]), "pack_temp_end_c": end,
+            "pack_temp_max_c": max(float(np.max(temp)), end),
+            "pack_temp_mean_c": float(np.sum(temp * dt) / np.sum(dt))}
+
+
 def wheel_net_wh(trace: dict[str, np.ndarray]) -> float:
     """Net wheel energy: traction less braking demand (backward), or kinetic energy change + road losses (a
     forward trace, with ``p_road_w`` and ``kinetic_Wh``: the wheel energy from physics, not from the powertrain)."""

@@ -93,6 +93,7 @@ ageing:
   resistance_r6: {value: 1.09, source: "literature BLAST-Lite 1.1.1 (NREL) nmc111_gr_Kokam75Ah_2017.py, fit to the Kokam 75 Ah NMC/graphite data of Smith et al., ACC 2017, IEEE Xplore 7963578 (r6)"}
   rate_scale: {value: 1.0, source: "assumption: 1 = the published model (BLAST-Lite degradation_scalar); cell-to-cell spread and pack effects not modelled"}
   end_of_life_capacity: {value: 0.8, source: "assumption: 80 % of the nominal capacity, the usual end of life of an EV pack"}
+  surrogate_reference_efc: {value: 1500, source: "assumption: the tangent of q3 EFC^q4 at 1500 EFC equals its life-average (secant) slope for a pack that reaches 80 % after about 4650 EFC (EFC_ref = EFC_life q4^(1/(1-q4)) = 0.32 EFC_life; 4650 EFC = 25 years of the US06 example in docs/battery_life.md)"}
 costs:
   electricity_price_eur_per_kwh: {value: 0.2872, source: "literature Eurostat, household electricity prices, second half of 2024: EU average 28.72 EUR per 100 kWh including taxes"}
   charging_efficiency: {value: 0.9, source: "assumption: AC charging at a few kW, grid to cell chemistry (charger about 93 %, cabling and the battery's charging loss about 3 %)"}
