@@ -31,7 +31,7 @@ from .plants import hybrid_replay, ultracap_replay
 from .powertrain import hybrid_problem, ultracap_problem
 from .vehicles.hv import HV
 from .ratios import net_or_gross_share, note_key, per_unit, put, share_pct
-from .ageing.surrogate import ageing_as, stage_cost_as
+from .ageing.surrogate import ageing_as, path_weights
 from .vehicles.metrics import (battery_stress, battery_temperature, chemistry_throughput_wh, em_efficiency_pct,
                                round_trip_pct)
 from .vehicles.thesis_tables import TABLE20
@@ -70,11 +70,13 @@ def _grid(step_pct: float) -> UniformGrid:
 
 
 def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings, step_pct: float | None = None,
-               temp_c: np.ndarray | None = None, wear_as_per_as: np.ndarray | float = 0.0):
-    """One DP solve at a given SOC trajectory (and cell temperature and ageing-surrogate w per step, for the
+               temp_c: np.ndarray | None = None, wear_as_per_as: np.ndarray | float = 0.0,
+               heat_as_per_j: np.ndarray | float = 0.0):
+    """One DP solve at a given SOC trajectory (and cell temperature and ageing-surrogate w and h per step, for the
     stage cost); returns (solution, problem)."""
     grid = _grid(step_pct or settings.soe_step_pct)
-    problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings, temp_c, wear_as_per_as)
+    problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings, temp_c, wear_as_per_as,
+                                                        heat_as_per_j)
     dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, settings.store,
             big=DP_BIG)
     j_terminal = TERMINAL_PENALTY * np.abs(grid.values - soe0)
@@ -101,27 +103,35 @@ def describe_uc(uc, cycle: DriveCycle, settings, k: int) -> str:
 @dataclass
 class BatteryPath:
     """The battery's trajectory the DP's stage cost is tabulated at (the fixed point of :func:`run_benchmark`):
-    SOC, cell temperature (None: isothermal at the tables' temperature) and the ageing surrogate's w per step."""
+    SOC, cell temperature (None: isothermal at the tables' temperature) and the ageing surrogate's w and h per
+    step (:mod:`fwbev_ocp.ageing.surrogate`; 0 at ageing weight 0)."""
 
     soc: np.ndarray
     temp_c: np.ndarray | None
-    wear_as_per_as: np.ndarray | float
+    wear_as_per_as: np.ndarray | float = 0.0
+    heat_as_per_j: np.ndarray | float = 0.0
 
     @classmethod
     def start(cls, vehicle, settings, n: int, soc0: float) -> "BatteryPath":
-        """Constant at the start SOC and the start temperature (the ambient unless given)."""
+        """Constant at the start SOC and the start temperature (the ambient unless given); no heat term yet."""
         soc = np.full(n, soc0)
         thermal = vehicle.pack_thermal(settings.ambient_c, settings.start_temp_c)
         temp = None if thermal is None else np.full(n, thermal.start_c)
-        return cls(soc, temp, _wear(vehicle, settings, soc, temp))
+        return cls(soc, temp, *ageing_weights(vehicle, settings, soc, temp))
 
     def following(self, vehicle, settings, trace: dict) -> "BatteryPath":
         """The path of a replayed trace (its SOC and, with a thermal model, its temperature)."""
         temp = None if self.temp_c is None else np.asarray(trace["temp_c"], float)
-        return BatteryPath(trace["soc"], temp, _wear(vehicle, settings, trace["soc"], trace["temp_c"]))
+        return BatteryPath(trace["soc"], temp, *ageing_weights(vehicle, settings, trace["soc"], temp, trace))
 
     def solve(self, vehicle, cycle, soe0: float, settings, step_pct: float | None = None):
-        return solve_once(vehicle, cycle, soe0, self.soc, settings, step_pct, self.temp_c, self.wear_as_per_as)
+        return solve_once(vehicle, cycle, soe0, self.soc, settings, step_pct, self.temp_c, self.wear_as_per_as,
+                          self.heat_as_per_j)
+
+    def ageing_as(self, trace: dict) -> np.ndarray:
+        """The ageing of each step of ``trace`` at this path's w and h [As-equivalent]."""
+        return ageing_as(trace["i_bat_a"], trace["p_bat_loss_w"], trace["dt_s"], self.wear_as_per_as,
+                         self.heat_as_per_j)
 
     def change(self, other: "BatteryPath") -> dict:
         """Largest change of SOC and temperature from ``other`` (the fixed point's last step)."""
@@ -130,14 +140,24 @@ class BatteryPath:
                 else float(np.max(np.abs(self.temp_c - other.temp_c)))}
 
 
-def _wear(vehicle, settings, soc, temp_c):
-    """The ageing surrogate's w per step (0 at ageing weight 0: the stage cost is the charge)."""
-    from .ageing.surrogate import trajectory_wear
-
+def ageing_weights(vehicle, settings, soc, temp_c, trace: dict | None = None) -> tuple:
+    """(w, h) of the ageing surrogate along a path (:func:`~fwbev_ocp.ageing.surrogate.path_weights`; 0, 0 at ageing
+    weight 0: the stage cost is the charge); h only with a thermal model and a trace (its currents)."""
     if not settings.ageing_weight:
-        return 0.0
+        return 0.0, 0.0
     temp = np.full(np.size(soc), vehicle.storage(settings.battery).pack.ref_temp_c) if temp_c is None else temp_c
-    return trajectory_wear(vehicle.params, temp, soc)
+    responds = temp_c is not None and trace is not None
+    return path_weights(vehicle.params, vehicle.pack.n_s * vehicle.pack.n_p, soc, temp,
+                        trace["i_bat_a"] if responds else None, trace["dt_s"] if responds else None)
+
+
+def trace_ageing_as(vehicle, settings, trace: dict) -> float:
+    """The ageing surrogate of a trace at its own path (w and h from its SOC, temperature and currents, whatever
+    the weight its DP used): the ageing axis of the energy-ageing front [As-equivalent]."""
+    thermal = settings.ambient_c is not None
+    wear, heat = path_weights(vehicle.params, vehicle.pack.n_s * vehicle.pack.n_p, trace["soc"], trace["temp_c"],
+                              trace["i_bat_a"] if thermal else None, trace["dt_s"])
+    return float(np.sum(ageing_as(trace["i_bat_a"], trace["p_bat_loss_w"], trace["dt_s"], wear, heat)))
 
 
 def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, settings,
@@ -187,14 +207,13 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     summary.update(battery_stress(trace, vehicle.pack.capacity_ah))
     summary.update(battery_temperature(trace))
     summary.update(path.change(used))
-    replay_cost = stage_cost_as(trace["i_bat_a"] * trace["dt_s"], trace["i_bat_a"], trace["dt_s"],
-                                used.wear_as_per_as, settings.ageing_weight)
+    replay_cost = trace["i_bat_a"] * trace["dt_s"] + settings.ageing_weight * used.ageing_as(trace)
     summary["dp_cost_As"] = sol.stage_cost_sum
     summary["replay_cost_As"] = float(np.sum(replay_cost))
     summary["replay_cost_rel_diff"] = (summary["replay_cost_As"] - sol.stage_cost_sum) / sol.stage_cost_sum
     summary["audit_residual_rel"] = audit["residual_rel"]
     summary["ageing_weight"] = settings.ageing_weight
-    summary["ageing_As"] = float(np.sum(ageing_as(trace["i_bat_a"], trace["dt_s"], used.wear_as_per_as)))
+    summary["ageing_As"] = trace_ageing_as(vehicle, settings, trace)
     if grid_error:         # the SOE grid's discretisation error (the sweep's solve at the chosen start SOE, if any)
         coarse = (*solved[soe0], sweep_step_pct) if sweep else None
         summary.update(soe_grid_error(vehicle, cycle, soe0, used, soc0, settings, summary, coarse))

@@ -55,7 +55,7 @@ def test_kernel_equals_the_symbolic_step_model_control_by_control(hv, problem):
     model = hybrid.step_model(hv, hv.storage("rint"), 0.1, efficiency="inputs")
     inputs = dict(soe=soe, soc=soc[k], t_drs_nm=d["t_drs_nm"], omega_drs_rad_s=d["omega_drs_rad_s"],
                   omega_next_rad_s=d["omega_next_rad_s"], clutch_a=field["clutch_a"], t_em_nm=field["t_em_nm"],
-                  t_cvt_nm=field["t_cvt_nm"], temp_c=25.0, wear_as_per_as=0.0, ageing_weight=0.0)
+                  t_cvt_nm=field["t_cvt_nm"], temp_c=25.0, wear_as_per_as=0.0, heat_as_per_j=0.0, ageing_weight=0.0)
     r_out = model.named(**inputs, eta_forward=np.ones(N_POINTS), eta_reverse=np.ones(N_POINTS))["r_out"]
     table = np.linspace(c["r_min"], c["r_max"], hybrid.ETA_TABLE_N)
     eta_f, eta_r = (np.interp(np.clip(r_out, table[0], table[-1]), table, c[t]) for t in ("eta_forward", "eta_reverse"))
@@ -96,7 +96,7 @@ def test_symbolic_step_with_the_exact_efficiency_differs_from_the_kernel_only_by
         soe=soe, soc=soc[k], t_drs_nm=d["t_drs_nm"], omega_drs_rad_s=d["omega_drs_rad_s"],
         omega_next_rad_s=d["omega_next_rad_s"], clutch_a=np.array([s.clutch_a for s in kernel], dtype=float),
         t_em_nm=np.array([s.t_em_nm for s in kernel]), t_cvt_nm=np.array([s.t_cvt_nm for s in kernel]),
-        temp_c=25.0, wear_as_per_as=0.0, ageing_weight=0.0)
+        temp_c=25.0, wear_as_per_as=0.0, heat_as_per_j=0.0, ageing_weight=0.0)
     ok = np.isfinite(exact["cost_as"]) & np.array([math.isfinite(s.cost_as) for s in kernel])
     # away from the regime shifts (where the PSCVT efficiency jumps and the table blends the two regimes over one
     # cell, 1/4000 of the range) the table is within 1e-4 of the curve (efficiencies >= 0.8), which bounds a step's

@@ -30,10 +30,14 @@ from .battery_run import run_battery
 
 
 def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: float = 0.9,
-                      battery_model: str = "rint", thermal: PackThermal | None = None) -> dict[str, np.ndarray]:
+                      battery_model: str = "rint", thermal: PackThermal | None = None,
+                      regen_allowed: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Backward simulation of ``cycle``; returns the per-step trace (see :mod:`fwbev_ocp.vehicles.metrics`). With
     ``thermal`` (``bev.pack_thermal(ambient_c)``) the pack temperature runs alongside the battery and sets its
-    resistance step by step; ``temp_c`` is in the trace either way."""
+    resistance step by step; ``temp_c`` is in the trace either way. ``regen_allowed`` (per step) withholds
+    regeneration where False (the friction brakes take the whole demand: the BEV's only decision,
+    :func:`~.bev_ageing.ageing_optimal_backward`); the trace keeps both offers, ``p_bat_regen_w`` and
+    ``p_bat_plain_w``."""
     s = cycle.steps(dt_s)
     v, a, grade, dt = s["v_mps"], s["a_mps2"], s["grade_pct"], s["dt_s"]
     road = bev.road_load(v, a, grade)
@@ -41,6 +45,8 @@ def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: floa
     em = em_torques(bev, v, a, grade, t_whl)
     omega, motoring, em_limited = em["omega_em_rad_s"], em["motoring"], em["em_limited"]
     t_em_motoring, t_em_regen, regen_possible = em["t_em_motoring_nm"], em["t_em_regen_nm"], em["regen_possible"]
+    if regen_allowed is not None:
+        regen_possible = regen_possible & np.asarray(regen_allowed, dtype=bool)
 
     def em_power(t_em):
         return bev.machine.electric_power_w(t_em, omega)
@@ -66,6 +72,8 @@ def simulate_backward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.1, soc0: floa
         "t_em_nm": t_em, "omega_em_rad_s": omega, "p_em_mech_w": t_em * omega, "p_em_w": p_em,
         "p_em_loss_w": p_em_loss, "p_gear_loss_w": np.abs(t_em * omega - p_whl_em),
         "p_aux_w": np.full_like(v, bev.p_aux_w), "em_limited": em_limited | capped, "regen_active": active,
+        "regen_possible": regen_possible, "p_bat_regen_w": p_em_regen + bev.p_aux_w,
+        "p_bat_plain_w": p_em_plain + bev.p_aux_w,
     }
     trace.update({k: bat[k] for k in ("soc", "p_bat_w", "i_bat_a", "v_bat_v", "p_bat_loss_w", "p_chem_w",
                                       "feasible", "soc_end", "power_limited", "temp_c",

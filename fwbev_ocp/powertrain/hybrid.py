@@ -149,11 +149,12 @@ def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, e
 
 
 def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s, temp_c=None, wear_as_per_as=0.0,
-                   ageing_weight=0.0) -> dict:
+                   heat_as_per_j=0.0, ageing_weight=0.0) -> dict:
     """The EM and the battery for an EM torque: electric power (eqs 127-128, inverter off at rest), terminal power
     with the auxiliaries, current of the storage model's planning form at the cell temperature ``temp_c`` (None:
     the tables' own), the charge of the step (inf beyond the battery's limits or the EM's envelope and top speed),
-    its ageing in As-equivalent (``wear_as_per_as`` w |i| dt, :mod:`fwbev_ocp.ageing.surrogate`) and the stage cost
+    its ageing in As-equivalent ((w |i| + h p_loss) dt with ``wear_as_per_as`` w and ``heat_as_per_j`` h,
+    :mod:`fwbev_ocp.ageing.surrogate`) and the stage cost
     charge + ``ageing_weight`` x ageing (the DP's cost; the charge itself at weight 0)."""
     em = hv.em.eval(t_em, omega_drs)
     on = inverter_on(omega_drs, t_em)
@@ -164,13 +165,15 @@ def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s, temp_c=None, wea
     charge = where(feasible, bat.i_bat_a * dt_s, np.inf)
     return {"p_em_w": p_em, "p_em_loss_w": where(on, em.p_loss_w, 0.0), "p_bat_w": p_bat, "i_bat_a": bat.i_bat_a,
             "p_bat_max_w": bat.p_max_w, "charge_as": charge,
-            "ageing_as": surrogate.ageing_as(bat.i_bat_a, dt_s, wear_as_per_as),
-            "stage_cost_as": surrogate.stage_cost_as(charge, bat.i_bat_a, dt_s, wear_as_per_as, ageing_weight)}
+            "p_bat_loss_w": bat.p_loss_w,
+            "ageing_as": surrogate.ageing_as(bat.i_bat_a, bat.p_loss_w, dt_s, wear_as_per_as, heat_as_per_j),
+            "stage_cost_as": surrogate.stage_cost_as(charge, bat.i_bat_a, bat.p_loss_w, dt_s, wear_as_per_as,
+                                                     heat_as_per_j, ageing_weight)}
 
 
 # ------------------------------------------------------------------------------------------------ the whole step
 STEP_INPUTS = ("soe", "soc", "t_drs_nm", "omega_drs_rad_s", "omega_next_rad_s", "clutch_a", "t_em_nm", "t_cvt_nm",
-               "temp_c", "wear_as_per_as", "ageing_weight")
+               "temp_c", "wear_as_per_as", "heat_as_per_j", "ageing_weight")
 
 
 def step_model(hv: HV, storage, dt_s: float, efficiency: str = "exact"):
@@ -193,7 +196,7 @@ def step_model(hv: HV, storage, dt_s: float, efficiency: str = "exact"):
         eta_f, eta_r = sym("eta_forward", "eta_reverse")
         inputs = {**x, "eta_forward": eta_f, "eta_reverse": eta_r}
     el = electric_terms(hv, storage, x["t_em_nm"], x["omega_drs_rad_s"], x["soc"], dt_s, x["temp_c"],
-                        x["wear_as_per_as"], x["ageing_weight"])
+                        x["wear_as_per_as"], x["heat_as_per_j"], x["ageing_weight"])
     out = control_terms(s, x["t_drs_nm"], x["omega_drs_rad_s"], x["clutch_a"], x["t_em_nm"], x["t_cvt_nm"],
                         el["stage_cost_as"], eta_f, eta_r, c)
     outputs = {**out, **{k: s[k] for k in STATE_TERMS},

@@ -58,11 +58,12 @@ class Settings:
 @dataclass(frozen=True)
 class BatteryCondition:
     """What the battery's stage cost depends on besides the decision, per step: SOC, cell temperature (None: the
-    tables' own), the ageing surrogate's w (:mod:`fwbev_ocp.ageing.surrogate`) and the weight lambda."""
+    tables' own), the ageing surrogate's w and h (:mod:`fwbev_ocp.ageing.surrogate`) and the weight lambda."""
 
     soc: np.ndarray
     temp_c: np.ndarray | None = None
     wear_as_per_as: np.ndarray | float = 0.0
+    heat_as_per_j: np.ndarray | float = 0.0
     ageing_weight: float = 0.0
 
 
@@ -79,7 +80,7 @@ def charge_at(hv: HV, storage, st: Stages, battery: BatteryCondition, t_em: np.n
 
     return hybrid.electric_terms(hv, storage, np.asarray(t_em, dtype=float), st.w_drs[extra], per_step(battery.soc),
                                  st.dt, per_step(battery.temp_c), per_step(battery.wear_as_per_as),
-                                 battery.ageing_weight)["stage_cost_as"]
+                                 per_step(battery.heat_as_per_j), battery.ageing_weight)["stage_cost_as"]
 
 
 def charge_tables(hv: HV, storage, st: Stages, battery: BatteryCondition, dt_t_nm: float) -> dict:
@@ -189,13 +190,13 @@ class HybridProblem:
 
 
 def build(hv: HV, cycle: DriveCycle | Stages, soc: np.ndarray, settings: Settings, temp_c: np.ndarray | None = None,
-          wear_as_per_as: np.ndarray | float = 0.0) -> HybridProblem:
+          wear_as_per_as: np.ndarray | float = 0.0, heat_as_per_j: np.ndarray | float = 0.0) -> HybridProblem:
     """The DP problem of ``cycle`` (or of prepared :class:`~.hybrid.Stages` at ``settings.dt_s``) at a SOC per step
-    (and, for the stage cost, a cell temperature and the ageing surrogate's w per step: :class:`BatteryCondition`;
+    (and, for the stage cost, a cell temperature and the ageing surrogate's w and h per step: :class:`BatteryCondition`;
     the thermal condition of its replay from ``settings.ambient_c``)."""
     st = cycle if isinstance(cycle, Stages) else hybrid.stages(hv, cycle, settings.dt_s)
     storage = hv.storage(settings.battery)
-    battery = BatteryCondition(np.asarray(soc, float), temp_c, wear_as_per_as, settings.ageing_weight)
+    battery = BatteryCondition(np.asarray(soc, float), temp_c, wear_as_per_as, heat_as_per_j, settings.ageing_weight)
     tab = charge_tables(hv, storage, st, battery, settings.em_torque_step_nm)
     n_controls = hybrid_dp.control_counts(st.mode, st.t_drs, tab["n_em"], settings.em_torque_step_nm)
     data = np.zeros(st.v.size, dtype=hybrid.stage_dtype(tab["levels"].shape[1]))

@@ -79,7 +79,7 @@ def control_terms(s: dict, p_uc_bus, charge_as, c) -> dict:
             "p_dcdc_loss_w": p_term - p_uc_bus}
 
 
-def battery_terms(storage, p_bus_w, p_uc_bus_w, soc, dt_s, temp_c=None, wear_as_per_as=0.0,
+def battery_terms(storage, p_bus_w, p_uc_bus_w, soc, dt_s, temp_c=None, wear_as_per_as=0.0, heat_as_per_j=0.0,
                   ageing_weight=0.0) -> dict:
     """The battery gives the bus what the buffer does not: its current at the cell temperature ``temp_c`` (None:
     the tables' own), the step's charge (inf beyond its limits), its ageing in As-equivalent and the stage cost
@@ -88,8 +88,9 @@ def battery_terms(storage, p_bus_w, p_uc_bus_w, soc, dt_s, temp_c=None, wear_as_
     bat = storage.plan(soc, p_bat, temp_c)
     charge = where(bat.feasible > 0, bat.i_bat_a * dt_s, np.inf)
     return {"p_bat_w": p_bat, "i_bat_a": bat.i_bat_a, "p_bat_max_w": bat.p_max_w, "charge_as": charge,
-            "ageing_as": surrogate.ageing_as(bat.i_bat_a, dt_s, wear_as_per_as),
-            "stage_cost_as": surrogate.stage_cost_as(charge, bat.i_bat_a, dt_s, wear_as_per_as, ageing_weight)}
+            "ageing_as": surrogate.ageing_as(bat.i_bat_a, bat.p_loss_w, dt_s, wear_as_per_as, heat_as_per_j),
+            "stage_cost_as": surrogate.stage_cost_as(charge, bat.i_bat_a, bat.p_loss_w, dt_s, wear_as_per_as,
+                                                     heat_as_per_j, ageing_weight)}
 
 
 STEP_INPUTS = ("soe", "soc", "p_bus_w", "p_uc_bus_w")

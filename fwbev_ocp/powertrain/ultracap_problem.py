@@ -99,8 +99,8 @@ class UltracapProblem:
 
 
 def build(uc: UC, cycle: DriveCycle, soc: np.ndarray, settings: Settings, temp_c: np.ndarray | None = None,
-          wear_as_per_as: np.ndarray | float = 0.0) -> UltracapProblem:
-    """The DP problem of ``cycle`` at a SOC (and a cell temperature and the ageing surrogate's w) per step."""
+          wear_as_per_as: np.ndarray | float = 0.0, heat_as_per_j: np.ndarray | float = 0.0) -> UltracapProblem:
+    """The DP problem of ``cycle`` at a SOC (and a cell temperature and the ageing surrogate's w and h) per step."""
     st = ultracap.stages(uc, cycle, settings.dt_s, soc)
     storage = uc.storage(settings.battery)
     levels = levels_w(uc, settings.power_step_kw)
@@ -109,7 +109,8 @@ def build(uc: UC, cycle: DriveCycle, soc: np.ndarray, settings: Settings, temp_c
         return None if x is None else np.broadcast_to(np.asarray(x, float), st.p_bus.shape)[:, None]
 
     charge = ultracap.battery_terms(storage, st.p_bus[:, None], levels[None, :], np.asarray(soc)[:, None], st.dt,
-                                    column(temp_c), column(wear_as_per_as), settings.ageing_weight)["stage_cost_as"]
+                                    column(temp_c), column(wear_as_per_as), column(heat_as_per_j),
+                                    settings.ageing_weight)["stage_cost_as"]
     n = st.v.size
     data = np.zeros(n, dtype=ultracap.stage_dtype(levels.size))
     columns = {"mode": st.mode, "p_bus_w": st.p_bus, "n_controls": levels.size, "p_lowest_w": levels[0],

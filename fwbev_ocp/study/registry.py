@@ -6,9 +6,10 @@ import importlib
 
 STUDIES = {"bev": "bev:BEVStudy", "benchmark": "benchmark:Benchmark", "mpc": "mpc:MPC",
            "transmission": "transmission:Transmission", "forward": "forward:Forward",
-           "road_data": "road_data:RoadData", "sweep": "sweep:Sweep"}
+           "road_data": "road_data:RoadData", "sweep": "sweep:Sweep",
+           "battery_life": "battery_life:BatteryLife"}
 #: the studies a sweep file may name
-SWEEPABLE = ("bev", "benchmark", "mpc", "transmission", "forward")
+SWEEPABLE = ("bev", "benchmark", "mpc", "transmission", "forward", "battery_life")
 
 
 def study_class(name: str):
