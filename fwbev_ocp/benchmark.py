@@ -197,7 +197,8 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     for it in range(iterations):
         last = it == iterations - 1
         try:
-            sol, problem = path.solve(vehicle, cycle, soe0, settings, None if last else max(settings.soe_step_pct, 0.05))
+            step = None if last else max(settings.soe_step_pct, 0.05)
+            sol, problem = path.solve(vehicle, cycle, soe0, settings, step)
         except Infeasible as exc:
             raise UserError(f"{cycle.name}: {arch.describe(vehicle, cycle, settings, exc.stage)}")
         trace = arch.replay(problem, sol.x[:, 0], sol.u, soc0)

@@ -118,7 +118,7 @@ def test_rint_current_solves_eq_125_and_flags_infeasible_without_nan():
         assert float(bad["feasible"]) == 0 and np.isfinite(bad["i_bat_a"])
     huge = m.named(soc=0.5, p_bat_w=1e9, temp_c=25.0)
     assert float(huge["feasible"]) == 0 and np.isfinite(huge["i_bat_a"]) and np.isfinite(huge["v_bat_v"])
-    assert float(m.named(soc=0.5, p_bat_w=-150e3, temp_c=25.0)["feasible"]) == 0                        # charge limit 260 A
+    assert float(m.named(soc=0.5, p_bat_w=-150e3, temp_c=25.0)["feasible"]) == 0              # charge limit 260 A
     # SOC rate, eq 126: 53 A for one hour empties 53 Ah
     assert float(m.named(soc=0.5, p_bat_w=20e3, temp_c=25.0)["dsoc_dt_1_s"]) == pytest.approx(
         -float(m.named(soc=0.5, p_bat_w=20e3, temp_c=25.0)["i_bat_a"]) / (3600 * 53))

@@ -1,16 +1,16 @@
 """Li-ion battery pack: Rint model (eqs 124-126) and two-RC dual-polarisation model (chapter 3.3).
 
 Cell tables (OCV, R0, R1, C1, R2, C2 against SOC, 25 degC) come from the parameter set and are interpolated
-piecewise-linearly; the pack is ``n_series`` x ``n_parallel`` identical cells. Given the parameter set's
-``thermal`` section, every resistance (R0, R1, R2 and so the DC resistance) is multiplied by the Arrhenius factor
-of the cell temperature (:func:`~fwbev_ocp.models.thermal.resistance_factor`, exactly 1 at the tables' 25 degC):
-the models then take the input ``temp_c`` (last), :meth:`Pack.resistance_scale` is the one rule. Sign convention: positive current
+piecewise-linearly; the pack is ``n_series`` x ``n_parallel`` identical cells. Given the parameter set's ``thermal``
+section, every resistance (R0, R1, R2 and so the DC resistance) is multiplied by the Arrhenius factor of the cell
+temperature (:func:`~fwbev_ocp.models.thermal.resistance_factor`, exactly 1 at the tables' 25 degC): the models then
+take the input ``temp_c`` (last), :meth:`Pack.resistance_scale` is the one rule. Sign convention: positive current
 and power discharge the battery (power out of the terminals).
 
-Current from terminal power in closed form (eq 125 solved for i): ``P = V_eff i - R0 i^2`` gives
-``i = 2 P / (V_eff + sqrt(V_eff^2 - 4 R0 P))`` (the numerically stable root). Beyond the maximum deliverable
-power (negative discriminant) or outside the current limits the model returns ``feasible = 0`` and a finite
-current (the discriminant is clamped at zero), never NaN.
+Current from terminal power in closed form (eq 125 solved for i): ``P = V_eff i - R0 i^2`` gives ``i = 2 P / (V_eff
++ sqrt(V_eff^2 - 4 R0 P))`` (the numerically stable root). Beyond the maximum deliverable power (negative
+discriminant) or outside the current limits the model returns ``feasible = 0`` and a finite current (the
+discriminant is clamped at zero), never NaN.
 """
 
 from __future__ import annotations

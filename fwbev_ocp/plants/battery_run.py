@@ -9,11 +9,11 @@ otherwise. With ``limit_power`` the terminal power is capped at the largest the 
 state (discharge current limit or maximum-power point, the ``p_max_w`` output), as a battery management system
 would; capped steps are flagged in ``power_limited``.
 
-With a :class:`~fwbev_ocp.models.thermal.PackThermal` (``vehicle.pack_thermal(ambient_c)``) the pack temperature is integrated alongside (the lumped model of
-:mod:`fwbev_ocp.models.thermal`, heated by the step's battery loss, cooled to the ambient): each step's battery
-runs at the temperature the step starts at (its resistances x the Arrhenius factor). Without one the cell stays
-at the tables' temperature (``Pack.ref_temp_c``, 25 degC: the calibrated cell, today's numbers). ``temp_c`` (start
-of each step) and ``temp_end_c`` are in the result either way.
+With a :class:`~fwbev_ocp.models.thermal.PackThermal` (``vehicle.pack_thermal(ambient_c)``) the pack temperature is
+integrated alongside (the lumped model of :mod:`fwbev_ocp.models.thermal`, heated by the step's battery loss, cooled
+to the ambient): each step's battery runs at the temperature the step starts at (its resistances x the Arrhenius
+factor). Without one the cell stays at the tables' temperature (``Pack.ref_temp_c``, 25 degC: the calibrated cell,
+today's numbers). ``temp_c`` (start of each step) and ``temp_end_c`` are in the result either way.
 """
 
 from __future__ import annotations

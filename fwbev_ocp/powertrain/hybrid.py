@@ -126,7 +126,8 @@ def state_terms(soe, omega_drs, omega_next, c) -> dict:
 
 def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, eta_forward, eta_reverse, c) -> dict:
     """One decision from the state terms ``s``: next SOE, cost (the battery's stage cost ``charge_as`` of the EM
-    torque, :func:`electric_terms`' ``stage_cost_as``: the charge at ageing weight 0; inf where infeasible), the flywheel's and the clutch's flows and the friction braking torque."""
+    torque, :func:`electric_terms`' ``stage_cost_as``: the charge at ageing weight 0; inf where infeasible), the
+    flywheel's and the clutch's flows and the friction braking torque."""
     engaged, slipping = clutch_a == ENGAGED, clutch_a == SLIP
     w_out = cvt.output_speed_rad_s(omega_drs, s["omega_fw_rad_s"], c.r_min)
     p_out = t_cvt * w_out
