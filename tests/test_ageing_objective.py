@@ -157,3 +157,33 @@ def test_money_by_its_formulas(params):
     assert costs.break_even_cost_eur(0.01, 14600, 15, 0.0) == pytest.approx(0.01 * 14600 * 15)
     wear = costs.wear_eur_per_km(c, a, 19.4, 0.2 / 300000)
     assert wear == pytest.approx(c["pack_cost_eur_per_kwh"] * 19.4 / 300000)   # the pack's price over its km
+
+
+def test_the_battery_life_study_follows_its_own_formulas(tmp_path):
+    import json
+
+    from fwbev_ocp.study.battery_life import BatteryLife, LIFE_KEYS, PER_CYCLE_KEYS
+
+    res = BatteryLife(cycles=["builtin:ece15"], soe_step_pct=1.0, soc_iterations=1, ageing_weights=(0.0, 1000.0),
+                      daily_km=100.0).run()
+    s = res.summary
+    for v in ("bev", "hv"):
+        assert set(s["cycles"]["ece15"][v]) == set(PER_CYCLE_KEYS) and set(s["life"][v]) == set(LIFE_KEYS)
+        life = s["life"][v]
+        assert 0 < life["years_to_80pct"] < 100
+        assert life["km_to_80pct"] == pytest.approx(life["years_to_80pct"] * 365 * 100, rel=1e-12)
+        assert life["fade_per_1000km_pct"] == pytest.approx(100 * 1000 * 0.2 / life["km_to_80pct"], rel=1e-9)
+        assert life["total_eur_per_km"] == pytest.approx(life["energy_eur_per_km"] + life["wear_eur_per_km"])
+        assert [r["ageing_weight"] for r in s["pareto"]["ece15"][v]] == [0.0, 1000.0]
+        assert s["cycles"]["ece15"][v]["pack_temp_max_c"] > 25.0          # the thermal model is on at 25 degC
+    m = s["money"]
+    assert m["savings_eur_per_km"] == pytest.approx(s["life"]["bev"]["total_eur_per_km"]
+                                                    - s["life"]["hv"]["total_eur_per_km"])
+    assert m["break_even_cost_eur"] == pytest.approx(costs.break_even_cost_eur(m["savings_eur_per_km"], 365 * 100,
+                                                                               15.0, 3.0))
+    bev = s["pareto"]["ece15"]["bev"]
+    assert bev[1]["regen_withheld_steps"] > 0 and all(r["non_dominated"] for r in bev)
+    res.save(tmp_path / "out")
+    json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert {"battery_temperature.png", "capacity_years.png", "pareto_energy_ageing.png"} <= {
+        p.name for p in (tmp_path / "out").iterdir()}

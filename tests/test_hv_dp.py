@@ -9,7 +9,7 @@ from fwbev_ocp.plants.hybrid_replay import replay
 from fwbev_ocp.powertrain import hybrid_dp, hybrid_problem
 from fwbev_ocp.powertrain.hybrid import MODE_BRAKING, MODE_MOTORING, MODE_STANDSTILL
 from fwbev_ocp.powertrain.hybrid_problem import Settings
-from fwbev_ocp.vehicles.metrics import BATTERY_STRESS_KEYS
+from fwbev_ocp.vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from helpers import run_cli
 
 COARSE = Settings(soe_step_pct=0.5, soc_iterations=1)
@@ -46,7 +46,7 @@ def test_charge_tables_match_the_casadi_models(hv, cycles_dir):
         u = int(rng.integers(0, int(data["n_em_levels"][k]) - 1))
         t_em = min(u * 2.0, data["t_max_nm"][k])
         p_em = float(hv.em.function(t_em, st.w_drs[k])[0])
-        i = float(rint.function(soc[k], p_em + hv.p_aux_w)[0])
+        i = float(rint.function(soc[k], p_em + hv.p_aux_w, 25.0)[0])
         assert data["charge_levels_as"][k, u] == pytest.approx(i * 0.1, rel=1e-12)
 
 
@@ -122,8 +122,9 @@ def test_benchmark_cli_outputs(tmp_path):
     keys |= {"rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s"}
     assert keys <= set(cyc["hv"]) and keys <= set(cyc["bev"])
     # the keys studies.sweep validates metrics against are the keys written
-    assert set(cyc["hv"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS)
-    assert set(cyc["bev"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS) | {"traction_shortfall_Wh"}
+    assert set(cyc["hv"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS + BATTERY_TEMPERATURE_KEYS + BENCHMARK_KEYS)
+    assert set(cyc["bev"]) == set(SUMMARY_KEYS + BATTERY_STRESS_KEYS + BATTERY_TEMPERATURE_KEYS) | {
+        "traction_shortfall_Wh"}
     assert abs(cyc["bev"]["traction_shortfall_Wh"]) < 1e-9      # the BEV follows ECE-15
     assert cyc["hv"]["peak_c_rate"] == pytest.approx(cyc["hv"]["peak_current_A"] / 53)
     assert cyc["hv_vs_bev_energy_pct"] == pytest.approx(
@@ -133,7 +134,7 @@ def test_benchmark_cli_outputs(tmp_path):
               "fig80_driveshaft_and_em_torque.png", "fig81_energy_economy.png"):
         assert (out / f).exists(), f
     header = (out / "trajectory_ece15.csv").read_text().splitlines()[0]
-    assert header == "time_s,speed_kph,t_drs_nm,t_em_nm,t_cvt_nm,r_cvt,soe_pct,soc_pct,i_bat_a,mode,clutch_a"
+    assert header == "time_s,speed_kph,t_drs_nm,t_em_nm,t_cvt_nm,r_cvt,soe_pct,soc_pct,i_bat_a,pack_temp_c,mode,clutch_a"
     bad = run_cli("studies.benchmark", "--soe-step-pct", "0", "--out", str(out))
     assert bad.returncode == 2 and "--soe-step-pct" in bad.stderr
 

@@ -86,7 +86,7 @@ def test_result_by_name(bench):
     assert t20.set_index("quantity").loc["cycle_energy_Wh", "ece15_hv"] == cyc["hv"]["cycle_energy_Wh"]
     tr = bench.trajectory("ece15")
     assert list(tr.columns) == ["time_s", "speed_kph", "t_drs_nm", "t_em_nm", "t_cvt_nm", "r_cvt", "soe_pct",
-                                "soc_pct", "i_bat_a", "mode", "clutch_a"]
+                                "soc_pct", "i_bat_a", "pack_temp_c", "mode", "clutch_a"]
     assert tr["soe_pct"].iloc[0] == pytest.approx(20.0) and set(tr["mode"]) <= {"standstill", "motoring", "braking"}
     with pytest.raises(KeyError, match="have: ece15"):
         bench.trajectory("us06")

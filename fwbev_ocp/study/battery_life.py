@@ -24,6 +24,7 @@ run (currents at ``ambient_c``); the day's temperature is its own (:mod:`fwbev_o
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -207,8 +208,9 @@ class BatteryLife(Benchmark):
         p = vehicle.params
         life = usage.end_of_life(p, self._profile(vehicle, traces), max_years=MAX_YEARS)
         energy = float(np.mean([cycles[c][v]["energy_eur_per_km"] for c in traces]))   # equal km shares
-        # life-average fade per km over the simulated years (0.2 / km to 80 % when it gets there)
-        fade_per_km = float(life["q"][0] - life["q"][-1]) / (float(life["t_days"][-1]) * self.settings.daily_km)
+        # life-average fade per km: 0.2 / km to 80 %, or over the horizon when the life is longer
+        fade_per_km = life["fade_per_km"] if math.isfinite(life["years"]) else \
+            float(life["q"][0] - life["q"][-1]) / (float(life["t_days"][-1]) * self.settings.daily_km)
         wear = costs.wear_eur_per_km(p["costs"], p["ageing"], vehicle.pack.nominal_energy_wh() / 1e3, fade_per_km)
         return {"years_to_80pct": life["years"], "km_to_80pct": life["km"],
                 "fade_per_1000km_pct": 100 * 1000 * fade_per_km, "energy_eur_per_km": energy,
