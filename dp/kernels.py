@@ -28,6 +28,7 @@ import types
 from pathlib import Path
 
 import numba as nb
+import numpy as np
 from numba.core.registry import CPUDispatcher
 
 TEMPLATE = Path(__file__).with_name("_kernel_template.py")
@@ -43,11 +44,25 @@ def compiled_call(fn, *args):
     under a lock shared by every process on this machine. numba's cache is not safe when several processes compile
     the same function at once (numba issues 4807 and 10128: a process can later load a half-written entry and
     crash), which is what a pool of sweep workers does on its first cases."""
-    sig = tuple(fn.typeof_pyval(a) for a in args)
-    if sig not in fn.overloads:
-        with _compile_lock():
-            fn.compile(sig)
+    key = (fn, tuple(_argument_kind(a) for a in args))
+    if key not in _COMPILED:        # numba's typeof of a record array costs milliseconds: once per argument kind
+        sig = tuple(fn.typeof_pyval(a) for a in args)
+        if sig not in fn.overloads:
+            with _compile_lock():
+                fn.compile(sig)
+        _COMPILED.add(key)
     return fn(*args)
+
+
+_COMPILED: set = set()
+
+
+def _argument_kind(a):
+    """What decides an argument's numba type: an array's dtype, dimensions and layout flags, else its type."""
+    if isinstance(a, np.ndarray):
+        return (np.ndarray, a.dtype, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous, a.flags.writeable,
+                a.flags.aligned)
+    return type(a)
 
 
 class _compile_lock:
