@@ -3,7 +3,7 @@
 ``python benchmarks/bench_fleet.py [--steps 0.2 0.1] [--reference 0.005] [--out results/bench_fleet.json]``: three kept
 trips of different kind (urban: the average speed under 25 km/h nearest to 10 minutes; mixed: the trip nearest to
 the fleet's median average speed and duration; highway: average speed over 80 km/h, the shortest of at least 10
-minutes), each with both boundaries, solved exactly as ``studies.fleet`` solves a trip (the benchmark study at
+minutes whose first demand beyond the EM comes after 2 minutes), each with both boundaries, solved exactly as ``studies.fleet`` solves a trip (the benchmark study at
 dt 1 s, one SOC solve, the cyclic start SOE from the fleet's 2 % sweep) on the fleet's grid and on the reference grid;
 prints and saves the hybrid's trip energy on both, the difference in % of the trip energy, and the solve times
 side by side (medians are not taken: each solve runs once, the machine is shared; the ratio is what carries).
@@ -23,11 +23,26 @@ from fwbev_ocp.roads.fleet import load_fleet
 from fwbev_ocp.study.benchmark import Benchmark
 
 
+def first_shortfall_s(hv, trip) -> float:
+    """When the EM alone first falls short of the trip's demand [s] (inf: never)."""
+    from fwbev_ocp.powertrain.hybrid import stages
+
+    st = stages(hv, trip.cycle, 1.0)
+    short = np.flatnonzero(st.t_drs > np.asarray(hv.machine.envelope_nm(st.w_drs), dtype=float))
+    return float(short[0]) if short.size else float("inf")
+
+
 def pick_trips(trips) -> dict:
-    """The three trips of different kind (see the module docstring)."""
+    """The three trips of different kind (see the module docstring); the highway trip one whose first demand
+    beyond the EM comes after 2 minutes (a cold start it can follow)."""
+    from fwbev_ocp.params import load
+    from fwbev_ocp.vehicles.registry import build_vehicle
+
+    hv = build_vehicle(load("hv"))
     st = {t.name: t.stats for t in trips}
     urban = [t for t in trips if st[t.name]["avg_speed_kph"] < 25]
-    highway = [t for t in trips if st[t.name]["avg_speed_kph"] > 80 and st[t.name]["duration_s"] >= 600]
+    highway = [t for t in trips if st[t.name]["avg_speed_kph"] > 80 and st[t.name]["duration_s"] >= 600
+               and first_shortfall_s(hv, t) >= 120]
     v_med = float(np.median([s["avg_speed_kph"] for s in st.values()]))
     d_med = float(np.median([s["duration_s"] for s in st.values()]))
     return {"urban": min(urban, key=lambda t: abs(st[t.name]["duration_s"] - 600)),
@@ -57,11 +72,14 @@ def main() -> None:
     ap.add_argument("--reference", type=float, default=0.005, help="reference SOE grid step [%%] (default 0.005, "
                     "the benchmark's)")
     ap.add_argument("--trips", default=None, help="trip directory (default $FWBEV_SHARED/trips/cmap)")
+    ap.add_argument("--kinds", nargs="+", default=["urban", "mixed", "highway"], help="which of the trips")
     ap.add_argument("--out", default="results/bench_fleet.json")
     args = ap.parse_args()
     fleet = load_fleet(Path(args.trips) if args.trips else trips_dir())
     rows = []
     for kind, trip in pick_trips(fleet.trips).items():
+        if kind not in args.kinds:
+            continue
         for boundary in ("cyclic", "cold-start"):
             fine = solve(trip, boundary, args.reference)
             for step in args.steps:

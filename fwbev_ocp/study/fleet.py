@@ -170,16 +170,25 @@ class Fleet(Study):
             return self._run_in(Path(tmp), progress)
 
     def _run_in(self, workdir: Path, progress) -> Result:
-        from ..sweep.runner import collect, run_sweep
+        from ..sweep.runner import run_sweep
 
         s = self.settings
         spec = self.sweep(workdir)
         stats = run_sweep(spec, workdir, s.executor, s.workers, s.scheduler, s.resume, progress=progress)
-        results = collect(spec, workdir)
+        return self.result_from(workdir, stats)
+
+    def result_from(self, workdir: Path, stats: dict | None = None) -> Result:
+        """The result from the case files in ``workdir`` as they are (a stopped run: the trips not run are
+        ``not run`` in the table and left out of the totals, counted as ``n_not_run``)."""
+        from ..sweep.runner import collect
+
+        s = self.settings
+        spec = self.sweep(Path(workdir), write=False)
+        results = collect(spec, Path(workdir))
         table = trips_table(self.trips, spec.cases, results, s.boundaries())
         totals = {b: fleet_totals(table, b) for b in s.boundaries()}
-        summary = {"fleet": totals, "n_trips": len(self.trips), "trips_dir": str(self.root),
-                   "settings": {**s.to_dict(), "params": self.params.name}, "runner": stats,
+        summary = {"fleet": totals, "fleet_both_ok": both_ok_totals(table, s.boundaries()), "n_trips": len(self.trips), "trips_dir": str(self.root),
+                   "settings": {**s.to_dict(), "params": self.params.name}, "runner": stats or {},
                    "failed": [{"trip": r["axes"]["trip"], "boundary": r["axes"]["boundary"], "error": r["error"]}
                               for r in results if r["status"] != "ok"]}
         lines = [f"{b}: {t['n_ok']} of {t['n_trips']} trips, {t['distance_km']:.0f} km, hybrid saves "
@@ -247,6 +256,14 @@ def fleet_totals(table: pd.DataFrame, boundary: str) -> dict:
            "n_not_followed": int(len(failed)), "distance_not_followed_km": float(failed["distance_km"].sum()),
            "n_not_run": int((table[f"status{sfx}"] == "not run").sum())}
     return out
+
+
+def both_ok_totals(table: pd.DataFrame, boundaries) -> dict | None:
+    """The totals of each boundary over the trips every boundary finished (the like-for-like comparison)."""
+    if len(boundaries) < 2:
+        return None
+    ok = np.logical_and.reduce([table[f"status{suffix(table, b)}"] == "ok" for b in boundaries])
+    return {b: fleet_totals(table[ok], b) for b in boundaries}
 
 
 # ------------------------------------------------------------------------------------------------------ figures
