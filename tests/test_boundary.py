@@ -210,3 +210,12 @@ def test_cyclic_reproduces_the_benchmark_before_boundaries(hv):
     assert r.summary["start_soe_pct"] == 10.0
     assert r.summary["final_soe_pct"] == pytest.approx(9.936028775616041, rel=1e-12)
     assert r.summary["spinup_energy_Wh"] == 0.0 and r.summary["parked_loss_Wh"] == 0.0
+
+
+def test_cold_start_is_the_flywheels():
+    """The ultracapacitor vehicle has no spin-up: --boundary cold-start with --params uc is a bad input."""
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.study.benchmark import Benchmark
+
+    with pytest.raises(UserError, match="cold-start"):
+        Benchmark(params="uc", cycles=["builtin:ece15"], boundary="cold-start")
