@@ -2,7 +2,8 @@
 
 ``Benchmark(params="hv", cycles=["us06"], soe_step_pct=0.05).run()`` returns a :class:`Result` with
 ``summary``, ``tables``, ``trajectory(cycle)``, ``plot()`` and ``save(folder)``. The studies: :class:`BEVStudy`,
-:class:`Transmission`, :class:`RoadData`, :class:`Benchmark`, :class:`MPC`, :class:`Forward` and :class:`Sweep`
+:class:`Transmission`, :class:`RoadData`, :class:`Benchmark`, :class:`MPC`, :class:`Forward`, :class:`BatteryLife`
+and :class:`Sweep`
 (each with its settings class, e.g. :class:`~fwbev_ocp.study.benchmark.BenchmarkSettings`). Imported lazily:
 ``import fwbev_ocp.study`` loads no model.
 """
@@ -15,6 +16,7 @@ _EXPORTS = {"BEVStudy": "bev", "BEVSettings": "bev", "Transmission": "transmissi
             "TransmissionSettings": "transmission", "RoadData": "road_data", "RoadDataSettings": "road_data",
             "Benchmark": "benchmark", "BenchmarkSettings": "benchmark", "MPC": "mpc", "MPCSettings": "mpc",
             "Forward": "forward", "ForwardSettings": "forward", "Sweep": "sweep", "SweepSettings": "sweep",
+            "BatteryLife": "battery_life", "BatteryLifeSettings": "battery_life",
             "Result": "base", "Study": "base"}
 
 __all__ = sorted(_EXPORTS)
