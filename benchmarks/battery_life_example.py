@@ -19,7 +19,7 @@ from fwbev_ocp.io import atomic_write_json
 from fwbev_ocp.models.battery import Pack
 from fwbev_ocp.models.thermal import pack_temperature_c, thermal_model
 from fwbev_ocp.params import load
-from fwbev_ocp.vehicles.backward import simulate_backward
+from fwbev_ocp.plants.backward import simulate_backward
 from fwbev_ocp.vehicles.bev import BEV
 
 SEASONS = (usage.Season("winter", 90, 2.0), usage.Season("spring", 92, 10.0),
