@@ -27,6 +27,13 @@ def source_current(v_source, r_series, p_terminal_w):
     return 2.0 * p_terminal_w / (v_source + sqrt(fmax(disc, 0.0))), disc >= 0
 
 
+def rc_branch_next_v(v_v, r_ohm, tau_s, i_a, dt_s):
+    """One RC branch, dv/dt = -v / tau + (R / tau) i with tau = R C, advanced exactly over ``dt_s`` for a current
+    held over the step (zero-order hold): v' = v e^(-dt/tau) + R i (1 - e^(-dt/tau))."""
+    decay = ca.exp(-dt_s / (tau_s + 1e-12))
+    return v_v * decay + r_ohm * i_a * (1.0 - decay)
+
+
 class Pack:
     """Pack-level tables of a parameter set's ``battery`` section, as CasADi expressions of SOC."""
 
@@ -117,14 +124,10 @@ def two_rc_model(battery: dict) -> ScalarModel:
     r1, c1, r2, c2 = pack.rc(soc)
     v_eff = v_oc - v1 - v2
     i, feasible = pack.current(v_eff, r0, p)
-
-    def advance(v, r, c):
-        decay = ca.exp(-dt / (r * c + 1e-12))
-        return v * decay + r * i * (1.0 - decay)
-
     return ScalarModel("battery_two_rc", {"soc": soc, "v1_v": v1, "v2_v": v2, "p_bat_w": p, "dt_s": dt},
                        {"i_bat_a": i, "v_bat_v": v_eff - r0 * i,
-                        "v1_v_next": advance(v1, r1, c1), "v2_v_next": advance(v2, r2, c2),
+                        "v1_v_next": rc_branch_next_v(v1, r1, r1 * c1, i, dt),
+                        "v2_v_next": rc_branch_next_v(v2, r2, r2 * c2, i, dt),
                         "p_loss_w": r0 * i**2 + (v1 + v2) * i, "p_chem_w": v_oc * i,
                         "soc_next": soc - i * dt / (3600.0 * pack.capacity_ah),
                         "feasible": feasible,
@@ -209,3 +212,6 @@ class TwoRCBattery(EnergyStorage):
 
     def __init__(self, battery: dict):
         super().__init__(battery, rint_model(battery), two_rc_model(battery))
+
+
+from . import butler_volmer  # noqa: E402,F401  (registers the Butler-Volmer cell, a storage model of its own module)

@@ -15,6 +15,11 @@ Two loss descriptions (``electric_machine.loss_model``):
   envelope), interpolated bilinearly in (|T|, omega). ``shared:components/x.csv`` names the copy shipped in
   ``fwbev_ocp/data/components`` (``$FWBEV_SHARED/components`` when set); any other text is a path.
 
+At zero torque (``electric_machine.zero_torque_loss``): ``no_load`` (default) charges a spinning machine's
+no-load loss (the speed terms and the constant) to the bus even at zero torque, as a real machine with its inverter
+energised does; ``none`` draws nothing while |T| <= ``zero_torque_band_nm``, as the thesis's efficiency map
+(P_elec = T omega / eta, ch 3.4) does. One rule, :func:`drawn_power_w`, used by every engine.
+
 Scaling: a machine of power P from the reference machine of power P_ref keeps the speed range and scales torque
 and losses by s = P / P_ref: T_max = s T_max,ref and P_loss(T, omega) = s P_loss,ref(T / s, omega), so its
 efficiency map is the reference map with the torque axis stretched (72 kW: 252 Nm from 280 Nm; 45 kW: 157.5 Nm).
@@ -32,7 +37,7 @@ from ..errors import UserError
 from ..paths import resolve_data_path
 from .base import ScalarModel, sym
 from .interp import bilinear
-from .ops import logic_or
+from .ops import logic_and, logic_or, where
 
 RPM = math.pi / 30.0
 
@@ -148,6 +153,24 @@ def inverter_on(omega_em_rad_s, t_em_nm):
     return logic_or(omega_em_rad_s > 0, t_em_nm != 0)
 
 
+def losses_drawn(em: dict, omega_em_rad_s, t_em_nm):
+    """Whether the EM's losses reach the DC bus: never with the inverter off (:func:`inverter_on`); with
+    ``zero_torque_loss: none`` also not while |T| <= ``zero_torque_band_nm`` (the efficiency map's reading)."""
+    on = inverter_on(omega_em_rad_s, t_em_nm)
+    if em["zero_torque_loss"] == "none":
+        band = em["zero_torque_band_nm"]
+        return logic_and(on, t_em_nm * t_em_nm > band * band)
+    return on
+
+
+def drawn_power_w(em: dict, t_em_nm, omega_em_rad_s, p_em_w, p_loss_w):
+    """(electric power, loss) the EM draws from the bus, given its loss model's answer ``p_em_w``, ``p_loss_w``:
+    the model's values where :func:`losses_drawn`, else the shaft power T omega alone with no loss (zero at zero
+    torque), so that every energy audit closes either way."""
+    drawn = losses_drawn(em, omega_em_rad_s, t_em_nm)
+    return where(drawn, p_em_w, t_em_nm * omega_em_rad_s), where(drawn, p_loss_w, 0.0 * p_loss_w)
+
+
 class ElectricMachine:
     """The electric-machine role: the loss model (:func:`em_model`), its envelope and the inverter rule."""
 
@@ -164,12 +187,12 @@ class ElectricMachine:
 
     def electric_power_scalar_w(self, t_em_nm: float, omega_em_rad_s: float) -> float:
         """Electric power drawn at one operating point (floats; generated scalar code)."""
-        if not inverter_on(omega_em_rad_s, t_em_nm):
-            return 0.0
+        if not losses_drawn(self.params, omega_em_rad_s, t_em_nm):
+            return t_em_nm * omega_em_rad_s
         return self.model.scalar(t_em_nm, omega_em_rad_s).p_em_w
 
     def electric_power_w(self, t_em_nm, omega_em_rad_s):
-        """(electric power, loss) drawn at the inverter terminals, zero while the inverter is off (numpy)."""
-        out = self.model(t_em_nm, omega_em_rad_s)
-        on = inverter_on(np.asarray(omega_em_rad_s), np.asarray(t_em_nm))
-        return np.where(on, out.p_em_w, 0.0), np.where(on, out.p_loss_w, 0.0)
+        """(electric power, loss) drawn at the inverter terminals by :func:`drawn_power_w` (numpy)."""
+        t, omega = np.asarray(t_em_nm, dtype=float), np.asarray(omega_em_rad_s, dtype=float)
+        out = self.model(t, omega)
+        return drawn_power_w(self.params, t, omega, np.asarray(out.p_em_w), np.asarray(out.p_loss_w))

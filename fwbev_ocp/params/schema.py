@@ -82,6 +82,10 @@ ELECTRIC_MACHINE = {
     "abs_torque_smoothing_nm": F("float", 0.01, 20, "width of the smooth |T| = sqrt(T^2+e^2)-e in the losses"),
     "map_motor_csv": F("str", doc="efficiency map CSV (loss_model 'map'): rows speed_rpm, columns torque_Nm, %"),
     "map_inverter_csv": F("str", doc="optional inverter efficiency map on the same grid ('' for none)"),
+    "zero_torque_loss": F("str", doc="'no_load': a spinning EM at zero torque draws its no-load loss; 'none': it "
+                          "draws nothing (the thesis's efficiency map P_elec = T omega / eta)",
+                          choices=("no_load", "none")),
+    "zero_torque_band_nm": F("float", 0, 50, "with zero_torque_loss 'none': torques up to this size draw no loss"),
 }
 
 BATTERY = {
@@ -101,6 +105,16 @@ BATTERY = {
     "r2_mohm": F("floats", 0, 100, "cell slow RC branch resistance (two-RC model)", same_length_as="soc_points"),
     "c2_f": F("floats", 1, 1e8, "cell slow RC branch capacitance (two-RC model)", same_length_as="soc_points"),
     "resistance_scale": F("float", 0.05, 20, "factor on every cell resistance (R0, R1, R2): ageing, temperature"),
+    # Butler-Volmer cell (battery model 'butler_volmer', fwbev_ocp/models/butler_volmer.py): the OCV table,
+    # capacity and current limits above plus these cell values
+    "bv_ohmic_mohm": F("float", 0.01, 100, "Butler-Volmer cell: ohmic series resistance R0"),
+    "bv_exchange_current_a": F("float", 0.01, 1e5, "Butler-Volmer cell: exchange current i0 (density x active area) "
+                               "of eta_ct = (2RT/F) asinh(i / 2 i0)"),
+    "bv_r1_mohm": F("float", 0, 100, "Butler-Volmer cell: fast RC branch resistance"),
+    "bv_tau1_s": F("float", 0.01, 1e4, "Butler-Volmer cell: fast RC branch time constant R1 C1"),
+    "bv_r2_mohm": F("float", 0, 100, "Butler-Volmer cell: slow RC branch resistance"),
+    "bv_tau2_s": F("float", 0.1, 1e5, "Butler-Volmer cell: slow RC branch time constant R2 C2"),
+    "bv_temperature_c": F("float", -40, 80, "Butler-Volmer cell: temperature T of the charge-transfer term"),
 }
 
 THERMAL = {

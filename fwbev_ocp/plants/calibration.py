@@ -45,12 +45,13 @@ def overrides(x, base) -> list[str]:
             f"battery.r0_charge_mohm={r0c}"]
 
 
-def evaluate(sets: list[str], cycles_dir=None, base: str = "bev") -> dict[str, dict[str, float]]:
-    """Table 20 rows of the backward model for the three cycles with the given overrides."""
-    bev = BEV(load(base, sets=sets))
+def evaluate(sets: list[str], cycles_dir=None, base: str = "bev", battery_model: str = "rint",
+             bev: BEV | None = None) -> dict[str, dict[str, float]]:
+    """Table 20 rows of the backward model for the three cycles with the given overrides (or a built ``bev``)."""
+    bev = bev or BEV(load(base, sets=sets))
     out = {}
     for name, ref in TABLE20.items():
-        trace = simulate_backward(bev, load_cycle(name, cycles_dir), 0.1, ref["soc_start"], "rint")
+        trace = simulate_backward(bev, load_cycle(name, cycles_dir), 0.1, ref["soc_start"], battery_model)
         out[name] = summary(trace)
     return out
 

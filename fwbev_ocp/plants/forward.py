@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from ..cycles import DriveCycle
-from ..models.electric_machine import inverter_on
+from ..models.electric_machine import drawn_power_w
 from ..models.vehicle import driveshaft_torque_nm, wheel_torque_nm
 from ..vehicles.bev import BEV, em_torque_for_power
 from .battery_run import StorageStepper
@@ -43,7 +43,7 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
     r, fd = bev.wheel_radius_m, bev.final_drive
     m_eq = bev.m_equivalent_kg
     road, brake_lim, em = bev.road_load.scalar, bev.front_brake_limit.scalar, bev.em.scalar
-    t_top = bev.machine.max_speed_rad_s
+    t_top, em_params = bev.machine.max_speed_rad_s, bev.machine.params
     battery = StorageStepper(bev.storage(battery_model), soc0)
     p_aux = bev.p_aux_w
     regen_v, regen_soc = bev.regen_min_speed_mps, bev.regen_max_soc
@@ -78,9 +78,8 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
                 f_friction = demand - f_regen
             else:
                 f_friction = demand
-        on = inverter_on(omega, t_em)
         e = em(t_em, omega) if t_em != 0.0 else em0
-        p_em, p_em_loss = (e.p_em_w, e.p_loss_w) if on else (0.0, 0.0)
+        p_em, p_em_loss = drawn_power_w(em_params, t_em, omega, e.p_em_w, e.p_loss_w)
         p_bat = p_em + p_aux
         out = battery.evaluate(p_bat, dt_s)
         if p_bat > out.p_max_w:

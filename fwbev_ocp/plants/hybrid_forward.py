@@ -32,7 +32,7 @@ import math
 from dataclasses import dataclass
 
 from ..models import clutch, cvt, flywheel, vehicle
-from ..models.electric_machine import inverter_on
+from ..models.electric_machine import drawn_power_w
 from ..powertrain.hybrid import ENGAGED, OPEN, SLIP, constants
 from ..powertrain.hybrid_dp import eta_at
 from ..vehicles.bev import em_torque_for_power
@@ -141,10 +141,8 @@ class HVForwardPlant:
         return t_em, p_em, p_em_loss, out, limited
 
     def _em_power(self, t_em: float, w_drs: float):
-        if not inverter_on(w_drs, t_em):
-            return 0.0, 0.0
         e = self._em(t_em, w_drs)
-        return e.p_em_w, e.p_loss_w
+        return drawn_power_w(self.hv.machine.params, t_em, w_drs, e.p_em_w, e.p_loss_w)
 
     # --------------------------------------------------------------- one step
     def step(self, act: Actuation, grade_pct: float, rec: dict, k: int) -> bool:

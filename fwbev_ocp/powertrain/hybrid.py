@@ -42,7 +42,7 @@ import numpy as np
 
 from ..cycles import DriveCycle
 from ..models import clutch, cvt, flywheel, vehicle
-from ..models.electric_machine import inverter_on
+from ..models.electric_machine import drawn_power_w
 from ..models.ops import fmax, fmin, logic_and, logic_or, where
 from ..vehicles.hv import HV
 
@@ -147,16 +147,15 @@ def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, e
 
 
 def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s) -> dict:
-    """The EM and the battery for an EM torque: electric power (eqs 127-128, inverter off at rest), terminal power
+    """The EM and the battery for an EM torque: electric power (eqs 127-128, the zero-torque rule drawn_power_w), terminal power
     with the auxiliaries, current of the storage model's planning form and the charge of the step (inf beyond the
     battery's limits or the EM's envelope and top speed)."""
     em = hv.em.eval(t_em, omega_drs)
-    on = inverter_on(omega_drs, t_em)
-    p_em = where(on, em.p_em_w, 0.0)
+    p_em, p_em_loss = drawn_power_w(hv.machine.params, t_em, omega_drs, em.p_em_w, em.p_loss_w)
     p_bat = p_em + hv.p_aux_w
     bat = storage.planning.eval(soc, p_bat)
     feasible = logic_and(bat.feasible > 0, em.feasible > 0)      # battery limits (eq 142), EM envelope (eq 141)
-    return {"p_em_w": p_em, "p_em_loss_w": where(on, em.p_loss_w, 0.0), "p_bat_w": p_bat, "i_bat_a": bat.i_bat_a,
+    return {"p_em_w": p_em, "p_em_loss_w": p_em_loss, "p_bat_w": p_bat, "i_bat_a": bat.i_bat_a,
             "p_bat_max_w": bat.p_max_w, "charge_as": where(feasible, bat.i_bat_a * dt_s, np.inf)}
 
 

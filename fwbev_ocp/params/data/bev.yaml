@@ -38,6 +38,8 @@ electric_machine:
   abs_torque_smoothing_nm: {value: 1.0, source: "assumption: smooths |T| at zero torque for the NLP; changes losses by under 5 W"}
   map_motor_csv: {value: "shared:components/leaf2012_motor_eff_motoring.csv", source: "datasheet leaf2012_motor_eff_motoring.csv (used when loss_model is map)"}
   map_inverter_csv: {value: "shared:components/leaf2012_inverter_eff_motoring.csv", source: "datasheet leaf2012_inverter_eff_motoring.csv (used when loss_model is map)"}
+  zero_torque_loss: {value: no_load, source: "assumption: a spinning permanent-magnet machine has iron and windage losses at zero torque (the Leaf 2012 maps, docs/battery_fidelity.md); the thesis's efficiency map (ch 3.4, P_elec = T omega / eta) draws nothing there: set none to follow it"}
+  zero_torque_band_nm: {value: 0.0, source: "assumption: only exactly zero torque counts as idle (the benchmark's idle steps); used only with zero_torque_loss none"}
 battery:
   n_series: {value: 98, source: "thesis 3.4 (98 cells in series, 362.6 V nominal)"}
   n_parallel: {value: 1, source: "thesis 3.4 (pack capacity 53 Ah = one cell)"}
@@ -55,6 +57,13 @@ battery:
   r2_mohm: {value: [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2], source: "assumption: small slow polarisation (see r1_mohm)"}
   resistance_scale: {value: 1.0, source: "assumption: 1 = the calibrated cell (for sensitivity studies of ageing and temperature)"}
   c2_f: {value: [1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000], source: "assumption: slow time constant R2 C2 = 300 s"}
+  bv_ohmic_mohm: {value: 0.9, source: "datasheet kokam_slpb120216216_family_datasheet.csv (AC_IR_mOhm 0.9 at 1 kHz, Kokam cell brochure 2019): the ohmic part of the impedance"}
+  bv_exchange_current_a: {value: 39.0, source: "literature Ecker et al., J. Electrochem. Soc. 162 (2015) A1836 (Kokam NMC/graphite pouch, PyBaMM set Ecker2015): exchange current densities 5.4 A/m2 graphite and 2.2 A/m2 NMC at half stoichiometry, 23 degC, times active areas 3 eps/R_p x L = 6.0 and 10.2 m2 per m2 of electrode, times 2.9 m2 of electrode for 53 Ah at its 18.2 Ah/m2: 95 A and 66 A, in series 39 A (RT/F i0 = 0.66 mOhm)"}
+  bv_r1_mohm: {value: 0.3, source: "assumption: as r1_mohm until fitted (python -m fwbev_ocp.plants.bv_fit)"}
+  bv_tau1_s: {value: 10.0, source: "assumption: as R1 C1 until fitted"}
+  bv_r2_mohm: {value: 0.2, source: "assumption: as r2_mohm until fitted"}
+  bv_tau2_s: {value: 300.0, source: "assumption: as R2 C2 until fitted"}
+  bv_temperature_c: {value: 25.0, source: "thesis 3.4 (cell model parameters at 25 degC, the working temperature of the pack)"}
 auxiliaries:
   housekeeping_power_w: {value: 300, source: "thesis 3.4 (vehicle housekeeping, no HVAC)"}
 regen:
