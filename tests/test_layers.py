@@ -12,7 +12,7 @@ REPO = Path(__file__).resolve().parent.parent
 #: (module prefix, layer): the longest matching prefix decides; the README's layout table shows the same order
 LAYERS = [
     ("fwbev_ocp.errors", 0), ("fwbev_ocp.paths", 0), ("fwbev_ocp.strict_yaml", 0), ("fwbev_ocp.io", 0),
-    ("fwbev_ocp.processes", 0), ("fwbev_ocp.cli", 0), ("fwbev_ocp.params", 0),
+    ("fwbev_ocp.processes", 0), ("fwbev_ocp.cli", 0), ("fwbev_ocp.params", 0), ("fwbev_ocp.ratios", 0),
     ("fwbev_ocp.models", 1), ("fwbev_ocp.cycles", 1), ("fwbev_ocp.transmission", 1), ("fwbev_ocp.roads", 1),
     ("fwbev_ocp.forecast", 1), ("fwbev_ocp.ageing", 1), ("fwbev_ocp.vehicles.metrics", 1),
     ("fwbev_ocp.vehicles.thesis_tables", 1), ("fwbev_ocp.vehicles.trace_figures", 1),
@@ -21,7 +21,7 @@ LAYERS = [
     ("fwbev_ocp.powertrain", 3),
     ("fwbev_ocp.plants", 4), ("fwbev_ocp.benchmark", 4), ("fwbev_ocp.control", 4), ("dp", 4),
     ("dp.kernels", 0),      # compiling and caching numba code (no model in it): a utility every layer may use
-    ("fwbev_ocp.plants.calibration", 5), ("fwbev_ocp.study", 5), ("fwbev_ocp.sweep", 5), ("fwbev_ocp", 5),
+    ("fwbev_ocp.plants.calibration", 5), ("fwbev_ocp.plants.bv_fit", 5), ("fwbev_ocp.study", 5), ("fwbev_ocp.sweep", 5), ("fwbev_ocp", 5),
     ("studies", 6), ("cycles", 0),
 ]
 
