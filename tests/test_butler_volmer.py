@@ -112,3 +112,22 @@ def test_runs_in_the_bev_plants_and_the_audits_close():
     assert back["p_bat_loss_w"].sum() > 0
     fwd = simulate_forward(bev, cyc, 0.01, 0.85, "butler_volmer")
     assert abs(energy_audit(fwd)["residual_rel"]) < 5e-3
+
+
+def test_fit_targets_peak_power_by_hand():
+    """The fit's peak-power target of the calibrated Rint cell: V_OC i - R_dc i^2 at 260 A and 90 % SOC."""
+    from fwbev_ocp.plants.bv_fit import peak_power_w, residual_rows
+
+    params = load("bev")
+    b = params["battery"]
+    r_dc = b["n_series"] * 1e-3 * (np.interp(0.9, b["soc_points"], b["r0_discharge_mohm"]) + 0.3 + 0.2)
+    v_oc = b["n_series"] * np.interp(0.9, b["soc_points"], b["ocv_v"])
+    bev = BEV(params)
+    assert peak_power_w(bev, 0.9, "rint") == pytest.approx(v_oc * 260 - r_dc * 260**2, rel=1e-12)
+    from fwbev_ocp.vehicles.thesis_tables import TABLE20
+
+    ours = {c: {k: 1.0 for k in ref if k != "soc_start"} for c, ref in TABLE20.items()}
+    rows = residual_rows({"table20": ours, "accel_0_100_s": 12.0, "peak_battery_power_kW": 70.0})
+    last = {r["quantity"]: r["residual"] for r in rows[-2:]}
+    assert last == pytest.approx({"accel_0_100_s": 100 * (12.0 / 10.99 - 1),
+                                  "peak_battery_power_kW": 100 * (70.0 / 77.0 - 1)})

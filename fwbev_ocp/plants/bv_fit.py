@@ -25,11 +25,12 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..cli import ArgumentParser, run
+from ..models.butler_volmer import FARADAY_C_MOL, GAS_CONSTANT_J_MOLK
 from ..params import load
 from ..vehicles.bev import BEV
 from ..vehicles.thesis_tables import TABLE20
 from .battery_run import StorageStepper
-from .calibration import evaluate, residual_table
+from .calibration import evaluate, print_fit, residual_table
 from .forward import acceleration_time_s
 
 MODEL = "butler_volmer"
@@ -120,12 +121,12 @@ def fit(bounds: str = "wide", base: str = "bev", cycles_dir=None) -> dict:
     values = to_values(sol.x)
     result = targets(build(sol.x), MODEL, cycles_dir)
     k_ohm = params["battery"]["n_series"] / params["battery"]["n_parallel"] * 1e-3
+    t_k = params["battery"]["bv_temperature_c"] + 273.15
     return {"bounds": bounds, "box": {k: list(v) for k, v in box.items()}, "values": values,
             "at_bound": [k for k in KEYS if np.isclose(values[k], box[k][0], rtol=1e-3)
                          or np.isclose(values[k], box[k][1], rtol=1e-3)],
-            "charge_transfer_resistance_at_rest_mohm": 1e3 * 8.314462618 * (params["battery"]["bv_temperature_c"]
-                                                                            + 273.15) / (96485.33212
-                                                                                         * values["bv_exchange_current_a"]),
+            "charge_transfer_resistance_at_rest_mohm": 1e3 * GAS_CONSTANT_J_MOLK * t_k / (
+                FARADAY_C_MOL * values["bv_exchange_current_a"]),
             "pack_ohmic_ohm": k_ohm * values["bv_ohmic_mohm"],
             "sets": overrides(values), "residuals": residual_rows(result),
             "rms_fit_residual_pct": float(100 * np.sqrt(np.mean(sol.fun**2))), "evaluations": int(sol.nfev)}
@@ -142,14 +143,8 @@ def main() -> None:
     if args.json:
         print(json.dumps(out, indent=2))
         return
-    for k, v in out["values"].items():
-        print(f"{k} = {v:.6g}" + ("  (at its bound)" if k in out["at_bound"] else ""))
     print(f"charge-transfer resistance at rest RT/(F i0) = {out['charge_transfer_resistance_at_rest_mohm']:.3g} mOhm")
-    for s in out["sets"]:
-        print("  --set " + s)
-    for r in out["residuals"]:
-        print(f"{r['cycle']:14s} {r['quantity']:28s} thesis {r['thesis']:9.2f} model {r['model_value']:9.2f} "
-              f"residual {r['residual']:+6.2f} {r['residual_unit']}")
+    print_fit(out["values"], out["sets"], out["residuals"], out["at_bound"])
 
 
 if __name__ == "__main__":

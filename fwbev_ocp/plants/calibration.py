@@ -97,11 +97,16 @@ def main() -> None:
     if args.json:
         print(json.dumps(out, indent=2))
         return
-    for k, v in out["x"].items():
-        print(f"{k} = {v:.6g}")
-    for s in out["sets"]:
+    print_fit(out["x"], out["sets"], out["residuals"])
+
+
+def print_fit(values: dict[str, float], sets: list[str], residuals: list[dict], at_bound=()) -> None:
+    """Print fitted values (marking those at a bound), the ``--set`` lines and the residual table."""
+    for k, v in values.items():
+        print(f"{k} = {v:.6g}" + ("  (at its bound)" if k in at_bound else ""))
+    for s in sets:
         print("  --set " + s)
-    for r in out["residuals"]:
+    for r in residuals:
         print(f"{r['cycle']:14s} {r['quantity']:28s} thesis {r['thesis']:9.2f} model {r['model_value']:9.2f} "
               f"residual {r['residual']:+6.2f} {r['residual_unit']}")
 
