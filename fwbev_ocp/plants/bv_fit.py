@@ -20,11 +20,13 @@ two added targets) and the ``--set`` lines. One evaluation is three backward run
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from ..cli import ArgumentParser, run
+from ..errors import UserError
 from ..models.butler_volmer import FARADAY_C_MOL, GAS_CONSTANT_J_MOLK
 from ..params import load
 from ..vehicles.bev import BEV
@@ -97,27 +99,32 @@ def residual_rows(t: dict) -> list[dict]:
     return rows
 
 
-def fit(bounds: str = "wide", base: str = "bev", cycles_dir=None) -> dict:
-    """Least-squares fit of the cell within ``BOUNDS[bounds]``; returns values, residual table and ``--set`` lines."""
-    from ..errors import UserError
-
+def fit(bounds: str = "wide", base: str = "bev", cycles_dir=None, max_iterations: int = 60, start=None,
+        log=None) -> dict:
+    """Least-squares fit of the cell within ``BOUNDS[bounds]`` from the set's values (or ``start``, a dict of some
+    of :data:`KEYS`), at most ``max_iterations`` iterations; ``log(text)`` sees each evaluation. Returns values,
+    residual table and ``--set`` lines."""
     if bounds not in BOUNDS:
         raise UserError(f"--bounds {bounds!r}: one of {', '.join(BOUNDS)}")
     params = load(base)
     box = BOUNDS[bounds]
     lo = to_vector({k: max(box[k][0], 1e-9) for k in KEYS})
     hi = to_vector({k: box[k][1] for k in KEYS})
-    start = {k: float(np.clip(params["battery"][k], box[k][0], box[k][1])) for k in KEYS}
+    start = {k: float(np.clip({**params["battery"], **(start or {})}[k], box[k][0], box[k][1])) for k in KEYS}
     x0 = np.clip(to_vector(start), lo, hi)
 
     def build(x) -> BEV:
         return BEV(params.override(overrides(to_values(x))))
 
     def residuals(x):
-        return residuals_of(targets(build(x), MODEL, cycles_dir))
+        r = residuals_of(targets(build(x), MODEL, cycles_dir))
+        if log:
+            log(" ".join(f"{k}={v:.4g}" for k, v in to_values(x).items()) + " | residuals % "
+                + " ".join(f"{100 * v:+.2f}" for v in r))
+        return r
 
     sol = least_squares(residuals, x0, bounds=(lo, hi), diff_step=1e-3, x_scale=[0.5, 0.5, 0.5, 0.3, 0.5, 0.3],
-                        max_nfev=60)
+                        max_nfev=max_iterations)
     values = to_values(sol.x)
     result = targets(build(sol.x), MODEL, cycles_dir)
     k_ohm = params["battery"]["n_series"] / params["battery"]["n_parallel"] * 1e-3
@@ -137,9 +144,19 @@ def main() -> None:
     ap.add_argument("--bounds", choices=tuple(BOUNDS), default="wide", help="parameter box (default wide)")
     ap.add_argument("--params", default="bev", help="parameter set to start from (default bev)")
     ap.add_argument("--cycles-dir", default=None)
+    ap.add_argument("--max-iterations", type=int, default=60, help="least-squares iterations (default 60)")
+    ap.add_argument("--start", nargs="*", default=[], metavar="KEY=VALUE", help="start values of some bv_ keys")
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
+    ap.add_argument("-v", "--verbose", action="store_true", help="print every evaluation to stderr")
     args = ap.parse_args()
-    out = fit(args.bounds, args.params, args.cycles_dir)
+    start = {}
+    for item in args.start:
+        key, _, value = item.partition("=")
+        if key not in KEYS:
+            raise UserError(f"--start {item!r}: the key is one of {', '.join(KEYS)}")
+        start[key] = float(value)
+    out = fit(args.bounds, args.params, args.cycles_dir, args.max_iterations, start,
+              (lambda text: print(text, file=sys.stderr, flush=True)) if args.verbose else None)
     if args.json:
         print(json.dumps(out, indent=2))
         return
