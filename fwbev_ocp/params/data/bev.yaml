@@ -57,12 +57,12 @@ battery:
   r2_mohm: {value: [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2], source: "assumption: small slow polarisation (see r1_mohm)"}
   resistance_scale: {value: 1.0, source: "assumption: 1 = the calibrated cell (for sensitivity studies of ageing and temperature)"}
   c2_f: {value: [1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000, 1500000], source: "assumption: slow time constant R2 C2 = 300 s"}
-  bv_ohmic_mohm: {value: 0.9, source: "datasheet kokam_slpb120216216_family_datasheet.csv (AC_IR_mOhm 0.9 at 1 kHz, Kokam cell brochure 2019): the ohmic part of the impedance"}
-  bv_exchange_current_a: {value: 39.0, source: "literature Ecker et al., J. Electrochem. Soc. 162 (2015) A1836 (Kokam NMC/graphite pouch, PyBaMM set Ecker2015): exchange current densities 5.4 A/m2 graphite and 2.2 A/m2 NMC at half stoichiometry, 23 degC, times active areas 3 eps/R_p x L = 6.0 and 10.2 m2 per m2 of electrode, times 2.9 m2 of electrode for 53 Ah at its 18.2 Ah/m2: 95 A and 66 A, in series 39 A (RT/F i0 = 0.66 mOhm)"}
-  bv_r1_mohm: {value: 0.3, source: "assumption: as r1_mohm until fitted (python -m fwbev_ocp.plants.bv_fit)"}
-  bv_tau1_s: {value: 10.0, source: "assumption: as R1 C1 until fitted"}
-  bv_r2_mohm: {value: 0.2, source: "assumption: as r2_mohm until fitted"}
-  bv_tau2_s: {value: 300.0, source: "assumption: as R2 C2 until fitted"}
+  bv_ohmic_mohm: {value: 1.5, source: "fit: python -m fwbev_ocp.plants.bv_fit --bounds literature (at its upper bound 1.5 mOhm; the datasheet kokam_slpb120216216_family_datasheet.csv gives 0.9 mOhm AC impedance at 1 kHz, Kokam cell brochure 2019)"}
+  bv_exchange_current_a: {value: 10.0, source: "fit: python -m fwbev_ocp.plants.bv_fit --bounds literature (at its lower bound 10 A; literature Ecker et al., J. Electrochem. Soc. 162 (2015) A1836, Kokam NMC/graphite pouch, PyBaMM set Ecker2015: 5.4 A/m2 graphite and 2.2 A/m2 NMC at half stoichiometry, 23 degC, times active areas 3 eps/R_p x L = 6.0 and 10.2 m2 per m2 of electrode, times 2.9 m2 of electrode for 53 Ah at its 18.2 Ah/m2 give 95 A and 66 A, in series 39 A)"}
+  bv_r1_mohm: {value: 2.0, source: "fit: python -m fwbev_ocp.plants.bv_fit --bounds literature (at its upper bound 2 mOhm, assumption: polarisation a few times the ohmic resistance)"}
+  bv_tau1_s: {value: 1.035, source: "fit: python -m fwbev_ocp.plants.bv_fit --bounds literature"}
+  bv_r2_mohm: {value: 1.995, source: "fit: python -m fwbev_ocp.plants.bv_fit --bounds literature (upper bound 2 mOhm)"}
+  bv_tau2_s: {value: 62.9, source: "fit: python -m fwbev_ocp.plants.bv_fit --bounds literature"}
   bv_temperature_c: {value: 25.0, source: "thesis 3.4 (cell model parameters at 25 degC, the working temperature of the pack)"}
 auxiliaries:
   housekeeping_power_w: {value: 300, source: "thesis 3.4 (vehicle housekeeping, no HVAC)"}
