@@ -45,12 +45,13 @@ def overrides(x, base) -> list[str]:
             f"battery.r0_charge_mohm={r0c}"]
 
 
-def evaluate(sets: list[str], cycles_dir=None, base: str = "bev") -> dict[str, dict[str, float]]:
-    """Table 20 rows of the backward model for the three cycles with the given overrides."""
-    bev = BEV(load(base, sets=sets))
+def evaluate(sets: list[str], cycles_dir=None, base: str = "bev", battery_model: str = "rint",
+             bev: BEV | None = None) -> dict[str, dict[str, float]]:
+    """Table 20 rows of the backward model for the three cycles with the given overrides (or a built ``bev``)."""
+    bev = bev or BEV(load(base, sets=sets))
     out = {}
     for name, ref in TABLE20.items():
-        trace = simulate_backward(bev, load_cycle(name, cycles_dir), 0.1, ref["soc_start"], "rint")
+        trace = simulate_backward(bev, load_cycle(name, cycles_dir), 0.1, ref["soc_start"], battery_model)
         out[name] = summary(trace)
     return out
 
@@ -96,11 +97,16 @@ def main() -> None:
     if args.json:
         print(json.dumps(out, indent=2))
         return
-    for k, v in out["x"].items():
-        print(f"{k} = {v:.6g}")
-    for s in out["sets"]:
+    print_fit(out["x"], out["sets"], out["residuals"])
+
+
+def print_fit(values: dict[str, float], sets: list[str], residuals: list[dict], at_bound=()) -> None:
+    """Print fitted values (marking those at a bound), the ``--set`` lines and the residual table."""
+    for k, v in values.items():
+        print(f"{k} = {v:.6g}" + ("  (at its bound)" if k in at_bound else ""))
+    for s in sets:
         print("  --set " + s)
-    for r in out["residuals"]:
+    for r in residuals:
         print(f"{r['cycle']:14s} {r['quantity']:28s} thesis {r['thesis']:9.2f} model {r['model_value']:9.2f} "
               f"residual {r['residual']:+6.2f} {r['residual_unit']}")
 
