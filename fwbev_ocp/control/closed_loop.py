@@ -11,7 +11,11 @@ below its minimum speed, it then cannot engage until the vehicle is fast enough)
 sequence are replayed by :func:`~fwbev_ocp.plants.hybrid_replay.replay`, so every figure of the summary comes from
 the same code as the benchmark's.
 
-End values, previews and fallbacks: :class:`.replan.Replanner` (shared with the forward simulation).
+End values, previews and fallbacks: :class:`.replan.Replanner` (shared with the forward simulation). The preview
+source (:mod:`.sources`) and the re-planning triggers are the settings' ``source`` and ``triggers``; the rule
+without preview (:class:`.rule.RuleController`) is passed in the planner's place. A command that the step model
+cannot follow from the measured state (a plan that no longer fits it) is replaced by the architecture's safe
+command for that step, counted in ``n_unfit_steps``.
 """
 
 from __future__ import annotations
@@ -27,13 +31,14 @@ from ..plants.battery_run import StorageStepper
 from ..powertrain import hybrid_problem
 from ..vehicles.metrics import BATTERY_STRESS_KEYS, battery_stress
 from .forms import form_for
-from .replan import Replanner
+from .replan import Replanner, Triggers
+from .rule import RuleController
 
 
 #: summary keys of a closed-loop run: the benchmark's, battery stress, and the controller's own
 LOOP_KEYS = SUMMARY_KEYS + BATTERY_STRESS_KEYS + (
     "delta_fw_soe_pct", "compute_time_s", "max_plan_time_s", "setup_time_s", "n_plans", "n_fallbacks",
-    "n_microtrips", "audit_residual_rel")
+    "n_replans", "n_unfit_steps", "n_microtrips", "audit_residual_rel")
 
 
 @dataclass
@@ -42,6 +47,22 @@ class LoopSettings:
     value_above: float = 1.0
     value_below: float = 1.5
     plant: hybrid_problem.Settings = field(default_factory=hybrid_problem.Settings)
+    source: object = None               # a preview source of .sources (None: the exact cycle)
+    triggers: Triggers = field(default_factory=Triggers)
+
+
+def controller(vehicle, cycle: DriveCycle, planner, soe0: float, soc0: float, settings) -> Replanner:
+    """The re-planner of ``planner`` on the settings' preview, or the rule itself (a :class:`RuleController`)."""
+    if isinstance(planner, RuleController):
+        return planner
+    return Replanner(vehicle, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below,
+                     soc0, settings.source, settings.triggers)
+
+
+def last_second_accel(v_mps, k: int, dt_s: float) -> float:
+    """The measured acceleration over the last second before step k (0 in the first second)."""
+    j = int(round(1.0 / dt_s))
+    return float(v_mps[k] - v_mps[k - j]) if k >= j else 0.0
 
 
 @dataclass
@@ -64,22 +85,29 @@ def run(vehicle, cycle: DriveCycle, planner, soe0: float, soc0: float,
     n = cycle.steps(plant.dt_s)["v_mps"].size
     soc_plan = form.planning_soc(cycle, plant.dt_s, soc0)
     problem = arch.build(vehicle, cycle, soc_plan, plant)
-    replanner = Replanner(vehicle, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below,
-                          soc0)
+    replanner = controller(vehicle, cycle, planner, soe0, soc0, settings)
     soe = np.empty(n + 1)
     u_seq = np.empty(n, dtype=np.int64)
     soe[0] = soe0
     battery = StorageStepper(vehicle.storage(plant.battery), soc0)
     plan = None
     w_drs = getattr(problem.stages, "w_drs", problem.stages.v)
+    v = problem.stages.v
+    unfit = 0
     for k in range(n):
         t_s = k * plant.dt_s
-        if replanner.due(t_s):
-            plan = replanner.replan(float(soe[k]), battery.soc)
+        trigger = replanner.due(t_s, float(v[k]))
+        if trigger:
+            plan = replanner.replan(float(soe[k]), battery.soc, t_s, float(v[k]),
+                                    last_second_accel(v, k, plant.dt_s), trigger)
         if not problem.follows_soc(k, battery.soc):        # the battery decides regeneration at its SOC
             soc_plan[k:] += battery.soc - soc_plan[k]
             problem = arch.build(vehicle, cycle, soc_plan, plant)
-        u, out = problem.control_for(k, float(soe[k]), plan.command(t_s, float(soe[k]), float(w_drs[k])))
+        u, out = problem.control_for(k, float(soe[k]), plan.command(t_s, float(soe[k]), float(w_drs[k]),
+                                                                    demand=form.demand(problem, k), v_mps=float(v[k])))
+        if u < 0:                                          # the plan does not fit the measured state: safe command
+            u, out = problem.control_for(k, float(soe[k]), form.safe_command)
+            unfit += 1
         if u < 0:
             raise UserError(f"{cycle.name}: at t = {t_s:.1f} s the {vehicle.architecture} vehicle cannot follow the "
                             f"cycle under the {planner.name} planner (buffer at {100 * soe[k]:.1f} % SOE cannot "
@@ -90,10 +118,11 @@ def run(vehicle, cycle: DriveCycle, planner, soe0: float, soc0: float,
     audit = arch.audit(trace)
     summary = loop_summary(vehicle, cycle, trace, soc0, soe0, replanner)
     summary["audit_residual_rel"] = audit["residual_rel"]
+    summary["n_unfit_steps"] = unfit
     return LoopResult(summary, trace, audit, replanner.records)
 
 
-def loop_summary(vehicle, cycle: DriveCycle, trace: dict, soc0: float, soe0: float, replanner: Replanner) -> dict:
+def loop_summary(vehicle, cycle: DriveCycle, trace: dict, soc0: float, soe0: float, replanner) -> dict:
     """The benchmark's summary keys, battery stress, the SOE change and the planner's statistics."""
     summary = ARCHITECTURES[vehicle.architecture].summary(trace, soc0, soe0)
     summary.update(battery_stress(trace, vehicle.pack.capacity_ah))

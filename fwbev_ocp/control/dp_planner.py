@@ -37,8 +37,9 @@ class DPPlanner:
         self.grid = UniformGrid(0.0, 1.0, n)
         self._compiled = False
 
-    def prepare(self, previews) -> None:
-        """Compile the DP kernels (once per process) with a solve of the shortest window."""
+    def prepare(self, previews, shorter: bool = False) -> None:
+        """Compile the DP kernels (once per process) with a solve of the shortest window (``shorter``: nothing more
+        to prepare for re-plans inside a window)."""
         if not self._compiled and previews:
             pv = min(previews, key=lambda p: p.n)
             try:

@@ -127,6 +127,27 @@ class HybridForm:
         absorb = np.where(demand > 0, np.clip(u[:, 2] / np.maximum(demand, 1e-9), 0.0, 1.0), 1.0)
         return TrajectoryPlan(start_s, dt_s, plan_time_s, u[:, 0].copy(), absorb, soe, self.e_cap_j, tau_s)
 
+    def demand(self, problem, k: int) -> float:
+        """What step k of the closed loop's plant asks for: the driveshaft torque [Nm]."""
+        return float(problem.stages.t_drs[k])
+
+    def rule_command(self, soe: float, target: float, t_dem_nm: float, omega_drs_rad_s: float, tau_s: float,
+                     charge: float) -> Command:
+        """The rule without preview (:mod:`.rule`) as a command: braking, the flywheel absorbs all it can; driving,
+        the CVT delivers (SOE - target) E_cap / tau_s (at most the demand; ``charge`` times that rate taken from
+        the EM below the target)."""
+        if t_dem_nm < 0.0:
+            return Command(EM_ALL, 1.0)
+        if omega_drs_rad_s <= 1.0:
+            return Command(EM_ALL, 1.0)
+        rate = (soe - target) * self.e_cap_j / tau_s
+        if rate < 0.0:
+            rate *= charge
+        if rate == 0.0:
+            return Command(EM_ALL, 1.0)
+        t_cvt = min(rate / omega_drs_rad_s, t_dem_nm)
+        return Command(max(t_dem_nm - t_cvt, 0.0), 1.0)
+
     def battery_power_w(self, problem, k: int, out) -> float:
         """The battery's terminal power in step k of the closed loop after the step model's answer ``out``."""
         hv = self.vehicle
@@ -214,6 +235,20 @@ class UltracapForm:
 
     def scale(self) -> float:
         return P_SCALE
+
+    def demand(self, problem, k: int) -> float:
+        """What step k of the closed loop's plant asks for: the bus power [W]."""
+        return float(problem.data["p_bus_w"][k])
+
+    def rule_command(self, soe: float, target: float, p_bus_w: float, omega_drs_rad_s: float, tau_s: float,
+                     charge: float) -> float:
+        """The rule without preview (:mod:`.rule`) as the buffer's bus power: braking, all of the bus power;
+        driving, (SOE - target) E_cap / tau_s (at most the demand; ``charge`` times that rate from the battery
+        below the target)."""
+        if p_bus_w < 0.0:
+            return p_bus_w
+        rate = (soe - target) * self.e_cap_j / tau_s
+        return min(rate, p_bus_w) if rate >= 0.0 else charge * rate
 
     def battery_power_w(self, problem, k: int, out) -> float:
         """The battery's terminal power in step k of the closed loop after the step model's answer ``out``."""

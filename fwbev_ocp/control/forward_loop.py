@@ -21,8 +21,8 @@ from ..plants.hybrid_forward import RECORD_KEYS, HVForwardPlant
 from ..plants.hybrid_replay import hv_audit
 from ..powertrain.hybrid import ENGAGED
 from ..vehicles.hv import HV
-from .closed_loop import LOOP_KEYS, LoopResult, LoopSettings, loop_summary
-from .replan import Replanner
+from .closed_loop import LOOP_KEYS, LoopResult, LoopSettings, controller, loop_summary
+from .replan import Triggers
 from .torque_split import TorqueSplit
 
 
@@ -38,6 +38,8 @@ class ForwardSettings:
     dt_s: float = 0.01
     sync_tolerance: float = 0.005
     battery_model: str = "two_rc"
+    source: object = None               # a preview source of .sources (None: the exact cycle)
+    triggers: Triggers = Triggers()
 
 
 def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
@@ -45,8 +47,7 @@ def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
     """Drive ``cycle`` in the forward model; the summary has the backward loop's keys plus driver tracking."""
     dt = settings.dt_s
     n = int(round(cycle.duration_s / dt))
-    replanner = Replanner(hv, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below,
-                          soc0)
+    replanner = controller(hv, cycle, planner, soe0, soc0, settings)
     plant = HVForwardPlant(hv, soe0, soc0, dt, settings.sync_tolerance, settings.battery_model,
                            v0_mps=float(cycle.speed_mps[0]))
     split = TorqueSplit(hv)
@@ -54,13 +55,16 @@ def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
     reference = CycleReference(cycle)
     road = hv.road_load.scalar
     rec = {key: np.zeros(n) for key in RECORD_KEYS}
+    per_s = int(round(1.0 / dt))
     plan = None
     for k in range(n):
         t = k * dt
         v_ref, slope, grade = reference.at(t)
         m = plant.measure(t)
-        if replanner.due(t):
-            plan = replanner.replan(m.soe, m.soc)
+        trigger = replanner.due(t, m.v_mps)
+        if trigger:
+            a_mps2 = m.v_mps - rec["v_mps"][k - per_s] if k >= per_s else 0.0
+            plan = replanner.replan(m.soe, m.soc, t, m.v_mps, a_mps2, trigger)
         error = v_ref - m.v_mps
         f_cmd = driver.command_n(road(v_ref, slope, grade).f_whl_n, error)
         saturated = plant.step(split.actuate(f_cmd, m, plan), grade, rec, k)
@@ -72,6 +76,7 @@ def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
     summary.update(tracking_error(trace))
     summary["audit_residual_rel"] = audit["residual_rel"]
     summary["n_steps_power_limited"] = int(np.sum(trace["power_limited"]))
+    summary["n_unfit_steps"] = split.n_overridden
     return LoopResult(summary, trace, audit, replanner.records)
 
 

@@ -99,9 +99,13 @@ class NLPPlanner:
         self.seeder = DPPlanner(vehicle, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct)) \
             if settings.seed == "dp" else None
 
-    def prepare(self, previews) -> None:
-        """Build the solvers the run's windows need (the setup, before the run starts)."""
-        for m in sorted({pv.n for pv in previews}):
+    def prepare(self, previews, shorter: bool = False) -> None:
+        """Build the solvers the run's windows need (the setup, before the run starts); ``shorter``: also those of
+        every shorter padded size (re-plans inside a window solve its rest; exact sizes are built when first used)."""
+        sizes = {pv.n for pv in previews}
+        if shorter and sizes and not self.exact_sizes:
+            sizes |= {1 << b for b in range(5, (max(sizes) - 1).bit_length())}
+        for m in sorted(sizes):
             self.problem(m)
         if self.seeder is not None:
             self.seeder.prepare(previews)

@@ -1,6 +1,8 @@
 """Plans: a planner's answer for one window, turned into commands at any instant (thesis 6.3).
 
-A command is ``(t_em_nm, absorb)``: the EM torque while motoring (``inf``: the EM supplies all it can, the
+A command is asked for with the time, the measured SOE and driveshaft speed and, by name, the current demand
+(the hybrid's driveshaft torque, the buffer vehicle's bus power) and speed, which only the rule without preview
+(:mod:`.rule`) reads. A command is ``(t_em_nm, absorb)``: the EM torque while motoring (``inf``: the EM supplies all it can, the
 flywheel only what the EM cannot) and the share of the braking demand the flywheel absorbs (the rest goes to the
 friction brakes). The plant (:mod:`.closed_loop`) rounds the command to the benchmark's control set and, where
 the exact model rejects it, takes the nearest feasible control.
@@ -65,7 +67,8 @@ class Plan:
     def step_index(self, t_s: float) -> int:
         return min(max(int(math.floor((t_s - self.start_s) / self.dt_s + 1e-9)), 0), self.n - 1)
 
-    def command(self, t_s: float, soe: float, omega_drs_rad_s: float) -> tuple[float, float]:  # pragma: no cover
+    def command(self, t_s: float, soe: float, omega_drs_rad_s: float, demand: float | None = None,
+                v_mps: float | None = None) -> tuple[float, float]:  # pragma: no cover
         raise NotImplementedError
 
 
@@ -79,7 +82,7 @@ class FallbackPlan(Plan):
         super().__init__(start_s, dt_s, n, plan_time_s)
         self.safe_command = safe_command
 
-    def command(self, t_s, soe, omega_drs_rad_s):
+    def command(self, t_s, soe, omega_drs_rad_s, demand=None, v_mps=None):
         return self.safe_command
 
 
@@ -97,7 +100,7 @@ class TrajectoryPlan(Plan):
         x = (t_s - self.start_s) / self.dt_s
         return float(np.interp(x, np.arange(self.soe.size), self.soe))
 
-    def command(self, t_s, soe, omega_drs_rad_s):
+    def command(self, t_s, soe, omega_drs_rad_s, demand=None, v_mps=None):
         j = self.step_index(t_s)
         t_em = self.t_em_nm[j]
         if math.isfinite(t_em) and omega_drs_rad_s > 1.0:
@@ -115,7 +118,7 @@ class BufferPlan(TrajectoryPlan):
         Plan.__init__(self, start_s, dt_s, p_uc_bus_w.size, plan_time_s)
         self.p_uc_bus_w, self.soe, self.e_cap_j, self.tau_s = p_uc_bus_w, soe, e_cap_j, tau_s
 
-    def command(self, t_s, soe, omega_drs_rad_s):
+    def command(self, t_s, soe, omega_drs_rad_s, demand=None, v_mps=None):
         j = self.step_index(t_s)
         return float(self.p_uc_bus_w[j] + (soe - self.planned_soe(t_s)) * self.e_cap_j / self.tau_s)
 
@@ -142,6 +145,6 @@ class PolicyPlan(Plan):
         ok = np.flatnonzero(row >= 0)
         return int(row[ok[np.argmin(np.abs(ok - i))]]) if ok.size else -1
 
-    def command(self, t_s, soe, omega_drs_rad_s):
+    def command(self, t_s, soe, omega_drs_rad_s, demand=None, v_mps=None):
         j = self.step_index(t_s)
         return self.problem.command_of(j, self.control(j, soe))

@@ -51,12 +51,15 @@ class Preview:
         return int(self.stages.v.size)
 
 
-def preview(vehicle, cycle: DriveCycle, window: Window, dt_s: float = 1.0, soc=0.9) -> Preview:
+def preview(vehicle, cycle: DriveCycle, window: Window, dt_s: float = 1.0, soc=0.9, source=None,
+            v_mps: float = 0.0, a_mps2: float = 0.0) -> Preview:
     """The window of ``cycle`` as the planner sees it. ``soc``: the planning SOC of the whole cycle, one value or
-    one per step of ``dt_s`` (the buffer vehicle's regenerative braking rule depends on it)."""
+    one per step of ``dt_s`` (the buffer vehicle's regenerative braking rule depends on it). ``source``: a preview
+    source of :mod:`.sources` (default: the cycle itself), told the measured speed and acceleration."""
     from .forms import form_for
 
-    part = cycle.slice(window.start_s, window.end_s)
+    part = cycle.slice(window.start_s, window.end_s) if source is None else \
+        source.window(cycle, window.start_s, window.end_s, dt_s, v_mps, a_mps2)
     m = part.steps(dt_s)["v_mps"].size
     soc = np.atleast_1d(np.asarray(soc, dtype=float))
     i = min(int(round(window.start_s / dt_s)), soc.size - 1)

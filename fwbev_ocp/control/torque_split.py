@@ -32,6 +32,7 @@ class TorqueSplit:
         self.wheel_radius_m, self.final_drive = hv.wheel_radius_m, hv.final_drive
         self.clutch_max_nm = hv.clutch_a_max_nm
         self.r_min = hv.cvt.limits["r_min"]
+        self.n_overridden = 0           # steps whose command the flywheel's SOE could not follow (EM alone instead)
 
     def demand_nm(self, f_cmd_n: float) -> float:
         """Driveshaft torque for a wheel-force command (eqs 135-136)."""
@@ -41,7 +42,7 @@ class TorqueSplit:
         t_dem = self.demand_nm(f_cmd_n)
         if m.v_mps <= 0.0 and t_dem <= 0.0:
             return Actuation(0.0, 0.0, OPEN, 0.0, t_dem)
-        t_em_cmd, absorb = plan.command(m.t_s, m.soe, m.omega_drs_rad_s)
+        t_em_cmd, absorb = plan.command(m.t_s, m.soe, m.omega_drs_rad_s, demand=t_dem, v_mps=m.v_mps)
         cap = self.clutch_max_nm
         if t_dem >= 0.0:
             t_em_all = min(t_dem, m.t_max_nm)
@@ -49,6 +50,7 @@ class TorqueSplit:
                 t_em = t_em_all if t_em_cmd == EM_ALL else min(max(t_em_cmd, 0.0), m.t_max_nm)
                 t_cvt = t_dem - t_em
                 if (t_cvt > 0 and m.soe <= 0.0) or (t_cvt < 0 and m.soe >= 1.0):
+                    self.n_overridden += 1
                     t_em = t_em_all
                     t_cvt = t_dem - t_em if m.soe > 0.0 else 0.0
                 t_cvt = min(max(t_cvt, -cap), cap)

@@ -1,0 +1,64 @@
+"""Preview sources (issue 21): what the planner is told about a window of the cycle ahead.
+
+A source turns a window ``[start_s, end_s]`` of the cycle being driven into the speed trace the planner plans on
+(a :class:`~fwbev_ocp.cycles.DriveCycle` from time 0 at the planner's step), from what the car knows at
+``start_s`` (its measured speed and acceleration):
+
+- :class:`ExactSource` (``exact``): the cycle itself (the thesis's assumption, 6.3);
+- :class:`RouteSource` (``route``): the navigation's profile of the window
+  (:func:`fwbev_ocp.forecast.route.route_window`: the distance to the stop, the mean moving speed, the stops and
+  the window's duration, with the typical launch and braking rates measured on the CMAP trips);
+- :class:`LearnedSource` (``learned``): the expected profile of a Markov chain of speed and acceleration fitted
+  on other trips (:func:`fwbev_ocp.forecast.markov.expected_window`), from the measured speed and acceleration,
+  stopping at the route's distance to the stop when the window ends at a stop.
+
+The ``none`` baseline has no preview: :mod:`.rule`.
+"""
+
+from __future__ import annotations
+
+from ..cycles import DriveCycle
+from ..forecast import markov, route
+
+#: the preview sources of the predictive controller, and the rule without preview
+SOURCES = ("exact", "route", "learned", "none")
+
+
+class ExactSource:
+    """The cycle's own trace (the thesis's perfect preview)."""
+
+    name = "exact"
+    replans = False             # nothing to depart from: the plan sees what happens
+
+    def window(self, cycle: DriveCycle, start_s: float, end_s: float, dt_s: float, v_mps: float = 0.0,
+               a_mps2: float = 0.0) -> DriveCycle:
+        return cycle.slice(start_s, end_s)
+
+
+class RouteSource:
+    """The navigation's view of the window (:func:`fwbev_ocp.forecast.route.route_window`)."""
+
+    name = "route"
+    replans = True
+
+    def __init__(self, rates: route.Rates = route.TYPICAL):
+        self.rates = rates
+
+    def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
+        return route.route_window(cycle, start_s, end_s, self.rates, dt_s).cycle
+
+
+class LearnedSource:
+    """The chain's expected profile from the measured state (:func:`fwbev_ocp.forecast.markov.expected_window`);
+    ``chain`` must not have been fitted on the trip being driven (:func:`fwbev_ocp.forecast.markov.chain_for`)."""
+
+    name = "learned"
+    replans = True
+
+    def __init__(self, chain: markov.MarkovChain):
+        self.chain = chain
+
+    def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
+        seg = route.segment(cycle, start_s, end_s)
+        to_stop = seg.distance_m if seg.v_end_mps == 0.0 else None
+        return markov.expected_window(self.chain, max(v_mps, 0.0), end_s - start_s, to_stop, a_mps2)
