@@ -43,11 +43,32 @@ def compiled_call(fn, *args):
     under a lock shared by every process on this machine. numba's cache is not safe when several processes compile
     the same function at once (numba issues 4807 and 10128: a process can later load a half-written entry and
     crash), which is what a pool of sweep workers does on its first cases."""
-    sig = tuple(fn.typeof_pyval(a) for a in args)
-    if sig not in fn.overloads:
-        with _compile_lock():
-            fn.compile(sig)
+    key = (id(fn),) + tuple(_type_key(a) for a in args)
+    if None in key or key not in _CHECKED:  # numba's typeof of a structured array costs ~0.1 ms: once per key
+        sig = tuple(fn.typeof_pyval(a) for a in args)
+        if sig not in fn.overloads:
+            with _compile_lock():
+                fn.compile(sig)
+        if None not in key:
+            _CHECKED.add(key)
     return fn(*args)
+
+
+#: (function id, argument type keys) already compiled or loaded in this process
+_CHECKED: set = set()
+
+
+def _type_key(a):
+    """What decides numba's type of an argument: an array's dtype, dimensions and layout; a float's or bool's
+    class; None for anything else (its type is then looked up on every call)."""
+    import numpy as np
+
+    if isinstance(a, np.ndarray):
+        f = a.flags
+        return (a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    if isinstance(a, (bool, float, np.floating, np.bool_)) or isinstance(a, (int, np.integer)) and abs(a) < 2**62:
+        return type(a)
+    return None
 
 
 class _compile_lock:

@@ -8,11 +8,15 @@ result's ``summary["cycles"][cycle][planner|"benchmark"][key]`` has the benchmar
 n_fallbacks``; ``summary["resolution_sweep"][cycle]`` for Fig. 82; ``summary["warnings"]``. Tables ``table21``
 (compute time), ``table22`` (planner vs benchmark), ``plans_<cycle>_<planner>`` (one row per plan); trajectories
 per cycle (one block of rows per run: ``run`` = benchmark, nlp, dp); Figs. 82-84.
+
+``preview`` (issue 21, :mod:`.previews`): what the planners see ahead (``exact``, ``route``, ``learned``) or the
+rule without preview (``none``); runs are named ``nlp``, ``dp`` (exact), ``nlp_route``, ``dp_learned``, ...,
+``rule``. With ``preview="all"`` the table ``value_of_information`` and its figure compare the four.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 
 import pandas as pd
 
@@ -26,6 +30,8 @@ from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
 from .options import StudySettings, option
+from .previews import ALL_RUNS, Sources, every_option, preview_option, run_name, run_names, sources, \
+    threshold_option, triggers, value_figure, value_table
 from .trajectory import trajectory_frame
 
 
@@ -65,17 +71,32 @@ class MPCSettings(StudySettings):
                                 "charge equivalent (default 1.0)", lo=0.0, hi=100.0)
     value_below: float = option(LoopSettings.value_below, "end value of SOE below the start SOE, in units of its "
                                 "charge equivalent (default 1.5)", lo=0.0, hi=100.0)
+    preview: str = preview_option()
+    replan_threshold_kph: float = threshold_option()
+    replan_every_s: float | None = every_option()
 
     def check(self) -> None:
         if self.value_above > self.value_below:
             raise UserError(f"--value-above {self.value_above:g} / --value-below {self.value_below:g}: need "
                             "value-above <= value-below")
+        if self.horizon == "full" and self.preview not in ("exact", "none"):
+            raise UserError(f"--horizon full with --preview {self.preview}: the route and learned previews forecast "
+                            "micro-trips or windows of seconds; use --horizon microtrip or a number")
 
     def planners(self) -> list[str]:
         return ["nlp", "dp"] if self.planner == "both" else [self.planner]
 
+    def runs(self) -> list[tuple[str, str, str]]:
+        """(run name, planner, source) of each closed loop on a cycle (the rule once, whatever the planner)."""
+        out = {}
+        for src in sources(self.preview):
+            for p in (self.planners() if src != "none" else ["rule"]):
+                out.setdefault(run_name(p, src), (run_name(p, src), p, src))
+        return list(out.values())
+
     def sweep_steps(self) -> tuple:
-        return self.resolution_sweep if "dp" in self.planners() and self.horizon == "microtrip" else ()
+        return self.resolution_sweep if "dp" in self.planners() and self.horizon == "microtrip" \
+            and "exact" in sources(self.preview) else ()
 
 
 def make_planner(name: str, hv, horizon, soe_step_pct: float, plant_dt_s: float):
@@ -113,8 +134,8 @@ class MPC(Study):
              "Tables 21-22)")
     Settings = MPCSettings
     architecture = ("hv", "uc")
-    METRICS = [("cycles", CYCLE, ("nlp", "dp"), LOOP_KEYS + ("gap_to_benchmark_pct",)),
-               ("cycles", CYCLE, ("nlp", "dp"), UC_SUMMARY_KEYS),
+    METRICS = [("cycles", CYCLE, ALL_RUNS, LOOP_KEYS + ("gap_to_benchmark_pct",)),
+               ("cycles", CYCLE, ALL_RUNS, UC_SUMMARY_KEYS),
                ("cycles", CYCLE, "benchmark", SUMMARY_KEYS + UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS)]
 
     def prepare(self) -> None:
@@ -126,9 +147,9 @@ class MPC(Study):
         for name, cycle in self.cycles.items():
             n = int(round(cycle.duration_s / 0.1)) + 1
             items.append((f"{name} DP benchmark", benchmark_units(n, s.benchmark_soe_step_pct)))
-            for p in s.planners():
+            for run, p, src in s.runs():
                 cost = n * NLP_UNITS_PER_STEP if p == "nlp" else dp_units(n // 10, [s.soe_step_pct] * 3)
-                items.append((f"{name} {p}", cost))
+                items.append((f"{name} {run}", cost * (0.1 if p == "rule" else 1.0)))
             items += [(f"{name} DP planner at {st:g} %", dp_units(n // 10, [st] * 3)) for st in s.sweep_steps()]
         return items
 
@@ -143,19 +164,23 @@ class MPC(Study):
         loop = LoopSettings(horizon=s.horizon, value_above=s.value_above, value_below=s.value_below,
                             plant=ARCHITECTURES[arch].settings())
         results, traces, sweeps, plan_rows, trajectories = {}, {}, {}, {}, {}
+        made = Sources()
         for name, cycle in self.cycles.items():
             soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
             progress.done(f"{name} DP benchmark ({bench.timing_s:.1f} s, start SOE {100 * soe0:.0f} %)")
             warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
             results[name] = {"benchmark": bench.summary}
             traces[name] = {"benchmark": bench.trace}
-            for planner_name in s.planners():
-                res = self._loop(hv, cycle, planner_name, soe0, soc0, loop, bench.summary)
-                results[name][planner_name], traces[name][planner_name] = res.summary, res.trace
-                plan_rows[(name, planner_name)] = res.plans
+            made_sources = {src: made.make(src, cycle) for src in sources(s.preview)}
+            for run, planner_name, src in s.runs():
+                run_loop = replace(loop, source=made_sources[src],
+                                   triggers=triggers(s.replan_threshold_kph, s.replan_every_s))
+                res = self._loop(hv, cycle, planner_name, soe0, soc0, run_loop, bench.summary)
+                results[name][run], traces[name][run] = res.summary, res.trace
+                plan_rows[(name, run)] = res.plans
                 gap = shown(res.summary["gap_to_benchmark_pct"], "+.2f", "%")
-                progress.done(f"{name} {planner_name}: {gap} vs benchmark, "
-                              f"compute {res.summary['compute_time_s']:.2f} s, {res.summary['n_fallbacks']} fallbacks")
+                progress.done(f"{name} {run}: {gap} vs benchmark, compute {res.summary['compute_time_s']:.2f} s, "
+                              f"{res.summary['n_fallbacks']} fallbacks, {res.summary['n_replans']} re-plans")
             rows = []
             for step in s.sweep_steps():
                 res = self._loop(hv, cycle, step, soe0, soc0, loop, bench.summary)
@@ -172,20 +197,28 @@ class MPC(Study):
                                 "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
                                 "plant_dt_s": loop.plant.dt_s, "value_above": s.value_above,
                                 "value_below": s.value_below, "params": self.params.name,
-                                "parameter_files": self.params.files}}
+                                "parameter_files": self.params.files, **preview_settings(s, made)}}
+        runs = [r[0] for r in s.runs()]
         lines = [f"{name}: benchmark {shown(r['benchmark']['energy_Wh_per_km'], '.1f', 'Wh/km')}; " + ", ".join(
                  f"{p} {shown(r[p]['energy_Wh_per_km'], '.1f', 'Wh/km')} "
                  f"({shown(r[p]['gap_to_benchmark_pct'], '+.2f', '%')}, "
-                 f"{r[p]['compute_time_s']:.2f} s)" for p in s.planners()) for name, r in results.items()]
+                 f"{r[p]['compute_time_s']:.2f} s)" for p in runs) for name, r in results.items()]
+        tables = self._tables(results, plan_rows)
+        if len(sources(s.preview)) > 1:
+            tables["value_of_information"] = value_table(results, s.planners(), sources(s.preview),
+                                                         hv_capacity_wh(hv))
 
         def draw() -> dict:
             figs = {"fig82_resolution_vs_time_and_energy": resolution_figure(sweeps)} if sweeps else {}
+            if "value_of_information" in tables:
+                figs["value_of_information"] = value_figure(
+                    tables["value_of_information"], f"Value of the preview ({arch}, backward loop): none, route, "
+                    "learned, exact")
             figs.update(trace_figures.soe_and_em_torque(traces, (83, 84), "benchmark vs predictive controller",
                                                         "vs_benchmark", "benchmark"))
             return figs
 
-        return Result(self.name, summary, self._tables(results, plan_rows), trajectories, key_table="table22",
-                      lines=lines, draw=draw)
+        return Result(self.name, summary, tables, trajectories, key_table="table22", lines=lines, draw=draw)
 
     def _loop(self, hv, cycle, planner, soe0: float, soc0: float, loop, bench: dict):
         """One closed loop: ``planner`` is "nlp", "dp" or a DP planner's SOE step [%]; the summary gets its gap to
@@ -193,14 +226,18 @@ class MPC(Study):
         from ..control.closed_loop import run as run_loop
         from ..control.dp_planner import DPPlanner, DPPlannerSettings
 
+        from ..control.rule import RuleController
+
         s = self.settings
-        if isinstance(planner, str):
+        if planner == "rule":
+            made = RuleController(hv)
+        elif isinstance(planner, str):
             made = make_planner(planner, hv, s.horizon, s.soe_step_pct, loop.plant.dt_s)
         else:
             made = DPPlanner(hv, DPPlannerSettings(soe_step_pct=planner))
         res = run_loop(hv, cycle, made, soe0, soc0, loop)
         gap = put(res.summary, "gap_to_benchmark_pct", gap_to_benchmark(res.summary, bench))["gap_to_benchmark_pct"]
-        if gap is not None and gap < -LOWER_BOUND_SLACK_PCT and isinstance(planner, str):
+        if gap is not None and gap < -LOWER_BOUND_SLACK_PCT and isinstance(planner, str) and planner != "rule":
             self.warn(f"{cycle.name}: the {planner} planner is {-gap:.2f} % below the benchmark: the benchmark at "
                       f"{s.benchmark_soe_step_pct:g} % SOE steps is not a lower bound here; use a finer "
                       "--benchmark-soe-step-pct")
@@ -208,7 +245,7 @@ class MPC(Study):
 
     def _tables(self, results: dict, plan_rows: dict) -> dict:
         """Table 21 (compute time), Table 22 (planners and benchmark by quantity) and one plan table per run."""
-        planners = self.settings.planners()
+        planners = [r[0] for r in self.settings.runs()]
         tables = {"table21": pd.DataFrame([
             {"cycle": name, "planner": p, "compute_time_s": r[p]["compute_time_s"],
              "max_plan_time_s": r[p]["max_plan_time_s"], "setup_time_s": r[p]["setup_time_s"],
@@ -221,6 +258,24 @@ class MPC(Study):
         for (name, p), plans in plan_rows.items():
             tables[f"plans_{safe_name(name)}_{p}"] = pd.DataFrame(plans)
         return tables
+
+
+def hv_capacity_wh(vehicle) -> float:
+    """The buffer's usable energy [Wh] (the flywheel's E_cap, eq 8, or the ultracapacitor bank's)."""
+    from ..control.forms import form_for
+
+    return form_for(vehicle).e_cap_j / 3600.0
+
+
+def preview_settings(s, made: Sources) -> dict:
+    """The preview's settings for the summary: source(s), re-planning, the rule's constants, the learned chain's
+    training set per cycle."""
+    from ..control.rule import TUNED
+    from ..forecast import route
+
+    return {"preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph,
+            "replan_every_s": s.replan_every_s, "rule": asdict(TUNED),
+            "route_rates": asdict(route.TYPICAL), "learned": made.notes}
 
 
 def resolution_figure(sweeps: dict):

@@ -1,0 +1,178 @@
+"""Preview sources in the controller studies (issue 21): the options, the runs, the value-of-information table.
+
+``studies.mpc`` and ``studies.forward`` take ``--preview exact|route|learned|none|all`` (``all``: the four, in the
+order none, route, learned, exact), ``--replan-threshold-kph`` and ``--replan-every-s``. A run is named by its
+planner and source: ``nlp`` / ``dp`` for ``exact`` (the names of the studies before previews), ``nlp_route``,
+``dp_learned``, ... and ``rule`` for ``none`` (one run whatever the planner: the rule plans nothing).
+
+``learned`` forecasts with the Markov chain of :mod:`fwbev_ocp.forecast.markov` fitted on the CMAP trips
+(:func:`fwbev_ocp.roads.fleet.load_fleet` of :func:`fwbev_ocp.paths.trips_dir`): for a cycle that is one of the
+fleet's trips (by name), on the other vehicles' trips (leave-one-vehicle-out); for any other cycle (a standard
+cycle), on all of them.
+
+Value of information (:func:`value_table`): per cycle and planner, each source's energy per km and its gap to the
+benchmark, and the energy saved by each step up (none -> route -> learned -> exact) in Wh/km and as a share of
+the lowest source's energy (the rule's, with all four). A run that ends with more (less) flywheel energy than it started with has been credited too
+little (too much): ``energy_soe_corrected_Wh_per_km`` adds the stored-energy change at par (one Wh of SOE change
+for one Wh of battery energy, a first-order credit) and the savings are given both ways.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from ..control.replan import Triggers
+from ..control.sources import SOURCES
+from .options import option
+
+#: the order of the value-of-information table: each step up adds information
+ORDER = ("none", "route", "learned", "exact")
+#: default re-planning threshold [km/h] of the route and learned previews
+DEFAULT_THRESHOLD_KPH = 10.0
+
+
+def preview_option():
+    return option("exact", "preview the planner is given: exact (the cycle, default), route (navigation: distance "
+                  "to the stop, mean moving speed, stops), learned (Markov chain fitted on the CMAP trips), none "
+                  "(a causal rule, no planner), all (the four, with the value-of-information table)", kind=str,
+                  choices=SOURCES + ("all",))
+
+
+def threshold_option():
+    return option(DEFAULT_THRESHOLD_KPH, "route and learned previews: re-plan when the speed departs from the "
+                  f"preview by more than this [km/h] (default {DEFAULT_THRESHOLD_KPH:g})", lo=0.1, hi=200.0)
+
+
+def every_option():
+    return option(None, "route and learned previews: also re-plan every this many seconds (default: never)",
+                  lo=1.0, hi=3600.0)
+
+
+def sources(preview: str) -> list[str]:
+    return list(ORDER) if preview == "all" else [preview]
+
+
+def run_name(planner: str, source: str) -> str:
+    if source == "none":
+        return "rule"
+    return planner if source == "exact" else f"{planner}_{source}"
+
+
+def run_names(planners, preview: str) -> list[str]:
+    return list(dict.fromkeys(run_name(p, src) for src in sources(preview) for p in planners))
+
+
+#: every run name a study can write (the METRICS patterns of studies.sweep)
+ALL_RUNS = tuple(run_name(p, s) for s in ORDER for p in ("nlp", "dp"))
+
+
+def triggers(threshold_kph: float | None, every_s: float | None) -> Triggers:
+    return Triggers(None if threshold_kph is None else threshold_kph / 3.6, every_s)
+
+
+class Sources:
+    """The preview sources of a study's cycles (the fleet is read once, when ``learned`` first needs it)."""
+
+    def __init__(self, trips_dir=None):
+        self.trips_dir, self._fleet, self.notes = trips_dir, None, {}
+
+    def fleet(self):
+        if self._fleet is None:
+            from ..paths import trips_dir
+            from ..roads.fleet import load_fleet
+
+            self._fleet = load_fleet(self.trips_dir or trips_dir())
+        return self._fleet
+
+    def make(self, name: str, cycle):
+        """The source object of ``name`` for ``cycle`` (None: exact or none)."""
+        from ..control.sources import LearnedSource, RouteSource
+        from ..forecast import markov
+
+        if name == "route":
+            return RouteSource()
+        if name != "learned":
+            return None
+        fleet = self.fleet()
+        vehicle = next((t.vehicle for t in fleet.trips if t.name == cycle.name), None)
+        chain = markov.chain_for(fleet, vehicle)
+        self.notes[cycle.name] = {"learned_trained_on_trips": len(chain.trained_on),
+                                  "learned_left_out_vehicle": vehicle}
+        return LearnedSource(chain)
+
+
+def soe_corrected(summary: dict, e_cap_wh: float) -> float | None:
+    """Energy per km with the stored-energy change credited at par (see the module docstring)."""
+    e = summary.get("energy_Wh_per_km")
+    if e is None or not summary.get("distance_km"):
+        return None
+    return e - summary["delta_fw_soe_pct"] / 100.0 * e_cap_wh / summary["distance_km"]
+
+
+def value_table(results: dict, planners, present: list[str], e_cap_wh: float, bench_key: str = "benchmark",
+                prefix: str = "") -> pd.DataFrame:
+    """One row per cycle and planner: each present source's energy, gap, battery stress, and the savings of
+    each step up (see the module docstring). ``prefix`` names the runs of the forward study (``forward_``)."""
+    rows = []
+    for cycle, r in results.items():
+        bench = r.get(bench_key)
+        for p in planners:
+            row = {"cycle": cycle, "planner": p}
+            energy = {}
+            for src in ORDER:
+                if src not in present:
+                    continue
+                s = r[prefix + run_name(p, src)]
+                energy[src] = (s["energy_Wh_per_km"], soe_corrected(s, e_cap_wh))
+                row.update({f"{src}_energy_Wh_per_km": s["energy_Wh_per_km"],
+                            f"{src}_energy_soe_corrected_Wh_per_km": energy[src][1],
+                            f"{src}_delta_fw_soe_pct": s["delta_fw_soe_pct"],
+                            f"{src}_gap_to_benchmark_pct": s.get("gap_to_benchmark_pct"),
+                            f"{src}_rms_current_A": s.get("rms_current_A"),
+                            f"{src}_peak_current_A": s.get("peak_current_A"),
+                            f"{src}_charge_throughput_Ah": s.get("charge_throughput_Ah"),
+                            f"{src}_n_fallbacks": s.get("n_fallbacks"), f"{src}_n_replans": s.get("n_replans"),
+                            f"{src}_n_unfit_steps": s.get("n_unfit_steps")})
+            if bench is not None and bench.get("energy_Wh_per_km") is not None:
+                row["benchmark_energy_Wh_per_km"] = bench["energy_Wh_per_km"]
+            steps = [s for s in ORDER if s in energy]
+            for lo, hi in zip(steps, steps[1:]):
+                for j, tag in ((0, ""), (1, "_soe_corrected")):
+                    a, b = energy[lo][j], energy[hi][j]
+                    saved = None if a is None or b is None else a - b
+                    row[f"saved_{lo}_to_{hi}{tag}_Wh_per_km"] = saved
+                    base = energy[steps[0]][j]
+                    row[f"saved_{lo}_to_{hi}{tag}_pct"] = None if saved is None or not base else 100 * saved / base
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def value_figure(table: pd.DataFrame, title: str):
+    """Energy per km of each source (SOE-corrected, bars) against the benchmark (line), per cycle and planner."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    present = [s for s in ORDER if f"{s}_energy_soe_corrected_Wh_per_km" in table.columns]
+    fig, ax = plt.subplots(figsize=(max(6.5, 1.6 * len(table)), 4.2))
+    width = 0.8 / max(len(present), 1)
+    for i, src in enumerate(present):
+        x = [j + (i - (len(present) - 1) / 2) * width for j in range(len(table))]
+        vals = table[f"{src}_energy_soe_corrected_Wh_per_km"].astype(float)
+        ax.bar(x, vals, width, label=src, color=f"C{i}")
+    if "benchmark_energy_Wh_per_km" in table.columns:
+        for j, b in enumerate(table["benchmark_energy_Wh_per_km"]):
+            ax.hlines(b, j - 0.45, j + 0.45, colors="k", lw=1.5, label="DP benchmark" if j == 0 else None)
+    ax.set_xticks(range(len(table)))
+    ax.set_xticklabels([f"{c}\n{p}" for c, p in zip(table["cycle"], table["planner"])], fontsize=8)
+    lo = min(float(table[[f"{s}_energy_soe_corrected_Wh_per_km" for s in present]].min().min()),
+             float(table.get("benchmark_energy_Wh_per_km", pd.Series([1e9])).min()))
+    hi = float(table[[f"{s}_energy_soe_corrected_Wh_per_km" for s in present]].max().max())
+    ax.set_ylim(0.95 * lo, hi + 0.05 * (hi - 0.95 * lo) + 1e-9)
+    ax.set_ylabel("battery energy per km, SOE change credited [Wh/km]")
+    ax.legend(fontsize=7, ncol=len(present) + 1, loc="upper right")
+    ax.grid(alpha=0.3, axis="y")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig
