@@ -10,12 +10,17 @@ n_fallbacks`` and, forward, ``tracking_rms_kph, tracking_max_kph, sim_time_s``;
 ``energy_diff_note`` when the backward energy is not a meaningful base). Tables ``table23`` and
 ``audit_<cycle>`` (forward energy audit); trajectories per cycle (``run`` = backward, forward); Figs. 87-88.
 ``summary["warnings"]`` names a cycle whose forward energy audit closes worse than 0.5 % (a step too coarse).
+
+``preview`` (issue 21, :mod:`.previews`): the planner's preview (``exact``, ``route``, ``learned``) or the rule
+without preview (``none``). The runs of a source other than ``exact`` are ``backward_<source>`` and
+``forward_<source>``; every run carries ``gap_to_benchmark_pct``; ``table23`` has one row per cycle and source;
+with ``preview="all"`` the table ``value_of_information`` (forward runs) and its figure.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import pandas as pd
 
@@ -29,6 +34,8 @@ from .base import Result, Study, cycle_ref, load_cycles, safe_name
 from .benchmark import warn_grid
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
 from .options import StudySettings, allow_shortfall_option, option
+from .previews import ORDER, Sources, every_option, preview_option, sources, start_soe, threshold_option, triggers, \
+    value_figure, value_table
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
 #: the forward energy audit closes within this (relative); beyond it the step is too coarse for the dynamics
@@ -49,13 +56,33 @@ class ForwardSettings(StudySettings):
                                            "(default 0.05)", lo=0.001, hi=10.0)
     transmission: str = option("oc3", "transmission", kind=str, choices=tuple(sorted(TRANSMISSIONS)))
     allow_shortfall: bool = allow_shortfall_option()
+    preview: str = preview_option()
+    replan_threshold_kph: float = threshold_option()
+    replan_every_s: float | None = every_option()
 
 
 def make_planner(name: str, hv):
     from ..control.dp_planner import DPPlanner
     from ..control.nlp import NLPPlanner
+    from ..control.rule import RuleController
 
+    if name == "rule":
+        return RuleController(hv)
     return NLPPlanner(hv) if name == "nlp" else DPPlanner(hv)
+
+
+def key(who: str, source: str) -> str:
+    """``backward`` / ``forward`` for the exact preview, else ``<who>_<source>``."""
+    return who if source == "exact" else f"{who}_{source}"
+
+
+def diff_key(source: str) -> str:
+    """The key of the forward-vs-backward energy difference of a source."""
+    return "energy_diff_pct" if source == "exact" else f"energy_diff_{source}_pct"
+
+
+#: every run key of a cycle's results
+RUN_KEYS = tuple(key(w, s) for s in ORDER for w in ("forward", "backward"))
 
 
 class Forward(Study):
@@ -63,8 +90,11 @@ class Forward(Study):
     title = ("Forward dynamic simulation of the hybrid with the predictive controller, against the backward model "
              "(thesis chapters 6.5-6.6, Table 23, Figs. 87-88)")
     Settings = ForwardSettings
-    METRICS = [("cycles", CYCLE, "forward", FORWARD_KEYS + ("sim_time_s",)), ("cycles", CYCLE, "backward", LOOP_KEYS),
-               ("cycles", CYCLE, ("energy_diff_pct", "benchmark_energy_Wh_per_km"))]
+    METRICS = [("cycles", CYCLE, tuple(k for k in RUN_KEYS if k.startswith("forward")),
+                FORWARD_KEYS + ("sim_time_s", "gap_to_benchmark_pct")),
+               ("cycles", CYCLE, tuple(k for k in RUN_KEYS if k.startswith("backward")),
+                LOOP_KEYS + ("gap_to_benchmark_pct",)),
+               ("cycles", CYCLE, tuple(diff_key(s) for s in ORDER) + ("benchmark_energy_Wh_per_km",))]
 
     def prepare(self) -> None:
         self.cycles = load_cycles(self.settings.cycles, self.settings.cycles_dir)
@@ -75,72 +105,108 @@ class Forward(Study):
         for name, cycle in self.cycles.items():
             n = int(round(cycle.duration_s / 0.1)) + 1
             loop = n * NLP_UNITS_PER_STEP
-            items += [(f"{name} DP benchmark", benchmark_units(n, s.benchmark_soe_step_pct)),
-                      (f"{name} backward", loop),
-                      (f"{name} forward", loop + cycle.duration_s / s.dt_s * FORWARD_UNITS_PER_STEP)]
+            items.append((f"{name} DP benchmark", benchmark_units(n, s.benchmark_soe_step_pct)))
+            for src in sources(s.preview):
+                items += [(f"{name} {key('backward', src)}", loop),
+                          (f"{name} {key('forward', src)}", loop + cycle.duration_s / s.dt_s * FORWARD_UNITS_PER_STEP)]
         return items
 
     def _run(self, progress) -> Result:
-        from ..control.closed_loop import run as run_backward
         from ..control.forward_loop import ForwardSettings as LoopForwardSettings
-        from ..control.forward_loop import run_forward
         from ..vehicles import trace_figures
         from ..vehicles.hv import HV
         from ..benchmark import start_state
 
         s = self.settings
         hv = HV(self.params, s.transmission)
-        settings = LoopForwardSettings(dt_s=s.dt_s, battery_model=s.battery)
+        base = LoopForwardSettings(dt_s=s.dt_s, battery_model=s.battery)
+        made = Sources()
         results, traces, audits, trajectories = {}, {}, {}, {}
         for name, cycle in self.cycles.items():
             soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
             progress.done(f"{name} DP benchmark (start SOE {100 * soe0:.0f} %)")
             warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
-            bwd = run_backward(hv, cycle, make_planner(s.planner, hv), soe0, soc0)
-            progress.done(f"{name} backward: {shown(bwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
-            t0 = time.perf_counter()
-            fwd = run_forward(hv, cycle, make_planner(s.planner, hv), soe0, soc0, settings)
-            fwd.summary["sim_time_s"] = time.perf_counter() - t0
-            self.follow(hv, fwd.trace, name, "the hybrid (forward model)")
-            diff, reason = gap_to_benchmark(fwd.summary, bwd.summary)
-            progress.done(f"{name} forward: {shown(fwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
-            results[name] = {"backward": bwd.summary, "forward": fwd.summary,
-                             "benchmark_energy_Wh_per_km": bench.summary["energy_Wh_per_km"]}
-            put(results[name], "energy_diff_pct",
-                (diff, reason and reason.replace("the benchmark's", "the backward model's")))
-            residual = fwd.summary["audit_residual_rel"]
-            if abs(residual) > AUDIT_LIMIT_REL:
-                self.warn(f"{name}: the forward energy audit closes only to {100 * residual:+.2f} % (limit "
-                          f"{100 * AUDIT_LIMIT_REL:g} %): the {s.dt_s:g} s step is too coarse; try --dt-s 0.01")
-            traces[name] = {"backward": bwd.trace, "forward": fwd.trace}
-            audits[name] = fwd.audit
+            results[name] = {"benchmark_energy_Wh_per_km": bench.summary["energy_Wh_per_km"]}
+            traces[name] = {}
+            for src in sources(s.preview):
+                self._source_runs(hv, cycle, src, made, base, start_soe(src, soe0), soc0, bench.summary,
+                                  results[name], traces[name], audits, progress)
             trajectories[name] = stacked(traces[name])
             self.checkpoint(f"trajectory_{safe_name(name)}", trajectories[name])
         summary = {"cycles": results, "warnings": self.warnings,
                    "settings": {"planner": s.planner, "dt_s": s.dt_s, "battery_model": s.battery,
                                 "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
-                                "params": self.params.name, "parameter_files": self.params.files}}
+                                "params": self.params.name, "parameter_files": self.params.files,
+                                "preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph,
+                                "replan_every_s": s.replan_every_s, "learned": made.notes}}
         rows = []
         for name, r in results.items():
-            row = {"cycle": name}
-            for who in ("backward", "forward"):
-                row.update({f"{who}_{k}": r[who][k] for k in TABLE23_KEYS})
-            row.update({"energy_diff_pct": r["energy_diff_pct"], "tracking_rms_kph": r["forward"]["tracking_rms_kph"],
-                        "tracking_max_kph": r["forward"]["tracking_max_kph"],
-                        "forward_n_fallbacks": r["forward"]["n_fallbacks"],
-                        "forward_audit_residual_rel": r["forward"]["audit_residual_rel"]})
-            rows.append(row)
+            for src in sources(s.preview):
+                fwd_r, bwd_r = r[key("forward", src)], r[key("backward", src)]
+                row = {"cycle": name, "preview": src}
+                row.update({f"backward_{k}": bwd_r[k] for k in TABLE23_KEYS})
+                row.update({f"forward_{k}": fwd_r[k] for k in TABLE23_KEYS})
+                row.update({"energy_diff_pct": r[diff_key(src)],
+                            "backward_gap_to_benchmark_pct": bwd_r["gap_to_benchmark_pct"],
+                            "forward_gap_to_benchmark_pct": fwd_r["gap_to_benchmark_pct"],
+                            "tracking_rms_kph": fwd_r["tracking_rms_kph"], "tracking_max_kph": fwd_r["tracking_max_kph"],
+                            "forward_n_fallbacks": fwd_r["n_fallbacks"], "forward_n_replans": fwd_r["n_replans"],
+                            "forward_n_unfit_steps": fwd_r["n_unfit_steps"],
+                            "forward_rms_current_A": fwd_r["rms_current_A"],
+                            "forward_audit_residual_rel": fwd_r["audit_residual_rel"]})
+                rows.append(row)
         tables = {"table23": pd.DataFrame(rows)}
+        if len(sources(s.preview)) > 1:
+            from .mpc import hv_capacity_wh
+
+            tables["value_of_information"] = value_table(
+                results, [s.planner], sources(s.preview), hv_capacity_wh(hv),
+                key_of=lambda p, src: key("forward", src), bench_of=lambda r: r["benchmark_energy_Wh_per_km"])
         for name, audit in audits.items():
             tables[f"audit_{safe_name(name)}"] = pd.DataFrame([{"term": k, "value": v} for k, v in audit.items()])
-        lines = [f"{row['cycle']}: backward {shown(row['backward_energy_Wh_per_km'], '.2f', 'Wh/km')}, forward "
+        lines = [f"{row['cycle']} ({row['preview']}): backward {shown(row['backward_energy_Wh_per_km'], '.2f', 'Wh/km')}, forward "
                  f"{shown(row['forward_energy_Wh_per_km'], '.2f', 'Wh/km')} "
                  f"({shown(row['energy_diff_pct'], '+.2f', '%')}), "
                  f"SOE delta {row['backward_delta_fw_soe_pct']:+.2f} / {row['forward_delta_fw_soe_pct']:+.2f} %, "
                  f"tracking RMS {row['tracking_rms_kph']:.2f} km/h" for row in rows]
 
         def draw() -> dict:
-            return trace_figures.soe_and_em_torque(traces, (87, 88), "forward vs backward simulation",
+            figs = trace_figures.soe_and_em_torque(traces, (87, 88), "forward vs backward simulation",
                                                    "forward_vs_backward", "backward")
+            if "value_of_information" in tables:
+                figs["value_of_information"] = value_figure(
+                    tables["value_of_information"], "Value of the preview (hv, forward simulation): none, route, "
+                    "learned, exact")
+            return figs
 
         return Result(self.name, summary, tables, trajectories, key_table="table23", lines=lines, draw=draw)
+
+    def _source_runs(self, hv, cycle, src: str, made: Sources, base, soe0: float, soc0: float, bench: dict,
+                     out: dict, traces: dict, audits: dict, progress) -> None:
+        """The backward and forward runs of one preview source on one cycle, into ``out`` and ``traces``."""
+        from ..control.closed_loop import LoopSettings
+        from ..control.closed_loop import run as run_backward
+        from ..control.forward_loop import run_forward
+
+        s, name = self.settings, cycle.name
+        planner = "rule" if src == "none" else s.planner
+        source, trig = made.make(src, cycle), triggers(s.replan_threshold_kph, s.replan_every_s)
+        bwd = run_backward(hv, cycle, make_planner(planner, hv), soe0, soc0, LoopSettings(source=source, triggers=trig))
+        put(bwd.summary, "gap_to_benchmark_pct", gap_to_benchmark(bwd.summary, bench))
+        progress.done(f"{name} {key('backward', src)}: {shown(bwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
+        t0 = time.perf_counter()
+        fwd = run_forward(hv, cycle, make_planner(planner, hv), soe0, soc0, replace(base, source=source, triggers=trig))
+        fwd.summary["sim_time_s"] = time.perf_counter() - t0
+        put(fwd.summary, "gap_to_benchmark_pct", gap_to_benchmark(fwd.summary, bench))
+        self.follow(hv, fwd.trace, name, "the hybrid (forward model)")
+        progress.done(f"{name} {key('forward', src)}: {shown(fwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
+        diff, reason = gap_to_benchmark(fwd.summary, bwd.summary)
+        out[key("backward", src)], out[key("forward", src)] = bwd.summary, fwd.summary
+        put(out, diff_key(src),
+            (diff, reason and reason.replace("the benchmark's", "the backward model's")))
+        residual = fwd.summary["audit_residual_rel"]
+        if abs(residual) > AUDIT_LIMIT_REL:
+            self.warn(f"{name} ({src}): the forward energy audit closes only to {100 * residual:+.2f} % (limit "
+                      f"{100 * AUDIT_LIMIT_REL:g} %): the {s.dt_s:g} s step is too coarse; try --dt-s 0.01")
+        traces[key("backward", src)], traces[key("forward", src)] = bwd.trace, fwd.trace
+        audits[name if src == "exact" else f"{name}_{src}"] = fwd.audit

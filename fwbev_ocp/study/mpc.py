@@ -30,7 +30,7 @@ from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
 from .options import StudySettings, option
-from .previews import ALL_RUNS, Sources, every_option, preview_option, run_name, run_names, sources, \
+from .previews import ALL_RUNS, Sources, every_option, preview_option, run_name, sources, start_soe, \
     threshold_option, triggers, value_figure, value_table
 from .trajectory import trajectory_frame
 
@@ -175,7 +175,7 @@ class MPC(Study):
             for run, planner_name, src in s.runs():
                 run_loop = replace(loop, source=made_sources[src],
                                    triggers=triggers(s.replan_threshold_kph, s.replan_every_s))
-                res = self._loop(hv, cycle, planner_name, soe0, soc0, run_loop, bench.summary)
+                res = self._loop(hv, cycle, planner_name, start_soe(src, soe0), soc0, run_loop, bench.summary)
                 results[name][run], traces[name][run] = res.summary, res.trace
                 plan_rows[(name, run)] = res.plans
                 gap = shown(res.summary["gap_to_benchmark_pct"], "+.2f", "%")
@@ -205,8 +205,9 @@ class MPC(Study):
                  f"{r[p]['compute_time_s']:.2f} s)" for p in runs) for name, r in results.items()]
         tables = self._tables(results, plan_rows)
         if len(sources(s.preview)) > 1:
-            tables["value_of_information"] = value_table(results, s.planners(), sources(s.preview),
-                                                         hv_capacity_wh(hv))
+            tables["value_of_information"] = value_table(
+                results, s.planners(), sources(s.preview), hv_capacity_wh(hv),
+                bench_of=lambda r: r["benchmark"]["energy_Wh_per_km"])
 
         def draw() -> dict:
             figs = {"fig82_resolution_vs_time_and_energy": resolution_figure(sweeps)} if sweeps else {}

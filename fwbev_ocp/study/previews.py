@@ -109,20 +109,27 @@ def soe_corrected(summary: dict, e_cap_wh: float) -> float | None:
     return e - summary["delta_fw_soe_pct"] / 100.0 * e_cap_wh / summary["distance_km"]
 
 
-def value_table(results: dict, planners, present: list[str], e_cap_wh: float, bench_key: str = "benchmark",
-                prefix: str = "") -> pd.DataFrame:
+def start_soe(source: str, soe0: float) -> float:
+    """The start SOE of a run: the benchmark's, except for the rule, which starts at its own standstill target."""
+    from ..control.rule import TUNED
+
+    return TUNED.soe_high if source == "none" else soe0
+
+
+def value_table(results: dict, planners, present: list[str], e_cap_wh: float, key_of=run_name,
+                bench_of=lambda r: r.get("benchmark")) -> pd.DataFrame:
     """One row per cycle and planner: each present source's energy, gap, battery stress, and the savings of
-    each step up (see the module docstring). ``prefix`` names the runs of the forward study (``forward_``)."""
+    each step up (see the module docstring). ``key_of(planner, source)``: the run's key in a cycle's results."""
     rows = []
     for cycle, r in results.items():
-        bench = r.get(bench_key)
+        bench = bench_of(r)
         for p in planners:
             row = {"cycle": cycle, "planner": p}
             energy = {}
             for src in ORDER:
                 if src not in present:
                     continue
-                s = r[prefix + run_name(p, src)]
+                s = r[key_of(p, src)]
                 energy[src] = (s["energy_Wh_per_km"], soe_corrected(s, e_cap_wh))
                 row.update({f"{src}_energy_Wh_per_km": s["energy_Wh_per_km"],
                             f"{src}_energy_soe_corrected_Wh_per_km": energy[src][1],
@@ -133,8 +140,11 @@ def value_table(results: dict, planners, present: list[str], e_cap_wh: float, be
                             f"{src}_charge_throughput_Ah": s.get("charge_throughput_Ah"),
                             f"{src}_n_fallbacks": s.get("n_fallbacks"), f"{src}_n_replans": s.get("n_replans"),
                             f"{src}_n_unfit_steps": s.get("n_unfit_steps")})
-            if bench is not None and bench.get("energy_Wh_per_km") is not None:
-                row["benchmark_energy_Wh_per_km"] = bench["energy_Wh_per_km"]
+            if bench is not None:
+                row["benchmark_energy_Wh_per_km"] = bench
+                for src, (_, corrected) in energy.items():
+                    row[f"{src}_gap_soe_corrected_pct"] = None if corrected is None or not bench else \
+                        100 * (corrected / bench - 1)
             steps = [s for s in ORDER if s in energy]
             for lo, hi in zip(steps, steps[1:]):
                 for j, tag in ((0, ""), (1, "_soe_corrected")):
@@ -170,8 +180,8 @@ def value_figure(table: pd.DataFrame, title: str):
              float(table.get("benchmark_energy_Wh_per_km", pd.Series([1e9])).min()))
     hi = float(table[[f"{s}_energy_soe_corrected_Wh_per_km" for s in present]].max().max())
     ax.set_ylim(0.95 * lo, hi + 0.05 * (hi - 0.95 * lo) + 1e-9)
-    ax.set_ylabel("battery energy per km, SOE change credited [Wh/km]")
-    ax.legend(fontsize=7, ncol=len(present) + 1, loc="upper right")
+    ax.set_ylabel("battery energy per km,\nSOE change credited [Wh/km]")
+    ax.legend(fontsize=7, ncol=len(present) + 1, loc="upper center", bbox_to_anchor=(0.5, -0.16))
     ax.grid(alpha=0.3, axis="y")
     ax.set_title(title, fontsize=10)
     fig.tight_layout()

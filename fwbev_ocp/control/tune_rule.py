@@ -1,0 +1,85 @@
+"""Tune the rule without preview (:mod:`.rule`) once, on cycles that are not used to evaluate it.
+
+``python -m fwbev_ocp.control.tune_rule [--cycles wltc_class3 hwfet nedc ftp72] [--params hv] [--out FILE]``
+
+A grid over ``k`` (room for this share of the kinetic energy), ``soe_high`` (the target at standstill), ``tau_s``
+(the time to deliver the surplus) and ``charge`` (topping up below the target); each point drives every tuning
+cycle in the closed loop (0.1 s backward plant) from SOE ``soe_high`` (the rule's own standstill target) at SOC
+0.9; a point that leaves the flywheel empty where the EM needs its help (the cycle cannot be followed) is out. The score of a point is the mean over the cycles of its battery energy per km with the flywheel's SOE change
+credited at par (:func:`fwbev_ocp.study.previews.soe_corrected`'s rule, written out here) relative to the best
+point on that cycle. Prints and saves JSON: every point's energies and the best point (copied by hand into
+:data:`.rule.TUNED`, whose comment names the cycles).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import time
+from pathlib import Path
+
+from ..cycles import load as load_cycle
+from ..errors import UserError
+from ..params import load
+from ..vehicles.registry import build_vehicle
+from .closed_loop import LoopSettings, run
+from .forms import form_for
+from .rule import RuleController, RuleSettings
+
+TUNING_CYCLES = ("wltc_class3", "hwfet", "nedc", "ftp72")
+GRID = {"k": (0.5, 1.0, 1.5), "soe_high": (0.3, 0.5, 0.7, 0.9), "tau_s": (2.0, 10.0), "charge": (0.0, 0.5)}
+
+
+def corrected_wh_per_km(summary: dict, e_cap_wh: float) -> float:
+    return summary["energy_Wh_per_km"] - (summary["final_soe_pct"] - summary["start_soe_pct"]) / 100.0 * \
+        e_cap_wh / summary["distance_km"]
+
+
+def score(vehicle, cycles: dict, settings: RuleSettings) -> dict:
+    e_cap_wh = form_for(vehicle).e_cap_j / 3600.0
+    out = {}
+    for name, cycle in cycles.items():
+        try:
+            res = run(vehicle, cycle, RuleController(vehicle, settings), settings.soe_high, 0.9, LoopSettings())
+        except UserError:                # the flywheel left empty where the EM needs it: not a candidate
+            out[name] = math.inf
+            continue
+        out[name] = corrected_wh_per_km(res.summary, e_cap_wh)
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--cycles", nargs="+", default=list(TUNING_CYCLES))
+    ap.add_argument("--params", default="hv")
+    ap.add_argument("--out", default="results/tune_rule.json")
+    args = ap.parse_args(argv)
+    vehicle = build_vehicle(load(args.params))
+    cycles = {c: load_cycle(c) for c in args.cycles}
+    points = []
+    t0 = time.perf_counter()
+    for values in itertools.product(*GRID.values()):
+        s = RuleSettings(**dict(zip(GRID, values)))
+        points.append({"settings": dict(zip(GRID, values)), "energy_Wh_per_km": score(vehicle, cycles, s)})
+        print(points[-1], flush=True)
+    best = {c: min(p["energy_Wh_per_km"][c] for p in points) for c in cycles}
+    if not all(map(math.isfinite, best.values())):
+        raise SystemExit("no grid point drives every tuning cycle")
+    for p in points:
+        p["score"] = sum(p["energy_Wh_per_km"][c] / best[c] for c in cycles) / len(cycles)
+    top = min(points, key=lambda p: p["score"])
+    top = dict(top)
+    for p in points:
+        p["energy_Wh_per_km"] = {c: (e if math.isfinite(e) else None) for c, e in p["energy_Wh_per_km"].items()}
+        p["score"] = p["score"] if math.isfinite(p["score"]) else None
+    result = {"cycles": list(cycles), "params": args.params, "grid": GRID, "best": top, "points": points,
+              "wall_s": time.perf_counter() - t0}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(result, indent=1))
+    print("best:", json.dumps(top))
+
+
+if __name__ == "__main__":
+    main()
