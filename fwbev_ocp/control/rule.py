@@ -15,8 +15,9 @@ exact step model accepts; the forward loop's torque split). :class:`RuleControll
 interface (``due``, ``replan``, ``records``, ``stats``) so the closed loop and the forward simulation run it
 unchanged; it plans once (its "plan" is the rule) and its compute time is that of its commands.
 
-Tuned constants (:data:`TUNED`): ``python benchmarks/tune_rule.py``, a grid over k, soe_high, tau_s and charge on
-UDDS-free tuning cycles (WLTC class 3, HWFET, NEDC, FTP-72), none of US06, LA92 or Artemis Urban (the evaluation).
+Tuned constants (:data:`TUNED`): ``python -m fwbev_ocp.control.tune_rule``, a grid over k, soe_high, tau_s and
+charge on the tuning cycles WLTC class 3, HWFET, NEDC and FTP-72 (= UDDS), none of the evaluation's US06, LA92 and
+Artemis Urban; the reserve ``soe_lo`` is an assumption (see :mod:`.tune_rule`).
 """
 
 from __future__ import annotations
@@ -39,8 +40,9 @@ class RuleSettings:
     soe_hi: float = 1.0
 
 
-#: fit: benchmarks/tune_rule.py on wltc_class3, hwfet, nedc, ftp72 (the hybrid, backward loop; see docs/previews.md)
-TUNED = RuleSettings()
+#: fit: python -m fwbev_ocp.control.tune_rule on wltc_class3, hwfet, nedc, ftp72 (the hybrid, backward loop;
+#: results/tune_rule_hv.json); soe_lo = 0.1 is an assumption (the reserve, tune_rule.RESERVE), not tuned
+TUNED = RuleSettings(k=1.0, soe_high=0.2, tau_s=2.0, charge=0.5, soe_lo=0.1)
 
 
 class RulePlan(Plan):

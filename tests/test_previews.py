@@ -1,0 +1,220 @@
+"""Preview sources in the predictive controller (issue 21): route, learned, the rule without preview, re-planning,
+plant limits along the traces, and the studies end to end on ECE-15."""
+
+import json
+
+import numpy as np
+import pytest
+
+from fwbev_ocp.control.closed_loop import LoopSettings, run
+from fwbev_ocp.control.dp_planner import DPPlanner
+from fwbev_ocp.control.forward_loop import ForwardSettings, run_forward
+from fwbev_ocp.control.nlp import NLPPlanner
+from fwbev_ocp.control.preview import windows
+from fwbev_ocp.control.replan import Replanner, Triggers
+from fwbev_ocp.control.rule import TUNED, RuleController
+from fwbev_ocp.control.sources import RouteSource
+from fwbev_ocp.cycles import DriveCycle, split
+from fwbev_ocp.cycles import load as load_cycle
+from fwbev_ocp.cycles.stats import STOP_SPEED_KPH
+from fwbev_ocp.params import load
+from fwbev_ocp.powertrain.hybrid import ENGAGED
+from fwbev_ocp.roads.fleet import load_fleet
+from fwbev_ocp.study.previews import Sources
+from fwbev_ocp.vehicles.hv import HV
+from helpers import run_cli
+
+SOE0, SOC0 = 0.5, 0.9
+TRIGGERS = Triggers(threshold_mps=10 / 3.6)
+
+
+@pytest.fixture(scope="module")
+def hv():
+    return HV(load("hv"))
+
+
+@pytest.fixture(scope="module")
+def ece(cycles_dir):
+    return load_cycle("ece15", cycles_dir)
+
+
+@pytest.fixture(scope="module")
+def fleet(shared_dir):
+    return load_fleet(shared_dir / "trips" / "cmap")
+
+
+# ------------------------------------------------------------------ route: distance and stops
+@pytest.mark.parametrize("name", ["us06", "la92", "artemis_urban", "ece15"])
+def test_route_preview_covers_each_microtrip_and_keeps_its_stops(name, cycles_dir):
+    cycle = load_cycle(name, cycles_dir)
+    src = RouteSource()
+    for w in windows(cycle, "microtrip"):
+        real = cycle.slice(w.start_s, w.end_s)
+        part = src.window(cycle, w.start_s, w.end_s, 1.0)
+        assert part.distance_km == pytest.approx(real.distance_km, rel=1e-9, abs=1e-12)
+        assert part.duration_s == pytest.approx(real.duration_s)
+        moving = np.flatnonzero(real.speed_kph > STOP_SPEED_KPH)
+        if moving.size:                  # standstill before the departure and from the arrival to the window's end
+            assert np.all(part.speed_kph[:moving[0]] == 0.0)
+            assert np.all(part.speed_kph[moving[-1] + 1:] == 0.0)
+
+
+def test_route_replan_inside_a_microtrip_covers_the_rest_from_the_measured_speed(cycles_dir):
+    cycle = load_cycle("us06", cycles_dir)
+    trip = split(cycle)[1]
+    t = trip.start_s + 40.0
+    part = RouteSource().window(cycle, t, trip.end_s, 1.0)
+    rest = cycle.slice(t, trip.end_s)
+    assert part.distance_km == pytest.approx(rest.distance_km, rel=1e-9)
+    assert part.speed_kph[0] == pytest.approx(rest.speed_kph[0])
+    assert part.speed_kph[-1] == 0.0
+
+
+# ------------------------------------------------------------------ learned: the split
+def test_learned_source_never_trained_on_the_evaluated_vehicle(fleet, cycles_dir):
+    made = Sources()
+    made._fleet = fleet
+    trip = fleet.trips[0]
+    chain = made.make("learned", trip.cycle).chain
+    own = {t.name for t in fleet.of_vehicle(trip.vehicle)}
+    assert trip.name in own and not own & set(chain.trained_on)
+    assert set(chain.trained_on) == {t.name for t in fleet.without_vehicle(trip.vehicle)}
+    assert made.notes[trip.cycle.name]["learned_left_out_vehicle"] == trip.vehicle
+    standard = made.make("learned", load_cycle("us06", cycles_dir)).chain       # not a fleet trip: all of them
+    assert set(standard.trained_on) == {t.name for t in fleet.trips}
+
+
+# ------------------------------------------------------------------ the rule: causal, commands through the plant
+def test_rule_is_causal(hv, cycles_dir):
+    cycle = load_cycle("us06", cycles_dir)
+    cut_s = 300.0
+    v = cycle.speed_kph.copy()
+    later = cycle.time_s > cut_s
+    v[later] = np.clip(0.6 * v[later] + 5.0 * np.sin(cycle.time_s[later] / 7.0), 0.0, None)
+    other = DriveCycle("us06_other_future", cycle.time_s, v)
+    a = run(hv, cycle, RuleController(hv), TUNED.soe_high, SOC0)
+    b = run(hv, other, RuleController(hv), TUNED.soe_high, SOC0)
+    k = int(round((cut_s - 1.0) / 0.1))         # a plant step's demand uses the next sample: compare up to 1 s before
+    for key in ("t_em_nm", "t_cvt_nm", "soe", "p_bat_w"):
+        np.testing.assert_array_equal(a.trace[key][:k], b.trace[key][:k])
+    assert not np.array_equal(a.trace["t_em_nm"], b.trace["t_em_nm"])            # the future did change
+
+
+def test_rule_uses_the_flywheel_and_balances_no_better_than_its_target(hv, ece):
+    res = run(hv, ece, RuleController(hv), TUNED.soe_high, SOC0)
+    tr = res.trace
+    assert np.any(tr["t_cvt_nm"] > 0) and np.any(tr["t_cvt_nm"] < 0)   # delivers and absorbs
+    assert res.summary["n_plans"] == 1 and res.summary["n_fallbacks"] == 0
+
+
+# ------------------------------------------------------------------ plant limits along every source's trace
+def check_limits(hv, trace: dict, forward: bool = False) -> None:
+    """The plant's limits along a trace, checked from the component models (not from the step model's flags)."""
+    tol = 1e-6
+    w = trace["omega_em_rad_s"]
+    t_em, t_cvt = trace["t_em_nm"], trace["t_cvt_nm"]
+    assert np.all(t_em >= -tol)                                               # the EM never generates
+    assert np.all(t_em <= hv.machine.envelope_nm(w) + 1e-6 * (1 + np.abs(t_em)))    # eq 141
+    assert np.all(np.abs(t_cvt) <= hv.clutch_a_max_nm + tol)                   # clutch A's capacity
+    uses = (trace["p_fw_out_w"] != 0.0)
+    assert np.all(trace["soe"][uses] >= -1e-6) and np.all(trace["soe"][uses] <= 1 + 1e-6)   # eq 139
+    soe_next = trace.get("soe_next")
+    if soe_next is not None:
+        assert np.all(soe_next[uses] >= -1e-6) and np.all(soe_next[uses] <= 1 + 1e-6)
+    p_max = hv.storage("rint").planning.named(soc=trace["soc"], p_bat_w=trace["p_bat_w"])["p_max_w"]
+    assert np.all(trace["p_bat_w"] <= p_max * (1 + 1e-6))                      # eq 142
+    engaged = trace["engaged"] > 0 if not forward else trace["clutch_a"] == ENGAGED
+    r = trace["r_cvt"][engaged]
+    lim = hv.cvt.limits
+    assert np.all(r >= lim["r_min"] - 1e-6) and np.all(r <= lim["r_max"] + 1e-6)   # ratio range where engaged
+    if not forward:                              # the backward plant meets the demand
+        motoring = trace["t_drs_nm"] > 0
+        assert np.all(t_em[motoring] + t_cvt[motoring] >= trace["t_drs_nm"][motoring] - 1e-6)
+
+
+def _planner(name, hv):
+    return NLPPlanner(hv) if name == "nlp" else DPPlanner(hv)
+
+
+@pytest.mark.parametrize("source,planner", [("exact", "dp"), ("route", "dp"), ("learned", "dp"), ("route", "nlp"),
+                                            ("none", "rule")])
+def test_no_source_violates_a_plant_limit_backward(source, planner, hv, ece, fleet):
+    made = Sources()
+    made._fleet = fleet
+    controller = RuleController(hv) if planner == "rule" else _planner(planner, hv)
+    res = run(hv, ece, controller, SOE0, SOC0, LoopSettings(source=made.make(source, ece), triggers=TRIGGERS))
+    check_limits(hv, res.trace)
+    assert abs(res.summary["audit_residual_rel"]) < 1e-6
+    if source in ("route", "learned"):
+        assert {p["preview"] for p in res.plans} == {source}
+
+
+@pytest.mark.parametrize("source", ["route", "none"])
+def test_no_source_violates_a_plant_limit_forward(source, hv, ece):
+    made = Sources()
+    controller = RuleController(hv) if source == "none" else DPPlanner(hv)
+    res = run_forward(hv, ece, controller, SOE0, SOC0,
+                      ForwardSettings(dt_s=0.05, source=made.make(source, ece), triggers=TRIGGERS))
+    check_limits(hv, res.trace, forward=True)
+    assert res.summary["tracking_rms_kph"] < 1.0
+
+
+# ------------------------------------------------------------------ re-planning triggers
+def test_periodic_and_departure_replans(hv, ece):
+    every = run(hv, ece, DPPlanner(hv), SOE0, SOC0, LoopSettings(source=RouteSource(), triggers=Triggers(every_s=10)))
+    inside = [p for p in every.plans if p["trigger"] == "periodic"]
+    assert inside and all(p["end_s"] - p["start_s"] >= 3.0 for p in inside)
+    starts = [p["start_s"] for p in every.plans]
+    assert all(b - a <= 10.0 + 1e-9 for a, b in zip(starts, starts[1:]))      # never longer than 10 s without a plan
+    assert every.summary["n_replans"] == len(inside)
+    never = run(hv, ece, DPPlanner(hv), SOE0, SOC0, LoopSettings(source=RouteSource()))
+    assert never.summary["n_replans"] == 0 and never.summary["n_plans"] == len(split(ece))
+    exact = run(hv, ece, DPPlanner(hv), SOE0, SOC0, LoopSettings(triggers=Triggers(every_s=5)))
+    assert exact.summary["n_replans"] == 0                    # the exact preview has nothing to depart from
+
+
+def test_departure_trigger_compares_with_the_preview(hv, ece):
+    rp = Replanner(hv, ece, DPPlanner(hv), SOE0, "microtrip", 1.0, 1.5, SOC0, RouteSource(), Triggers(1.0))
+    assert rp.due(0.0, 0.0) == "window"
+    rp.replan(SOE0, SOC0, 0.0, 0.0, 0.0, "window")
+    pv = rp._current
+    t = 15.0
+    v_pv = float(np.interp(t, pv.cycle.time_s, pv.cycle.speed_mps))
+    assert rp.due(t, v_pv + 0.5) is None
+    assert rp.due(t, v_pv + 1.5) == "departure"
+    assert rp.due(t + 0.5, v_pv + 1.5) is None                # only at whole planner steps
+
+
+# ------------------------------------------------------------------ the studies end to end
+def test_mpc_preview_all_end_to_end(tmp_path, cycles_dir):
+    out = tmp_path / "mpc"
+    proc = run_cli("studies.mpc", "--cycles", "ece15", "--cycles-dir", str(cycles_dir), "--planner", "dp",
+                   "--preview", "all", "--benchmark-soe-step-pct", "1", "--resolution-sweep", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    runs = summary["cycles"]["ece15"]
+    assert {"rule", "dp_route", "dp_learned", "dp", "benchmark"} <= set(runs)
+    for run_ in ("rule", "dp_route", "dp_learned", "dp"):
+        assert runs[run_]["n_fallbacks"] == 0 and runs[run_]["energy_Wh_per_km"] > 0
+    assert summary["settings"]["learned"]["ece15"]["learned_left_out_vehicle"] is None
+    table = (out / "value_of_information.csv").read_text().splitlines()
+    assert len(table) == 2 and "saved_none_to_route_Wh_per_km" in table[0]
+    assert (out / "value_of_information.png").is_file()
+
+
+def test_mpc_preview_refuses_route_on_the_full_horizon(tmp_path):
+    proc = run_cli("studies.mpc", "--cycles", "ece15", "--horizon", "full", "--preview", "route",
+                   "--out", str(tmp_path / "x"))
+    assert proc.returncode == 2 and "--preview route" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.slow
+def test_forward_preview_all_end_to_end(tmp_path, cycles_dir):
+    out = tmp_path / "fwd"
+    proc = run_cli("studies.forward", "--cycles", "ece15", "--cycles-dir", str(cycles_dir), "--planner", "dp",
+                   "--preview", "all", "--dt-s", "0.05", "--benchmark-soe-step-pct", "1", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    runs = summary["cycles"]["ece15"]
+    assert {"forward", "forward_route", "forward_learned", "forward_none", "backward_none"} <= set(runs)
+    assert (out / "value_of_information.csv").is_file()
