@@ -86,6 +86,27 @@ class FallbackPlan(Plan):
         return self.safe_command
 
 
+class ReservePlan(Plan):
+    """A plan whose commands keep a reserve: below ``reserve_soe`` the rule of :mod:`.rule` with the reserve as its
+    target (the form's ``rule_command``: braking, the buffer absorbs all it can; driving, the battery tops it up
+    at ``(reserve - SOE) E_cap / tau_s``). ``n_guarded`` counts the commands it changed."""
+
+    def __init__(self, plan: Plan, reserve_soe: float, form, tau_s: float = 2.0):
+        super().__init__(plan.start_s, plan.dt_s, plan.n, plan.plan_time_s)
+        self.plan, self.reserve_soe, self.form, self.tau_s = plan, reserve_soe, form, tau_s
+        self.source, self.n_guarded = plan.source, 0
+        self.soe = getattr(plan, "soe", None)
+        self.planned_cost_as = getattr(plan, "planned_cost_as", math.nan)
+
+    def command(self, t_s, soe, omega_drs_rad_s, demand=None, v_mps=None):
+        cmd = self.plan.command(t_s, soe, omega_drs_rad_s, demand=demand, v_mps=v_mps)
+        if soe >= self.reserve_soe or demand is None:
+            return cmd
+        guarded = self.form.rule_command(soe, self.reserve_soe, demand, omega_drs_rad_s, self.tau_s, 1.0)
+        self.n_guarded += guarded != cmd
+        return guarded
+
+
 class TrajectoryPlan(Plan):
     """Open-loop trajectories of the NLP with SOE feedback (see module docstring)."""
 

@@ -32,7 +32,7 @@ import numpy as np
 from ..benchmark import TERMINAL_PENALTY
 from ..cycles import DriveCycle
 from .forms import form_for
-from .plan import FallbackPlan, Plan, PlanFailed, Terminal
+from .plan import FallbackPlan, Plan, PlanFailed, ReservePlan, Terminal
 from .preview import Preview, Window, preview, windows
 from .sources import ExactSource
 
@@ -69,6 +69,7 @@ class Replanner:
         self.records: list[dict] = []
         self._next = 0
         self._current: Preview | None = None
+        self._guards: list[ReservePlan] = []
 
     def _preview(self, w: Window, v_mps: float, a_mps2: float) -> Preview:
         source = None if isinstance(self.source, ExactSource) else self.source
@@ -120,6 +121,9 @@ class Replanner:
         except PlanFailed as exc:
             reason = str(exc)
             plan = FallbackPlan(w.start_s, self.planner.dt_s, pv.n, time.perf_counter() - t0, self.form.safe_command)
+        if self.source.reserve_soe is not None:
+            plan = ReservePlan(plan, self.source.reserve_soe, self.form)
+            self._guards.append(plan)
         t_plan = time.perf_counter() - t0
         soe_plan = getattr(plan, "soe", None)
         self.records.append({"start_s": w.start_s, "end_s": w.end_s, "steps": pv.n, "source": plan.source,
@@ -134,4 +138,5 @@ class Replanner:
         return {"compute_time_s": float(sum(times)), "max_plan_time_s": max(times),
                 "setup_time_s": self.setup_time_s, "n_plans": len(self.records),
                 "n_fallbacks": sum(p["source"] == "fallback" for p in self.records),
-                "n_replans": sum(p["trigger"] != "window" for p in self.records)}
+                "n_replans": sum(p["trigger"] != "window" for p in self.records),
+                "n_reserve_steps": sum(g.n_guarded for g in self._guards)}

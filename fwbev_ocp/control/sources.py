@@ -13,6 +13,11 @@ A source turns a window ``[start_s, end_s]`` of the cycle being driven into the 
   stopping at the route's distance to the stop when the window ends at a stop.
 
 The ``none`` baseline has no preview: :mod:`.rule`.
+
+A plan made on a forecast may spend the flywheel where the real cycle then asks for more than the EM can give
+(the hybrid's launch assist); with the flywheel empty the car could not follow the cycle. So the plans of the
+``route`` and ``learned`` sources keep a reserve: below ``reserve_soe`` (:data:`RESERVE_SOE`) the flywheel gives
+only what the EM cannot (:class:`.plan.ReservePlan`); the exact preview has no reserve (the thesis's controller).
 """
 
 from __future__ import annotations
@@ -22,6 +27,9 @@ from ..forecast import markov, route
 
 #: the preview sources of the predictive controller, and the rule without preview
 SOURCES = ("exact", "route", "learned", "none")
+#: assumption: the SOE kept for the assist the EM cannot give when the preview is a forecast (the rule's reserve,
+#: control/rule.py; without it the NLP on the route preview empties the flywheel before US06's launch at 85 s)
+RESERVE_SOE = 0.1
 
 
 class ExactSource:
@@ -29,6 +37,7 @@ class ExactSource:
 
     name = "exact"
     replans = False             # nothing to depart from: the plan sees what happens
+    reserve_soe = None
 
     def window(self, cycle: DriveCycle, start_s: float, end_s: float, dt_s: float, v_mps: float = 0.0,
                a_mps2: float = 0.0) -> DriveCycle:
@@ -40,6 +49,7 @@ class RouteSource:
 
     name = "route"
     replans = True
+    reserve_soe = RESERVE_SOE
 
     def __init__(self, rates: route.Rates = route.TYPICAL):
         self.rates = rates
@@ -54,6 +64,7 @@ class LearnedSource:
 
     name = "learned"
     replans = True
+    reserve_soe = RESERVE_SOE
 
     def __init__(self, chain: markov.MarkovChain):
         self.chain = chain
