@@ -12,6 +12,11 @@ tracking_max_kph, sim_time_s``; ``summary["cycles"][cycle]["energy_diff_pct"]`` 
 per km), ``table23.csv``, ``audit_<cycle>.csv`` (forward energy audit),
 ``trajectory_<cycle>.csv`` (one block of rows per run: ``run`` = backward, forward), Figs. 87-88 (SOE and EM torque, forward vs
 backward) as PNG.
+
+``--preview exact|route|learned|none|all`` (issue 21, docs/previews.md): the planner's preview or the rule without
+preview; runs ``backward_<source>``/``forward_<source>`` besides the exact ``backward``/``forward``, with
+``--preview all`` also ``value_of_information.csv`` and its PNG. ``--replan-threshold-kph``, ``--replan-every-s``:
+re-planning of the route and learned previews.
 """
 
 from __future__ import annotations

@@ -11,6 +11,11 @@ gap_to_benchmark_pct, compute_time_s, max_plan_time_s, setup_time_s, n_microtrip
 (planner vs benchmark), ``plans_<cycle>_<planner>.csv`` (one row per plan),
 ``trajectory_<cycle>.csv`` (one block of rows per run: ``run`` = benchmark, nlp, dp), Fig. 82 (DP planner: SOE resolution vs
 compute time and energy), Figs. 83-84 (SOE and EM torque, planners vs benchmark) as PNG.
+
+``--preview exact|route|learned|none|all`` (issue 21, docs/previews.md): what the planners see ahead, or the rule
+without preview (run ``rule``); runs ``nlp_route``, ``dp_learned``, ... besides the exact ``nlp``, ``dp``; with
+``--preview all`` also ``value_of_information.csv`` and its PNG. ``--replan-threshold-kph`` (default 10),
+``--replan-every-s``: re-planning of the route and learned previews from the measured state.
 """
 
 from __future__ import annotations
