@@ -49,10 +49,9 @@ class RouteSource:
 
     name = "route"
     replans = True
-    reserve_soe = RESERVE_SOE
 
-    def __init__(self, rates: route.Rates = route.TYPICAL):
-        self.rates = rates
+    def __init__(self, rates: route.Rates = route.TYPICAL, reserve_soe: float | None = RESERVE_SOE):
+        self.rates, self.reserve_soe = rates, reserve_soe
 
     def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
         return route.route_window(cycle, start_s, end_s, self.rates, dt_s).cycle
@@ -64,10 +63,9 @@ class LearnedSource:
 
     name = "learned"
     replans = True
-    reserve_soe = RESERVE_SOE
 
-    def __init__(self, chain: markov.MarkovChain):
-        self.chain = chain
+    def __init__(self, chain: markov.MarkovChain, reserve_soe: float | None = RESERVE_SOE):
+        self.chain, self.reserve_soe = chain, reserve_soe
 
     def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
         seg = route.segment(cycle, start_s, end_s)

@@ -34,8 +34,8 @@ from .base import Result, Study, cycle_ref, load_cycles, safe_name
 from .benchmark import warn_grid
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
 from .options import StudySettings, allow_shortfall_option, option
-from .previews import ORDER, Sources, every_option, preview_option, sources, start_soe, threshold_option, triggers, \
-    value_figure, value_table
+from .previews import ORDER, Sources, every_option, preview_option, reserve_option, sources, start_soe, \
+    threshold_option, triggers, value_figure, value_table
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
 #: the forward energy audit closes within this (relative); beyond it the step is too coarse for the dynamics
@@ -59,6 +59,7 @@ class ForwardSettings(StudySettings):
     preview: str = preview_option()
     replan_threshold_kph: float = threshold_option()
     replan_every_s: float | None = every_option()
+    reserve_soe: float = reserve_option()
 
 
 def make_planner(name: str, hv):
@@ -120,7 +121,7 @@ class Forward(Study):
         s = self.settings
         hv = HV(self.params, s.transmission)
         base = LoopForwardSettings(dt_s=s.dt_s, battery_model=s.battery)
-        made = Sources()
+        made = Sources(reserve_soe=s.reserve_soe)
         results, traces, audits, trajectories = {}, {}, {}, {}
         for name, cycle in self.cycles.items():
             soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
@@ -138,7 +139,8 @@ class Forward(Study):
                                 "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
                                 "params": self.params.name, "parameter_files": self.params.files,
                                 "preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph,
-                                "replan_every_s": s.replan_every_s, "learned": made.notes}}
+                                "replan_every_s": s.replan_every_s, "reserve_soe": s.reserve_soe,
+                                "learned": made.notes}}
         rows = []
         for name, r in results.items():
             for src in sources(s.preview):

@@ -30,8 +30,8 @@ from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
 from .options import StudySettings, option
-from .previews import ALL_RUNS, Sources, every_option, preview_option, run_name, sources, start_soe, \
-    threshold_option, triggers, value_figure, value_table
+from .previews import ALL_RUNS, Sources, every_option, preview_option, reserve_option, run_name, sources, \
+    start_soe, threshold_option, triggers, value_figure, value_table
 from .trajectory import trajectory_frame
 
 
@@ -74,6 +74,7 @@ class MPCSettings(StudySettings):
     preview: str = preview_option()
     replan_threshold_kph: float = threshold_option()
     replan_every_s: float | None = every_option()
+    reserve_soe: float = reserve_option()
 
     def check(self) -> None:
         if self.value_above > self.value_below:
@@ -164,7 +165,7 @@ class MPC(Study):
         loop = LoopSettings(horizon=s.horizon, value_above=s.value_above, value_below=s.value_below,
                             plant=ARCHITECTURES[arch].settings())
         results, traces, sweeps, plan_rows, trajectories = {}, {}, {}, {}, {}
-        made = Sources()
+        made = Sources(reserve_soe=s.reserve_soe)
         for name, cycle in self.cycles.items():
             soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
             progress.done(f"{name} DP benchmark ({bench.timing_s:.1f} s, start SOE {100 * soe0:.0f} %)")
@@ -274,7 +275,7 @@ def preview_settings(s, made: Sources) -> dict:
     from ..control.rule import TUNED
     from ..forecast import route
 
-    return {"preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph,
+    return {"preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph, "reserve_soe": s.reserve_soe,
             "replan_every_s": s.replan_every_s, "rule": asdict(TUNED),
             "route_rates": asdict(route.TYPICAL), "learned": made.notes}
 

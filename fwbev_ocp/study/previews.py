@@ -48,6 +48,13 @@ def every_option():
                   lo=1.0, hi=3600.0)
 
 
+def reserve_option():
+    from ..control.sources import RESERVE_SOE
+
+    return option(RESERVE_SOE, "route and learned previews: the SOE below which the plan gives way to topping the "
+                  f"flywheel up (0: no reserve; default {RESERVE_SOE:g})", lo=0.0, hi=0.9)
+
+
 def sources(preview: str) -> list[str]:
     return list(ORDER) if preview == "all" else [preview]
 
@@ -73,8 +80,11 @@ def triggers(threshold_kph: float | None, every_s: float | None) -> Triggers:
 class Sources:
     """The preview sources of a study's cycles (the fleet is read once, when ``learned`` first needs it)."""
 
-    def __init__(self, trips_dir=None):
+    def __init__(self, trips_dir=None, reserve_soe: float | None = None):
+        from ..control.sources import RESERVE_SOE
+
         self.trips_dir, self._fleet, self.notes = trips_dir, None, {}
+        self.reserve_soe = RESERVE_SOE if reserve_soe is None else (reserve_soe or None)
 
     def fleet(self):
         if self._fleet is None:
@@ -90,7 +100,7 @@ class Sources:
         from ..forecast import markov
 
         if name == "route":
-            return RouteSource()
+            return RouteSource(reserve_soe=self.reserve_soe)
         if name != "learned":
             return None
         fleet = self.fleet()
@@ -98,7 +108,7 @@ class Sources:
         chain = markov.chain_for(fleet, vehicle)
         self.notes[cycle.name] = {"learned_trained_on_trips": len(chain.trained_on),
                                   "learned_left_out_vehicle": vehicle}
-        return LearnedSource(chain)
+        return LearnedSource(chain, self.reserve_soe)
 
 
 def soe_corrected(summary: dict, e_cap_wh: float) -> float | None:
