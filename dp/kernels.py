@@ -44,25 +44,32 @@ def compiled_call(fn, *args):
     under a lock shared by every process on this machine. numba's cache is not safe when several processes compile
     the same function at once (numba issues 4807 and 10128: a process can later load a half-written entry and
     crash), which is what a pool of sweep workers does on its first cases."""
-    key = (fn, tuple(_argument_kind(a) for a in args))
-    if key not in _COMPILED:        # numba's typeof of a record array costs milliseconds: once per argument kind
+    key = (id(fn),) + tuple(_type_key(a) for a in args)
+    if None in key or key not in _CHECKED:  # numba's typeof of a structured array costs ~0.1 ms: once per key
         sig = tuple(fn.typeof_pyval(a) for a in args)
         if sig not in fn.overloads:
             with _compile_lock():
                 fn.compile(sig)
-        _COMPILED.add(key)
+        if None not in key:
+            _CHECKED.add(key)
     return fn(*args)
 
 
-_COMPILED: set = set()
+#: (function id, argument type keys) already compiled or loaded in this process
+_CHECKED: set = set()
 
 
-def _argument_kind(a):
-    """What decides an argument's numba type: an array's dtype, dimensions and layout flags, else its type."""
+def _type_key(a):
+    """What decides numba's type of an argument: an array's dtype, dimensions and layout; a float's or bool's
+    class; None for anything else (its type is then looked up on every call)."""
+    import numpy as np
+
     if isinstance(a, np.ndarray):
-        return (np.ndarray, a.dtype, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous, a.flags.writeable,
-                a.flags.aligned)
-    return type(a)
+        f = a.flags
+        return (a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    if isinstance(a, (bool, float, np.floating, np.bool_)) or isinstance(a, (int, np.integer)) and abs(a) < 2**62:
+        return type(a)
+    return None
 
 
 class _compile_lock:
