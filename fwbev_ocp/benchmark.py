@@ -8,7 +8,9 @@ Each architecture supplies its DP problem (``build``), its plant (``replay``), i
    least charge (the thesis picks the lowest feasible one: the same in its cases);
 2. a solve on a coarse grid at constant start SOC gives the SOC trajectory (after a sweep, the sweep's solve
    at the chosen start SOE is that solve); the final solve at the requested resolution uses it (the battery SOC
-   is iterated to a fixed point, ``soc_iterations`` solves in all);
+   is iterated to a fixed point, ``soc_iterations`` solves in all); with ``soc_model="state"`` (the hybrid) the
+   final solve has the SOC as a second, coarse state instead, on nodes spanning the coarse solve's SOC range
+   (:func:`solve_soc_state`);
 3. the optimal control sequence is replayed through the step model with the battery integrated on its own; the
    replayed charge must equal the DP's cost (checked and reported as ``replay_cost_rel_diff``);
 4. the SOE grid's discretisation error of the cycle energy is estimated (:func:`soe_grid_error`, at no extra cost
@@ -66,15 +68,37 @@ def _grid(step_pct: float) -> UniformGrid:
     return UniformGrid(0.0, 1.0, n)
 
 
-def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings, step_pct: float | None = None):
-    """One DP solve at a given SOC trajectory; returns (solution, problem)."""
+def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, settings, step_pct: float | None = None,
+               problem=None):
+    """One DP solve at a given SOC trajectory (``problem``: the one built at it already); returns (solution,
+    problem)."""
     grid = _grid(step_pct or settings.soe_step_pct)
-    problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings)
+    if problem is None:
+        problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings)
     dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, settings.store,
             big=DP_BIG)
     j_terminal = TERMINAL_PENALTY * np.abs(grid.values - soe0)
     bounds = problem.soe_bounds(soe0) if settings.prune else None
     return dp.solve(soe0, j_terminal, bounds), problem
+
+
+def solve_soc_state(vehicle, cycle: DriveCycle, soe0: float, soc0: float, soc_estimate: np.ndarray, settings):
+    """The final solve with the battery SOC as a second DP state (``soc_model="state"``): SOC nodes every
+    ``soc_node_step_pct`` from ``soc0`` down past the lowest SOC of ``soc_estimate`` (a coarse solve's), clamped
+    beyond; returns (solution, the 1-D problem along the solution's SOC trajectory, for the replay)."""
+    arch = ARCHITECTURES[vehicle.architecture]
+    if arch.build_soc_state is None:
+        raise UserError(f"the SOC as a DP state is implemented for the flywheel hybrid, not for the "
+                        f"{vehicle.architecture} vehicle")
+    step = settings.soc_node_step_pct / 100
+    nodes = hybrid_problem.soc_nodes(soc0, float(np.min(soc_estimate)) - 0.5 * step, settings.soc_node_step_pct)
+    problem = arch.build_soc_state(vehicle, cycle, nodes, settings)
+    soe_grid = _grid(settings.soe_step_pct)
+    dp = DP((soe_grid, problem.soc_grid()), problem.transition, problem.n_controls, problem.data, problem.constants,
+            settings.store, big=DP_BIG)
+    j_terminal = TERMINAL_PENALTY * np.abs(soe_grid.values - soe0)[:, None] * np.ones(nodes.size)
+    sol = dp.solve((soe0, soc0), j_terminal, problem.bounds(soe0, soc0) if settings.prune else None)
+    return sol, arch.build(vehicle, cycle, sol.x[:-1, 1], settings)
 
 
 def describe_hv(hv: HV, cycle: DriveCycle, settings, k: int) -> str:
@@ -104,11 +128,13 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     soc = np.full(n, soc0)
     sweep = []
     iterations = max(1, settings.soc_iterations)
+    state = getattr(settings, "soc_model", "fixed-point") == "state"
+    solved = {}
     if soe0 is None:
-        solved = {}
+        problem = arch.build(vehicle, cycle, soc, settings)        # one problem (constant SOC) serves the sweep
         for s in np.round(np.arange(0.0, 1.0001, 0.1), 3):
             try:
-                solved[float(s)] = solve_once(vehicle, cycle, float(s), soc, settings, sweep_step_pct)
+                solved[float(s)] = solve_once(vehicle, cycle, float(s), soc, settings, sweep_step_pct, problem)
                 sweep.append({"start_soe_pct": 100 * s, "charge_Ah": solved[float(s)][0].stage_cost_sum / 3600,
                               "feasible": True})
             except Infeasible:
@@ -118,10 +144,21 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
             raise UserError(f"{cycle.name}: no start SOE from 0 to 100 % lets the {vehicle.architecture} vehicle "
                             "follow the cycle")
         soe0 = min(feasible, key=lambda r: r["charge_Ah"])["start_soe_pct"] / 100
-        if iterations > 1:   # the sweep's solve at the chosen start SOE is the first step of the SOC fixed point
+        if iterations > 1 or state:   # the sweep's solve at the chosen start SOE: the first SOC trajectory
             sol, problem = solved[soe0]
             soc = arch.replay(problem, sol.x[:, 0], sol.u, soc0)["soc"]
             iterations -= 1
+    if state:
+        try:
+            if not solved:           # the SOC range of a coarse solve at constant SOC places the SOC nodes
+                sol, problem = solve_once(vehicle, cycle, soe0, soc, settings, max(settings.soe_step_pct, 0.05))
+                soc = arch.replay(problem, sol.x[:, 0], sol.u, soc0)["soc"]
+            sol, problem = solve_soc_state(vehicle, cycle, soe0, soc0, soc, settings)
+        except Infeasible as exc:
+            raise UserError(f"{cycle.name}: {arch.describe(vehicle, cycle, settings, exc.stage)}")
+        trace = arch.replay(problem, sol.x[:, 0], sol.u, soc0)
+        soc = trace["soc"]
+        iterations = 0
     for it in range(iterations):
         last = it == iterations - 1
         try:
@@ -259,11 +296,12 @@ class Architecture:
     summary_keys: tuple
     describe: Callable       # (vehicle, cycle, settings, stage) -> why it cannot follow the cycle
     settings: type
+    build_soc_state: Callable | None = None   # (vehicle, cycle, SOC nodes, settings) -> problem with SOC a state
 
 
 ARCHITECTURES = {
     "hv": Architecture(hybrid_problem.build, hybrid_replay.replay, hybrid_replay.hv_audit, hv_summary, SUMMARY_KEYS,
-                       describe_hv, hybrid_problem.Settings),
+                       describe_hv, hybrid_problem.Settings, hybrid_problem.build_soc_state),
     "uc": Architecture(ultracap_problem.build, ultracap_replay.replay, ultracap_replay.uc_audit, uc_summary,
                        UC_SUMMARY_KEYS, describe_uc, ultracap_problem.Settings),
 }

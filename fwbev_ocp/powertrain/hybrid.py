@@ -148,8 +148,8 @@ def control_terms(s: dict, t_drs, omega_drs, clutch_a, t_em, t_cvt, charge_as, e
 
 def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s) -> dict:
     """The EM and the battery for an EM torque: electric power (eqs 127-128, inverter off at rest), terminal power
-    with the auxiliaries, current of the storage model's planning form and the charge of the step (inf beyond the
-    battery's limits or the EM's envelope and top speed)."""
+    with the auxiliaries, current of the storage model's planning form, the charge of the step (inf beyond the
+    battery's limits or the EM's envelope and top speed) and the SOC change over the step (eq 126)."""
     em = hv.em.eval(t_em, omega_drs)
     on = inverter_on(omega_drs, t_em)
     p_em = where(on, em.p_em_w, 0.0)
@@ -157,7 +157,8 @@ def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s) -> dict:
     bat = storage.planning.eval(soc, p_bat)
     feasible = logic_and(bat.feasible > 0, em.feasible > 0)      # battery limits (eq 142), EM envelope (eq 141)
     return {"p_em_w": p_em, "p_em_loss_w": where(on, em.p_loss_w, 0.0), "p_bat_w": p_bat, "i_bat_a": bat.i_bat_a,
-            "p_bat_max_w": bat.p_max_w, "charge_as": where(feasible, bat.i_bat_a * dt_s, np.inf)}
+            "p_bat_max_w": bat.p_max_w, "charge_as": where(feasible, bat.i_bat_a * dt_s, np.inf),
+            "dsoc": bat.dsoc_dt_1_s * dt_s}
 
 
 # ------------------------------------------------------------------------------------------------ the whole step
@@ -186,7 +187,8 @@ def step_model(hv: HV, storage, dt_s: float, efficiency: str = "exact"):
     el = electric_terms(hv, storage, x["t_em_nm"], x["omega_drs_rad_s"], x["soc"], dt_s)
     out = control_terms(s, x["t_drs_nm"], x["omega_drs_rad_s"], x["clutch_a"], x["t_em_nm"], x["t_cvt_nm"],
                         el["charge_as"], eta_f, eta_r, c)
-    outputs = {**out, **{k: s[k] for k in STATE_TERMS}, **{k: v for k, v in el.items() if k != "charge_as"}}
+    electric = {k: v for k, v in el.items() if k not in ("charge_as", "dsoc")}
+    outputs = {**out, **{k: s[k] for k in STATE_TERMS}, **electric}
     if efficiency == "exact":
         outputs["eta_forward"], outputs["eta_reverse"] = eta_f, eta_r
     return ScalarModel("hybrid_step", inputs, {k: ca.SX(v) if not isinstance(v, ca.SX) else v

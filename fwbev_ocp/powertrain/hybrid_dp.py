@@ -62,6 +62,18 @@ def state_at(d, soe, c):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def engaged_em_torque(u, em_step_nm, t_max_nm):
+    """Motoring control u >= 1 (clutch A closed): the EM's torque level (u - 1) dT, at most its envelope."""
+    return min((u - 1) * em_step_nm, t_max_nm)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def absorbed_cvt_torque(u, em_step_nm, t_drs_nm):
+    """Braking control u >= 1 (clutch A closed): the CVT torque -u dT at the driveshaft, at most the demand."""
+    return max(-u * em_step_nm, t_drs_nm)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def decision(d, u, engageable, c):
     """Control u of the step with record ``d`` as a :data:`Decision` (see the module docstring)."""
     mode = d.mode
@@ -76,11 +88,11 @@ def decision(d, u, engageable, c):
             if c.launch_flywheel != 0.0:
                 return Decision(SLIP, 0.0, t_drs, d.charge_idle_as)
             return Decision(SLIP, t_max, t_drs - t_max, d.charge_tmax_as)
-        t_em = min((u - 1) * d_t, d.t_max_nm)
+        t_em = engaged_em_torque(u, d_t, d.t_max_nm)
         return Decision(ENGAGED, t_em, t_drs - t_em, d.charge_levels_as[u - 1])
     if u == 0:
         return Decision(OPEN, 0.0, 0.0, d.charge_idle_as)
-    return Decision(ENGAGED, 0.0, max(-u * d_t, t_drs), d.charge_idle_as)
+    return Decision(ENGAGED, 0.0, absorbed_cvt_torque(u, d_t, t_drs), d.charge_idle_as)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -93,26 +105,109 @@ def _control(s, d, dec, eta_f, eta_r, c):
                           c.ratio_rate_per_s, c.clutch_max_nm, c.launch_flywheel)
 
 
+#: the scalars every control of one (stage, state) reads: the step's constants and the stage's demand. Read from
+#: the records once per state: inside the control loop numba would reload every record field after each store into
+#: ``x_next``/``cost`` (it cannot tell that they do not alias), which kept the loop from vectorising (2x slower)
+StepScalars = namedtuple("StepScalars", [
+    "dt_s", "inertia_kgm2", "e_min_j", "e_cap_j", "decay_1_s", "windage_nm_s2", "r_min", "r_max", "ratio_rate_per_s",
+    "clutch_max_nm", "launch_flywheel", "omega_drs_rad_s", "t_drs_nm", "em_step_nm", "t_max_nm"])
+
+
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def transition(k, x, data, constants, x_next, cost):
-    """All controls of stage k at state x = (SOE,): the engine's transition (``dp`` contract)."""
-    d, c = data[k], constants[0]
-    s = state_at(d, x[0], c)
+def step_scalars(d, c):
+    return StepScalars(c.dt_s, c.inertia_kgm2, c.e_min_j, c.e_cap_j, c.decay_1_s, c.windage_nm_s2, c.r_min, c.r_max,
+                       c.ratio_rate_per_s, c.clutch_max_nm, c.launch_flywheel, d.omega_drs_rad_s, d.t_drs_nm,
+                       d.em_step_nm, d.t_max_nm)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _next(s, q, clutch_a, t_em, t_cvt, charge, eta_f, eta_r):
+    """The generated transition part (next SOE, cost) of one decision."""
+    return hybrid_transition(s.e_j, s.omega_fw_rad_s, s.p_fw_loss_w, s.engageable, s.slip_possible, s.r_cvt,
+                             s.r_out, s.e_engage_next_j, s.e_rate_lo_j, s.e_rate_hi_j, q.omega_drs_rad_s, q.t_drs_nm,
+                             clutch_a, t_em, t_cvt, charge, eta_f, eta_r, q.dt_s, q.inertia_kgm2, q.e_min_j,
+                             q.e_cap_j, q.decay_1_s, q.windage_nm_s2, q.r_min, q.r_max, q.ratio_rate_per_s,
+                             q.clutch_max_nm, q.launch_flywheel)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def blend(a, b, w):
+    """a + w (b - a) for a charge (or a charge table's entry) between two SOC nodes; inf if either is; a at w = 0."""
+    if w == 0.0:
+        return a
+    if a == INF or b == INF:
+        return INF
+    return a + w * (b - a)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def fill_controls(d, d_up, w, soe, c, x_next, cost):
+    """Next SOE ``x_next[u, 0]`` and cost of every control of the step with record ``d`` from ``soe``; the battery
+    charges are blended with those of ``d_up`` by weight ``w`` (the SOC state's upper node; ``w = 0``: ``d``'s
+    own). Control 0 through :func:`decision`; the engaged controls u >= 1 by the same rules
+    (:func:`engaged_em_torque`, :func:`absorbed_cvt_torque`) in a loop that reads scalars only."""
+    s = state_at(d, soe, c)
     eta_f = eta_at(c.eta_forward, s.r_out, c.r_min, c.r_max)
     eta_r = eta_at(c.eta_reverse, s.r_out, c.r_min, c.r_max)
     engageable = s.engageable != 0.0
-    for u in range(d.n_controls):
-        dec = decision(d, u, engageable, c)
-        if dec.charge_as == INF or (dec.clutch_a == ENGAGED and not engageable):   # the model's answer, sooner
+    q = step_scalars(d, c)
+    dec = decision(d, 0, engageable, c)
+    charge = blend(dec.charge_as, decision(d_up, 0, engageable, c).charge_as, w)
+    out = _next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, charge, eta_f, eta_r)
+    x_next[0, 0], cost[0] = out.soe_next, out.cost_as
+    n = d.n_controls
+    if not engageable:                                   # the model's answer for every engaged control, sooner
+        for u in range(1, n):
             cost[u] = INF
-            continue
-        out = hybrid_transition(s.e_j, s.omega_fw_rad_s, s.p_fw_loss_w, s.engageable, s.slip_possible, s.r_cvt,
-                                s.r_out, s.e_engage_next_j, s.e_rate_lo_j, s.e_rate_hi_j, d.omega_drs_rad_s,
-                                d.t_drs_nm, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, dec.charge_as, eta_f, eta_r,
-                                c.dt_s, c.inertia_kgm2, c.e_min_j, c.e_cap_j, c.decay_1_s, c.windage_nm_s2,
-                                c.r_min, c.r_max, c.ratio_rate_per_s, c.clutch_max_nm, c.launch_flywheel)
-        x_next[u, 0] = out.soe_next
-        cost[u] = out.cost_as
+    elif d.mode == MODE_MOTORING:
+        levels, levels_up = d.charge_levels_as, d_up.charge_levels_as
+        for u in range(1, n):
+            t_em = engaged_em_torque(u, q.em_step_nm, q.t_max_nm)
+            out = _next(s, q, ENGAGED, t_em, q.t_drs_nm - t_em, blend(levels[u - 1], levels_up[u - 1], w),
+                        eta_f, eta_r)
+            x_next[u, 0], cost[u] = out.soe_next, out.cost_as
+    else:
+        idle = blend(d.charge_idle_as, d_up.charge_idle_as, w)
+        for u in range(1, n):
+            out = _next(s, q, ENGAGED, 0.0, absorbed_cvt_torque(u, q.em_step_nm, q.t_drs_nm), idle, eta_f, eta_r)
+            x_next[u, 0], cost[u] = out.soe_next, out.cost_as
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def transition(k, x, data, constants, x_next, cost):
+    """All controls of stage k at state x = (SOE,): the engine's transition (``dp`` contract)."""
+    d = data[k]
+    fill_controls(d, d, 0.0, x[0], constants[0], x_next, cost)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def soc_node(soc, nodes):
+    """(lower node, weight of the upper one) of ``soc`` on the uniform SOC nodes (clamped to their range)."""
+    n = nodes.size
+    s = (soc - nodes[0]) / (nodes[1] - nodes[0])
+    if s <= 0.0:
+        return 0, 0.0
+    if s >= n - 1:
+        return n - 1, 0.0
+    j = int(np.floor(s))
+    w = s - j
+    return (j + 1, 0.0) if w > 1.0 - 1e-12 else ((j, 0.0) if w < 1e-12 else (j, w))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def transition_soc(k, x, data, params, x_next, cost):
+    """All controls of stage k at state x = (SOE, SOC): the SOC as a second state (``--soc-model state``).
+
+    ``data[j, k]`` is stage k's record with the charge tables at SOC node j (``params = (constants, nodes,
+    soc_per_charge)``); the charges at x's SOC are blended linearly between the bracketing nodes (exact on a node,
+    where the backward pass evaluates), and the next SOC is SOC + charge x ``soc_per_charge`` (the storage model's
+    own SOC rule, read from it when the problem is built)."""
+    constants, nodes, soc_per_charge = params
+    j, w = soc_node(x[1], nodes)
+    d = data[j, k]
+    fill_controls(d, data[min(j + 1, nodes.size - 1), k], w, x[0], constants[0], x_next, cost)
+    for u in range(d.n_controls):
+        x_next[u, 1] = x[1] + cost[u] * soc_per_charge
 
 
 @nb.njit(cache=False, error_model="numpy")     # not cached: see dp.kernels.load on caching specialisations

@@ -49,16 +49,19 @@ class Settings:
     store: str = "float32"
     prune: bool = True
     battery: str = "rint"
+    soc_model: str = "fixed-point"      # or "state": the battery SOC as a second, coarse DP state
+    soc_node_step_pct: float = 2.0      # spacing of the SOC nodes of soc_model "state" [% SOC]
 
 
-def charge_at(hv: HV, storage, st: Stages, soc: np.ndarray, t_em: np.ndarray) -> np.ndarray:
-    """Battery charge [As] per step with the EM at torque ``t_em`` (inf beyond the battery's limits).
+def charge_at(hv: HV, storage, st: Stages, soc: np.ndarray, t_em: np.ndarray, key: str = "charge_as") -> np.ndarray:
+    """Battery charge [As] per step with the EM at torque ``t_em`` (inf beyond the battery's limits), or another
+    output ``key`` of :func:`~.hybrid.electric_terms`.
 
     ``t_em`` is one torque per step, or a table (steps x levels); ``soc`` one value per step.
     """
     extra = (slice(None),) + (None,) * (np.ndim(t_em) - 1)
     w, soc = st.w_drs[extra], np.asarray(soc)[extra]
-    return hybrid.electric_terms(hv, storage, np.asarray(t_em, dtype=float), w, soc, st.dt)["charge_as"]
+    return hybrid.electric_terms(hv, storage, np.asarray(t_em, dtype=float), w, soc, st.dt)[key]
 
 
 def charge_tables(hv: HV, storage, st: Stages, soc: np.ndarray, dt_t_nm: float) -> dict:
@@ -183,3 +186,85 @@ def build(hv: HV, cycle: DriveCycle | Stages, soc: np.ndarray, settings: Setting
     c = hybrid.constants_record(hybrid.constants(hv, st.dt, settings.launch == "flywheel"))
     return HybridProblem(hv, st, data, c, n_controls, settings)
 
+
+
+@dataclass
+class HybridSocProblem:
+    """The hybrid's DP problem with the battery SOC as a second, coarse state (``soc_model="state"``): the stage
+    records of :func:`build` at each SOC node side by side (``data[j, k]``: stage k with the charge tables at node
+    j), the transition :func:`~.hybrid_dp.transition_soc` and per-stage bounds of both states."""
+
+    base: HybridProblem       # the problem at the first node (the SOC-independent stage data, steps, SOE bounds)
+    data: np.ndarray          # (nodes, steps) records
+    nodes: np.ndarray         # the SOC nodes (uniform, ascending)
+    soc_per_charge: float     # SOC change per As of charge, from the storage model (negative)
+
+    state_names = ("soe", "soc")
+
+    @property
+    def transition(self):
+        return hybrid_dp.transition_soc
+
+    @property
+    def n_controls(self) -> np.ndarray:
+        return self.base.n_controls
+
+    @property
+    def constants(self) -> tuple:
+        """The transition's ``params``: (constants, SOC nodes, SOC per As)."""
+        return (self.base.constants, self.nodes, self.soc_per_charge)
+
+    def soc_grid(self):
+        from dp import UniformGrid
+
+        return UniformGrid(float(self.nodes[0]), float(self.nodes[-1]), self.nodes.size, clamp=True)
+
+    def bounds(self, soe0: float, soc0: float) -> np.ndarray:
+        """(steps, 2, 2): the SOE bounds of :meth:`HybridProblem.soe_bounds` and SOC bounds from the least and the
+        largest finite charge of each step over every decision and node (a blended charge lies between them)."""
+        charges = np.concatenate([self.data[name][..., None] for name in ("charge_open_as", "charge_idle_as",
+                                                                            "charge_tmax_as")]
+                                 + [self.data["charge_levels_as"]], axis=2)       # (nodes, steps, decisions)
+        finite = np.isfinite(charges)
+        c_min = np.where(finite, charges, np.inf).min(axis=(0, 2))
+        c_max = np.where(finite, charges, -np.inf).max(axis=(0, 2))
+        c_min, c_max = np.where(np.isfinite(c_min), c_min, 0.0), np.where(np.isfinite(c_max), c_max, 0.0)
+        d_lo, d_hi = np.sort(np.stack([c_min, c_max]) * self.soc_per_charge, axis=0)
+        lo = soc0 + np.concatenate([[0.0], np.cumsum(d_lo[:-1])])
+        hi = soc0 + np.concatenate([[0.0], np.cumsum(d_hi[:-1])])
+        return np.stack([self.base.soe_bounds(soe0), np.column_stack([lo, hi])], axis=1)
+
+
+def soc_nodes(soc0: float, soc_low: float, step_pct: float) -> np.ndarray:
+    """Uniform SOC nodes from ``soc0`` down past ``soc_low`` in steps of ``step_pct`` % (at least two)."""
+    step = step_pct / 100
+    n = max(2, int(np.ceil((soc0 - soc_low) / step - 1e-9)) + 1)
+    return soc0 - step * np.arange(n)[::-1]
+
+
+def soc_per_charge(hv: HV, storage, st: Stages, soc: float) -> float:
+    """The storage model's SOC change per As of charge over a step (its own SOC rule, eq 126), checked to be one
+    constant (coulomb counting) over the charges of a few EM torques at ``soc``."""
+    t_em = np.linspace(0.0, 50.0, 6)
+    k = int(np.argmax(st.w_drs))
+    steps = Stages(st.dt, *(np.full(t_em.size, getattr(st, f)[k]) for f in ("v", "a", "p_whl", "t_drs", "w_drs",
+                                                                             "mode", "distance_m")))
+    socs = np.full(t_em.size, soc)
+    charge = charge_at(hv, storage, steps, socs, t_em)
+    dsoc = charge_at(hv, storage, steps, socs, t_em, "dsoc")
+    ratio = dsoc / charge
+    if not np.all(np.isfinite(ratio)) or np.ptp(ratio) > 1e-9 * abs(ratio.mean()):
+        raise ValueError(f"the SOC as a DP state needs a storage model whose SOC change is proportional to the "
+                         f"charge ({storage.name!r} is not)")
+    return float(ratio.mean())
+
+
+def build_soc_state(hv: HV, cycle: DriveCycle | Stages, nodes: np.ndarray, settings: Settings) -> HybridSocProblem:
+    """The DP problem of ``cycle`` with the SOC as a second state on ``nodes`` (uniform, ascending): the stage data
+    of :func:`build` at every node (the charge tables of the same electric terms at each node's SOC)."""
+    st = cycle if isinstance(cycle, Stages) else hybrid.stages(hv, cycle, settings.dt_s)
+    nodes = np.asarray(nodes, dtype=float)
+    problems = [build(hv, st, np.full(st.v.size, soc), settings) for soc in nodes]
+    data = np.stack([p.data for p in problems])
+    ratio = soc_per_charge(hv, hv.storage(settings.battery), st, float(nodes.mean()))
+    return HybridSocProblem(problems[0], np.ascontiguousarray(data), nodes, ratio)

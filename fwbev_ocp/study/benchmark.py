@@ -46,6 +46,8 @@ DEFAULT_SOE_STEP_PCT = {"hv": 0.005, "uc": 0.05}
 #: the sections the BEV baseline takes from the hybrid's parameter set
 SHARED_SECTIONS = ("battery",)
 START_SOE_SWEEP_STEP_PCT = 0.5        # run_benchmark's sweep grid
+SOC_MODELS = ("fixed-point", "state")
+STATE_NODES_ESTIMATE = 6              # SOC nodes a --soc-model state solve typically spans (progress estimate)
 BEV_UNITS_PER_STEP = 20.0             # a backward BEV step costs about as much as 20 DP state-stages
 
 
@@ -69,6 +71,11 @@ class BenchmarkSettings(StudySettings):
     grade_pct: float | None = option(None, "constant road grade [%] in place of the cycles' own (default: the "
                                      "cycles' grade)", lo=-15.0, hi=15.0)
     soc_iterations: int = option(2, "solves for the SOC fixed point (default 2)", kind=int, lo=1, hi=10)
+    soc_model: str = option("fixed-point", "the battery SOC in the hybrid's DP: iterated to a fixed point along the "
+                            "trajectory, or a coarse second DP state (default fixed-point: as accurate and faster, "
+                            "docs/dp.md)", kind=str, choices=SOC_MODELS)
+    soc_node_step_pct: float = option(2.0, "SOC node spacing of --soc-model state [% SOC] (default 2)", lo=0.1,
+                                      hi=20.0)
     compare_launch: bool = option(False, "also solve with the flywheel launching through the slipping clutch "
                                   "(Fig. 78)", kind=bool)
     compare_transmissions: bool = option(False, "also solve with the thesis's three transmissions oc3, ic3, ic2dd "
@@ -89,7 +96,8 @@ class BenchmarkSettings(StudySettings):
                                                 soc_iterations=self.soc_iterations)
         return ARCHITECTURES["hv"].settings(dt_s=self.dt_s, soe_step_pct=step,
                                             em_torque_step_nm=self.em_torque_step_nm, launch=launch or self.launch,
-                                            soc_iterations=self.soc_iterations)
+                                            soc_iterations=self.soc_iterations, soc_model=self.soc_model,
+                                            soc_node_step_pct=self.soc_node_step_pct)
 
     def start_soe(self) -> float | None:
         return None if self.start_soe_pct == "sweep" else self.start_soe_pct / 100
@@ -112,6 +120,9 @@ class Benchmark(Study):
 
     def prepare(self) -> None:
         s = self.settings
+        if self.params.architecture != "hv" and s.soc_model != "fixed-point":
+            raise UserError(f"--soc-model {s.soc_model} is implemented for the flywheel hybrid (--params "
+                            f"{self.params.name} is architecture '{self.params.architecture}')")
         if self.params.architecture != "hv" and (s.compare_launch or s.compare_transmissions):
             raise UserError("--compare-launch and --compare-transmissions are explorations of the flywheel hybrid "
                             f"(--params {self.params.name} is architecture '{self.params.architecture}')")
@@ -138,7 +149,10 @@ class Benchmark(Study):
         s = self.settings
         step = s.step_pct(self.params.architecture)
         coarse = max(step, 0.05)
-        if s.start_soe() is None:
+        if s.soc_model == "state":
+            steps = ([START_SOE_SWEEP_STEP_PCT] * 11 if s.start_soe() is None else [coarse]) \
+                + [step] * STATE_NODES_ESTIMATE
+        elif s.start_soe() is None:
             steps = [START_SOE_SWEEP_STEP_PCT] * 11 + [coarse] * max(0, s.soc_iterations - 2) + [step]
         else:
             steps = [coarse] * (s.soc_iterations - 1) + [step]
@@ -244,7 +258,8 @@ class Benchmark(Study):
                 "soe_step_pct": s.step_pct(self.params.architecture), "em_torque_step_nm": s.em_torque_step_nm,
                 "buffer_power_step_kw": s.buffer_power_step_kw,
                 "transmission": s.transmission, "launch": s.launch, "start_soe": s.start_soe_pct,
-                "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "params": self.params.name,
+                "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "soc_model": s.soc_model,
+                "soc_node_step_pct": s.soc_node_step_pct, "params": self.params.name,
                 "parameter_files": self.params.files, "bev_params": self.bev_params.name,
                 "bev_shares": list(SHARED_SECTIONS)}
 
