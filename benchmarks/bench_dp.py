@@ -16,6 +16,12 @@ fresh process's first small solve with an empty kernel cache and again with the 
 [--out results/benchmarks/dp.json]``: wall time of each cycle's whole benchmark run (start-SOE sweep, SOC fixed
 point, final solve), peak resident memory, and with ``--convergence`` the energy at half the SOE step and at
 half the time step (US06 only: about four times the base run each).
+
+``python benchmarks/bench_dp.py --side-by-side OLD_CHECKOUT [--out results/benchmarks/dp_side_by_side.json]``: the
+default ``python -m studies.benchmark`` (on ``--cycles``) of another checkout (e.g. a worktree of an older commit, run with this
+environment's Python and ``PYTHONPATH=OLD_CHECKOUT``) and of this one, started together so that both see the same
+load; wall time, CPU time and peak resident memory of each process, and whether the optimum is identical (every cycle's DP
+cost within 1e-9 relative, the same start SOE).
 """
 
 from __future__ import annotations
@@ -172,9 +178,60 @@ def whole_benchmark(args) -> dict:
     return result
 
 
+def _study_run(checkout: Path, out: Path, cycles: list[str]) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=str(checkout))
+    return subprocess.Popen([sys.executable, "-m", "studies.benchmark", "--quiet", "--cycles", *cycles, "--out",
+                             str(out)], cwd=checkout, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def side_by_side(args) -> dict:
+    """The default benchmark study of ``args.side_by_side`` (old) and of this checkout (new), at the same time."""
+    here = Path(__file__).resolve().parents[1]
+    runs = {"old": Path(args.side_by_side).resolve(), "new": here}
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        procs = {name: _study_run(path, Path(tmp) / name, args.cycles) for name, path in runs.items()}
+        commits = {k: subprocess.run(["git", "-C", str(v), "rev-parse", "--short", "HEAD"], capture_output=True,
+                                     text=True).stdout.strip() for k, v in runs.items()}
+        result = {"checkouts": {k: str(v) for k, v in runs.items()}, "commits": commits, "cycles_run": args.cycles,
+                  "wall_s": {}, "cpu_s": {}, "peak_rss_GiB": {}}
+        pending = {p.pid: name for name, p in procs.items()}
+        while pending:
+            pid, status, usage = os.wait4(-1, 0)
+            if pid not in pending:
+                continue
+            name = pending.pop(pid)
+            procs[name].returncode = os.waitstatus_to_exitcode(status)
+            result["wall_s"][name] = time.perf_counter() - t0
+            result["peak_rss_GiB"][name] = usage.ru_maxrss / 2**20
+            result["cpu_s"][name] = usage.ru_utime + usage.ru_stime
+            print(f"{name}: {result['wall_s'][name]:.1f} s ({result['cpu_s'][name]:.1f} s CPU), peak "
+                  f"{result['peak_rss_GiB'][name]:.2f} GiB "
+                  f"(exit {procs[name].returncode})", flush=True)
+        summaries = {name: json.loads((Path(tmp) / name / "summary.json").read_text()) for name in runs}
+    result["ratio_old_over_new"] = result["wall_s"]["old"] / result["wall_s"]["new"]
+    result["cpu_ratio_old_over_new"] = result["cpu_s"]["old"] / result["cpu_s"]["new"]
+    result["cycles"] = {}
+    for cycle, old in summaries["old"]["cycles"].items():
+        new = summaries["new"]["cycles"][cycle]
+        rel = abs(new["hv"]["dp_cost_As"] / old["hv"]["dp_cost_As"] - 1)
+        result["cycles"][cycle] = {"dp_cost_As_old": old["hv"]["dp_cost_As"], "dp_cost_As_new": new["hv"]["dp_cost_As"],
+                                   "cost_rel_diff": rel, "start_soe_pct": [old["hv"]["start_soe_pct"],
+                                                                           new["hv"]["start_soe_pct"]],
+                                   "timing_s": [summaries["old"]["timing_s"][cycle],
+                                                summaries["new"]["timing_s"][cycle]]}
+    result["identical_optimum"] = all(c["cost_rel_diff"] <= 1e-9 and c["start_soe_pct"][0] == c["start_soe_pct"][1]
+                                      for c in result["cycles"].values())
+    print(f"old / new wall time {result['ratio_old_over_new']:.2f}, CPU time {result['cpu_ratio_old_over_new']:.2f}; "
+          f"identical optimum: {result['identical_optimum']}")
+    return result
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--whole", action="store_true", help="time the whole DP benchmark per cycle instead")
+    ap.add_argument("--side-by-side", metavar="OLD_CHECKOUT", default=None,
+                    help="the default benchmark study of OLD_CHECKOUT and of this checkout, started together")
     ap.add_argument("--cycle", default="us06")
     ap.add_argument("--soe0-pct", type=float, default=50.0)
     ap.add_argument("--repeats", type=int, default=3)
@@ -187,7 +244,9 @@ def main() -> None:
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     result = {"machine": platform.platform(), "cpus": os.cpu_count(), "load_average_start": os.getloadavg()}
-    if args.whole:
+    if args.side_by_side:
+        result.update(side_by_side(args))
+    elif args.whole:
         result.update(whole_benchmark(args))
     else:
         result["engines"] = compare_engines(args)
@@ -196,7 +255,8 @@ def main() -> None:
     result["load_average_end"] = os.getloadavg()
     result["peak_rss_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     print(f"peak memory {result['peak_rss_GiB']:.2f} GiB")
-    out = args.out or ("results/benchmarks/dp.json" if args.whole else "results/benchmarks/dp_engine.json")
+    out = args.out or ("results/benchmarks/dp_side_by_side.json" if args.side_by_side else
+                       "results/benchmarks/dp.json" if args.whole else "results/benchmarks/dp_engine.json")
     atomic_write_json(out, json.loads(json.dumps(result)))
     print(f"saved {out}")
 
