@@ -248,7 +248,8 @@ def electric_terms(hv: HV, storage, t_em, omega_drs, soc, dt_s, temp_c=None, wea
             "p_bat_loss_w": bat.p_loss_w,
             "ageing_as": surrogate.ageing_as(bat.i_bat_a, bat.p_loss_w, dt_s, wear_as_per_as, heat_as_per_j),
             "stage_cost_as": surrogate.stage_cost_as(charge, bat.i_bat_a, bat.p_loss_w, dt_s, wear_as_per_as,
-                                                     heat_as_per_j, ageing_weight)}
+                                                     heat_as_per_j, ageing_weight),
+            "dsoc": bat.dsoc_dt_1_s * dt_s}
 
 
 # ------------------------------------------------------------------------------------------------ the whole step
@@ -280,7 +281,7 @@ def step_model(hv: HV, storage, dt_s: float, efficiency: str = "exact"):
     out = control_terms(s, x["t_drs_nm"], x["omega_drs_rad_s"], x["clutch_a"], x["t_em_nm"], x["t_cvt_nm"],
                         el["stage_cost_as"], eta_f, eta_r, c)
     outputs = {**out, **{k: s[k] for k in STATE_TERMS},
-               **{k: v for k, v in el.items() if k != "stage_cost_as"}}
+               **{k: v for k, v in el.items() if k not in ("stage_cost_as", "dsoc")}}
     if efficiency == "exact":
         outputs["eta_forward"], outputs["eta_reverse"] = eta_f, eta_r
     return ScalarModel("hybrid_step", inputs, {k: ca.SX(v) if not isinstance(v, ca.SX) else v

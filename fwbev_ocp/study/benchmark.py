@@ -46,6 +46,8 @@ DEFAULT_SOE_STEP_PCT = {"hv": 0.005, "uc": 0.05}
 #: the sections the BEV baseline takes from the hybrid's parameter set (the same pack, its heat, life and prices)
 SHARED_SECTIONS = ("battery", "thermal", "ageing", "costs")
 START_SOE_SWEEP_STEP_PCT = 0.5        # run_benchmark's sweep grid
+SOC_MODELS = ("fixed-point", "state")
+STATE_NODES_ESTIMATE = 6              # SOC nodes a --soc-model state solve typically spans (progress estimate)
 BEV_UNITS_PER_STEP = 20.0             # a backward BEV step costs about as much as 20 DP state-stages
 
 
@@ -69,6 +71,11 @@ class BenchmarkSettings(StudySettings):
     grade_pct: float | None = option(None, "constant road grade [%] in place of the cycles' own (default: the "
                                      "cycles' grade)", lo=-15.0, hi=15.0)
     soc_iterations: int = option(2, "solves for the SOC fixed point (default 2)", kind=int, lo=1, hi=10)
+    soc_model: str = option("fixed-point", "the battery SOC in the hybrid's DP: iterated to a fixed point along the "
+                            "trajectory, or a coarse second DP state (default fixed-point: as accurate and faster, "
+                            "docs/dp.md)", kind=str, choices=SOC_MODELS)
+    soc_node_step_pct: float = option(2.0, "SOC node spacing of --soc-model state [% SOC] (default 2)", lo=0.1,
+                                      hi=20.0)
     compare_launch: bool = option(False, "also solve with the flywheel launching through the slipping clutch "
                                   "(Fig. 78)", kind=bool)
     compare_transmissions: bool = option(False, "also solve with the thesis's three transmissions oc3, ic3, ic2dd "
@@ -113,7 +120,8 @@ class BenchmarkSettings(StudySettings):
                                             em_torque_step_nm=self.em_torque_step_nm, launch=launch or self.launch,
                                             soc_iterations=self.soc_iterations, boundary=self.boundary,
                                             parked_min=self.parked_min,
-                                            parked_from_soe_pct=self.parked_from_soe_pct, **battery)
+                                            parked_from_soe_pct=self.parked_from_soe_pct, soc_model=self.soc_model,
+                                            soc_node_step_pct=self.soc_node_step_pct, **battery)
 
     def start_soe(self) -> float | None:
         """The start SOE (None: the sweep picks it); a cold start's is the boundary's (``run_benchmark``)."""
@@ -145,6 +153,9 @@ class Benchmark(Study):
         if self.params.architecture != "hv" and s.boundary == "cold-start":
             raise UserError("--boundary cold-start is the flywheel's (spin-up through clutch A); --params "
                             f"{self.params.name} is architecture '{self.params.architecture}'")
+        if self.params.architecture != "hv" and s.soc_model != "fixed-point":
+            raise UserError(f"--soc-model {s.soc_model} is implemented for the flywheel hybrid (--params "
+                            f"{self.params.name} is architecture '{self.params.architecture}')")
         if self.params.architecture != "hv" and (s.compare_launch or s.compare_transmissions):
             raise UserError("--compare-launch and --compare-transmissions are explorations of the flywheel hybrid "
                             f"(--params {self.params.name} is architecture '{self.params.architecture}')")
@@ -173,7 +184,10 @@ class Benchmark(Study):
         s = self.settings
         step = s.step_pct(self.params.architecture)
         coarse = max(step, 0.05)
-        if s.start_soe() is None:
+        if s.soc_model == "state":
+            steps = ([s.sweep_step_pct] * 11 if s.start_soe() is None else [coarse]) \
+                + [step] * STATE_NODES_ESTIMATE
+        elif s.start_soe() is None:
             steps = [s.sweep_step_pct] * 11 + [coarse] * max(0, s.soc_iterations - 2) + [step]
         else:
             steps = [coarse] * (s.soc_iterations - 1) + [step]
@@ -282,7 +296,8 @@ class Benchmark(Study):
                 "transmission": s.transmission, "launch": s.launch, "start_soe": s.start_soe_pct,
                 "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "boundary": s.boundary,
                 "parked_min": s.parked_min, "parked_from_soe_pct": s.parked_from_soe_pct, "ambient_c": s.ambient_c,
-                "start_temp_c": s.start_temp_c, "ageing_weight": s.ageing_weight, "params": self.params.name,
+                "start_temp_c": s.start_temp_c, "ageing_weight": s.ageing_weight, "soc_model": s.soc_model,
+                "soc_node_step_pct": s.soc_node_step_pct, "params": self.params.name,
                 "parameter_files": self.params.files, "bev_params": self.bev_params.name,
                 "bev_shares": list(SHARED_SECTIONS)}
 
