@@ -151,7 +151,8 @@ def solve_soc_state(vehicle, cycle: DriveCycle, soe0: float, soc0: float, soc_es
     problem = arch.build_soc_state(vehicle, cycle, nodes, settings)
     lo = grid_lo(vehicle, settings)
     soe_grid = _grid(settings.soe_step_pct, lo)
-    dp = DP((soe_grid, problem.soc_grid()), problem.transition, problem.n_controls, problem.data, problem.constants,
+    soc_grid = UniformGrid(float(nodes[0]), float(nodes[-1]), nodes.size, clamp=True)   # clamped beyond
+    dp = DP((soe_grid, soc_grid), problem.transition, problem.n_controls, problem.data, problem.constants,
             settings.store, big=DP_BIG)
     j_terminal = terminal_cost(soe_grid, soe0, settings)[:, None] * np.ones(nodes.size)
     sol = dp.solve((soe0, soc0), j_terminal, problem.bounds(soe0, soc0, lo) if settings.prune else None)

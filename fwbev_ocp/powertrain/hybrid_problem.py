@@ -247,11 +247,6 @@ class HybridSocProblem:
         """The transition's ``params``: (constants, SOC nodes, SOC per As)."""
         return (self.base.constants, self.nodes, self.soc_per_charge)
 
-    def soc_grid(self):
-        from dp import UniformGrid
-
-        return UniformGrid(float(self.nodes[0]), float(self.nodes[-1]), self.nodes.size, clamp=True)
-
     def bounds(self, soe0: float, soc0: float, soe_lo: float = 0.0) -> np.ndarray:
         """(steps, 2, 2): the SOE bounds of :meth:`HybridProblem.soe_bounds` and SOC bounds from the least and the
         largest finite charge of each step over every decision and node (a blended charge lies between them)."""
