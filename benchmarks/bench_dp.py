@@ -194,7 +194,7 @@ def side_by_side(args) -> dict:
         commits = {k: subprocess.run(["git", "-C", str(v), "rev-parse", "--short", "HEAD"], capture_output=True,
                                      text=True).stdout.strip() for k, v in runs.items()}
         result = {"checkouts": {k: str(v) for k, v in runs.items()}, "commits": commits, "cycles_run": args.cycles,
-                  "wall_s": {}, "cpu_s": {}, "peak_rss_GiB": {}}
+                  "wall_s": {}, "cpu_s": {}, "process_peak_rss_GiB": {}}
         pending = {p.pid: name for name, p in procs.items()}
         while pending:
             pid, status, usage = os.wait4(-1, 0)
@@ -203,10 +203,10 @@ def side_by_side(args) -> dict:
             name = pending.pop(pid)
             procs[name].returncode = os.waitstatus_to_exitcode(status)
             result["wall_s"][name] = time.perf_counter() - t0
-            result["peak_rss_GiB"][name] = usage.ru_maxrss / 2**20
+            result["process_peak_rss_GiB"][name] = usage.ru_maxrss / 2**20
             result["cpu_s"][name] = usage.ru_utime + usage.ru_stime
             print(f"{name}: {result['wall_s'][name]:.1f} s ({result['cpu_s'][name]:.1f} s CPU), peak "
-                  f"{result['peak_rss_GiB'][name]:.2f} GiB "
+                  f"{result['process_peak_rss_GiB'][name]:.2f} GiB "
                   f"(exit {procs[name].returncode})", flush=True)
         summaries = {name: json.loads((Path(tmp) / name / "summary.json").read_text()) for name in runs}
     result["ratio_old_over_new"] = result["wall_s"]["old"] / result["wall_s"]["new"]
