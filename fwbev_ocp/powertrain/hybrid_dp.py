@@ -15,6 +15,10 @@ module adds is the DP's discretisation of the decisions (chapter 5.4; thesis eqs
 The battery charge of each decision's EM torque is a table per stage (the control-only part, from the EM and storage
 models in :mod:`.hybrid`), the CVT efficiency a table in the ratio (from the CVT model); tests check both tables and
 this kernel control by control against :func:`.hybrid.step_model`.
+
+:func:`transition` is the one-state transition (SOE); :func:`transition_soc` the two-state one (SOE, battery SOC:
+``soc_model="state"``), with the charge tables of the bracketing SOC nodes blended. Both fill their controls
+through :func:`fill_controls`.
 """
 
 from __future__ import annotations
