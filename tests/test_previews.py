@@ -186,6 +186,7 @@ def test_departure_trigger_compares_with_the_preview(hv, ece):
 
 
 # ------------------------------------------------------------------ the studies end to end
+@pytest.mark.slow          # a fresh process: DP benchmark, kernel loads (each source's loop on ECE-15 is tested above)
 def test_mpc_preview_all_end_to_end(tmp_path, cycles_dir):
     out = tmp_path / "mpc"
     proc = run_cli("studies.mpc", "--cycles", "ece15", "--cycles-dir", str(cycles_dir), "--planner", "dp",
