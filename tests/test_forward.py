@@ -56,7 +56,7 @@ class _FixedPlan(Plan):
         super().__init__(0.0, 1.0, 10, 0.0)
         self.t_em, self.share = t_em, absorb
 
-    def command(self, t_s, soe, omega_drs_rad_s):
+    def command(self, t_s, soe, omega_drs_rad_s, demand=None, v_mps=None):
         return self.t_em, self.share
 
 
