@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..benchmark import BOUNDARY_KEYS
 from ..cycles import DriveCycle
 from ..plants.driver import CycleReference, PIDriver
 from ..plants.forward import tracking_error
@@ -28,7 +27,7 @@ from .torque_split import TorqueSplit
 
 
 #: summary keys of a forward run
-FORWARD_KEYS = LOOP_KEYS + BOUNDARY_KEYS + ("tracking_rms_kph", "tracking_max_kph", "n_steps_power_limited")
+FORWARD_KEYS = LOOP_KEYS + ("tracking_rms_kph", "tracking_max_kph", "n_steps_power_limited")
 
 
 @dataclass
