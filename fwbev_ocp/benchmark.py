@@ -138,6 +138,16 @@ def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, setting
     return dp.solve(soe0, j_terminal, bounds), problem
 
 
+def check_soc_model(settings) -> None:
+    """The SOC as a DP state advances by the stage cost, so it needs the stage cost to be the charge: isothermal
+    (no ``ambient_c``) and the energy objective (``ageing_weight`` 0)."""
+    if getattr(settings, "soc_model", "fixed-point") != "state":
+        return
+    if settings.ambient_c is not None or settings.ageing_weight:
+        raise UserError("--soc-model state is isothermal with the energy objective: use the fixed point with "
+                        "--ambient-c or --ageing-weight")
+
+
 def solve_soc_state(vehicle, cycle: DriveCycle, soe0: float, soc0: float, soc_estimate: np.ndarray, settings):
     """The final solve with the battery SOC as a second DP state (``soc_model="state"``): SOC nodes every
     ``soc_node_step_pct`` from ``soc0`` down past the lowest SOC of ``soc_estimate`` (a coarse solve's), clamped
@@ -270,6 +280,7 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     sweep = []
     iterations = max(1, settings.soc_iterations)
     state = getattr(settings, "soc_model", "fixed-point") == "state"
+    check_soc_model(settings)
     solved = {}
     if soe0 is None:
         problem = path.build(vehicle, cycle, settings)        # one problem (the start path) serves the sweep
@@ -290,9 +301,6 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
             path = path.following(vehicle, settings, arch.replay(problem, sol.x[:, 0], sol.u, soc0))
             iterations -= 1
     if state:
-        if settings.ambient_c is not None or settings.ageing_weight:
-            raise UserError("--soc-model state is isothermal with the energy objective: use the fixed point with "
-                            "--ambient-c or --ageing-weight")
         try:
             if not solved:           # the SOC range of a coarse solve at constant SOC places the SOC nodes
                 sol, problem = path.solve(vehicle, cycle, soe0, settings, max(settings.soe_step_pct, 0.05))

@@ -25,7 +25,7 @@ import pandas as pd
 from ..errors import UserError
 from ..sweep.metrics import ANY, CYCLE
 from ..transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS
-from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
+from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS, check_soc_model
 from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
@@ -161,6 +161,7 @@ class Benchmark(Study):
                             f"(--params {self.params.name} is architecture '{self.params.architecture}')")
         if s.start_temp_c is not None and s.ambient_c is None:
             raise UserError("--start-temp-c needs --ambient-c (without it the cell stays at its tables' 25 degC)")
+        check_soc_model(s)
         self.bev_params = self.baseline_params()
         self.cycles = load_cycles(s.cycles, s.cycles_dir)
         if s.grade_pct is not None:
