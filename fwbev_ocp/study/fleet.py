@@ -275,6 +275,17 @@ def _ok(table: pd.DataFrame, b: str) -> tuple[pd.DataFrame, str]:
     return table[table[f"status{sfx}"] == "ok"], sfx
 
 
+def _finish(fig, ax, xlabel: str, ylabel: str, title: str, grid: bool = True) -> None:
+    """Labels, title, grid, legend and layout of one fleet figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    if grid:
+        ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+
+
 def figures(table: pd.DataFrame, boundaries) -> dict:
     import matplotlib
 
@@ -288,11 +299,8 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
         if len(ok):
             ax.hist(ok[f"saving_pct{sfx}"], bins=30, alpha=0.55, label=f"{LABELS[b]} ({len(ok)} trips)")
     ax.axvline(0, color="k", lw=0.8)
-    ax.set_xlabel("hybrid's energy saving vs BEV per trip [%] (> 0: the hybrid uses less)")
-    ax.set_ylabel("trips")
-    ax.set_title("Saving per trip over the fleet")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    _finish(fig, ax, "hybrid's energy saving vs BEV per trip [%] (> 0: the hybrid uses less)", "trips",
+            "Saving per trip over the fleet", grid=False)
     figs["fleet_saving_histogram"] = fig
     for name, col, xlabel, log in (("fleet_saving_vs_length", "distance_km", "trip length [km]", True),
                                    ("fleet_saving_vs_rms_accel", "rms_accel_mps2", "RMS acceleration [m/s2]", False)):
@@ -303,24 +311,15 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
         ax.axhline(0, color="k", lw=0.8)
         if log:
             ax.set_xscale("log")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("saving vs BEV [%]")
-        ax.set_title(f"Saving per trip against {xlabel.split(' [')[0]}")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
+        _finish(fig, ax, xlabel, "saving vs BEV [%]", f"Saving per trip against {xlabel.split(' [')[0]}")
         figs[name] = fig
     fig, ax = plt.subplots(figsize=(7, 4))
     for b in boundaries:
         ok, sfx = _ok(table, b)
         ax.plot(np.cumsum(ok["distance_km"]), np.cumsum(-ok[f"hv_minus_bev_Wh{sfx}"]) / 1e3, lw=1.2, label=LABELS[b])
     ax.axhline(0, color="k", lw=0.8)
-    ax.set_xlabel("cumulative distance over the fleet's trips (in fleet order) [km]")
-    ax.set_ylabel("cumulative saving vs BEV [kWh]")
-    ax.set_title("Cumulative saving over the fleet's km")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    _finish(fig, ax, "cumulative distance over the fleet's trips (in fleet order) [km]",
+            "cumulative saving vs BEV [kWh]", "Cumulative saving over the fleet's km")
     figs["fleet_cumulative_saving"] = fig
     if "cold-start" in boundaries:
         ok, sfx = _ok(table, "cold-start")
@@ -329,11 +328,7 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
         ax.scatter(ok["distance_km"], ok[f"hv_spinup_slip_Wh{sfx}"], s=10, label="of which clutch slip")
         ax.scatter(ok["distance_km"], ok[f"hv_parked_loss_Wh{sfx}"], s=10, marker="x", label="parked loss at the end")
         ax.set_xscale("log")
-        ax.set_xlabel("trip length [km]")
-        ax.set_ylabel("energy per trip [Wh]")
-        ax.set_title("Cold start: spin-up cost and parked loss per trip")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
+        _finish(fig, ax, "trip length [km]", "energy per trip [Wh]",
+                "Cold start: spin-up cost and parked loss per trip")
         figs["fleet_spinup_cost"] = fig
     return figs
