@@ -88,7 +88,7 @@ def test_nlp_optimum_agrees_with_the_exact_model(hv, us06):
     # the planned cost is the battery charge of the planned torques (Rint at the window's SOC) plus the end value
     p_em = np.where(st.w_drs > 0, hv.em(t_em, st.w_drs).p_em_w, 0.0) + hv.p_aux_w
     assert plan.soc[0] == US06_SOC0 and np.all(np.diff(plan.soc) <= 1e-12)      # drawn down by the seed's charge
-    charge = float(np.sum(hv.storage("rint").planning(plan.soc, p_em).i_bat_a) * pv.stages.dt)
+    charge = float(np.sum(hv.storage("rint").plan(plan.soc, p_em).i_bat_a) * pv.stages.dt)
     end = Terminal(US06_SOE0, 1.5 * lam, lam).cost(plan.soe[-1])
     assert plan.planned_cost_as == pytest.approx(charge + end, rel=2e-3)
 

@@ -121,7 +121,7 @@ def check_limits(hv, trace: dict, forward: bool = False) -> None:
     soe_next = trace.get("soe_next")
     if soe_next is not None:
         assert np.all(soe_next[uses] >= -1e-6) and np.all(soe_next[uses] <= 1 + 1e-6)
-    p_max = hv.storage("rint").planning.named(soc=trace["soc"], p_bat_w=trace["p_bat_w"])["p_max_w"]
+    p_max = hv.storage("rint").plan(trace["soc"], trace["p_bat_w"], trace.get("temp_c")).p_max_w
     assert np.all(trace["p_bat_w"] <= p_max * (1 + 1e-6))                      # eq 142
     engaged = trace["engaged"] > 0 if not forward else trace["clutch_a"] == ENGAGED
     r = trace["r_cvt"][engaged]

@@ -87,15 +87,16 @@ class UltracapProblem:
         st = self.stages
         return not st.regen_possible[k] or bool(st.regen_active[k]) == (soc < self.uc.regen_max_soc)
 
-    def soe_bounds(self, soe0: float) -> np.ndarray:
+    def soe_bounds(self, soe0: float, soe_lo: float = 0.0) -> np.ndarray:
         """Per-stage SOE interval that contains every state reachable from ``soe0``: the converter moves at most its
-        rating over its efficiency (plus the bank's resistive loss at its current limit) per step."""
+        rating over its efficiency (plus the bank's resistive loss at its current limit) per step. ``soe_lo``: the
+        grid's lower edge (the same signature as the hybrid's)."""
         c = self.constants[0]
         step = 1.02 * (float(c["dcdc_rating_w"]) / float(c["dcdc_efficiency"])
                        + float(c["resistance_ohm"]) * float(c["current_limit_a"]) ** 2) \
             * self.stages.dt / float(c["e_cap_j"])
         k = np.arange(self.stages.v.size)
-        return np.column_stack([np.maximum(soe0 - step * k, 0.0), np.minimum(soe0 + step * k, 1.0)])
+        return np.column_stack([np.maximum(soe0 - step * k, soe_lo), np.minimum(soe0 + step * k, 1.0)])
 
 
 def build(uc: UC, cycle: DriveCycle, soc: np.ndarray, settings: Settings, temp_c: np.ndarray | None = None,
