@@ -36,7 +36,7 @@ INF = np.inf
 SNAP = 1e-12                      # a weight this close to 0 or 1 snaps to the grid point (exact on-grid reads)
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _geometry(grid):
     """The geometry array as tuples: (lo, 1 / step, n, stride, s_min, s_max)."""
     lo, inv_step, shape, stride, s_min, s_max = (ZERO_WEIGHT, ZERO_WEIGHT, ZERO_INDEX, ZERO_INDEX, ZERO_WEIGHT,
@@ -51,13 +51,13 @@ def _geometry(grid):
     return lo, inv_step, shape, stride, s_min, s_max
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _bounds(fin):
     """The final-state set's bounds as tuples (lo, hi)."""
     return _point(fin, 0), _point(fin, 1)
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _point(pts, r):
     """Row r of ``pts`` as a tuple (points, cells and weights are tuples: they stay in registers, and tuples of
     scalars, unlike arrays, are not reference-counted when handed to a function)."""
@@ -67,7 +67,7 @@ def _point(pts, r):
     return p
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _axis(x, lo, inv_step, n, s_min, s_max):
     """(inside, cell, weight) of coordinate x on one dimension of n grid points. A weight within SNAP of 0 or 1
     snaps to the grid point (then the cell is that point and the weight 0); a clamped dimension (s_min, s_max
@@ -89,7 +89,7 @@ def _axis(x, lo, inv_step, n, s_min, s_max):
     return True, i, w
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _locate(p, geo):
     """(inside, base, weights) of point ``p``: the flat index of its cell's lower corner and the weight of the
     upper neighbour per dimension (its flat offset is the dimension's stride; 1 for the last). The dimensions are
@@ -107,7 +107,7 @@ def _locate(p, geo):
     return ok and ok1 and ok2, base + i, (w0, w1, w2)
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _lerp1(j, idx, s0, w0, big):
     """Linear interpolation along one dimension (stride s0) from flat index idx; values above big count as big."""
     a = min(j[idx], big)
@@ -116,7 +116,7 @@ def _lerp1(j, idx, s0, w0, big):
     return a + w0 * (min(j[idx + s0], big) - a)
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _lerp2(j, idx, s0, s1, w0, w1, big):
     a = _lerp1(j, idx, s0, w0, big)
     if w1 == 0.0:
@@ -124,7 +124,7 @@ def _lerp2(j, idx, s0, s1, w0, w1, big):
     return a + w1 * (_lerp1(j, idx + s1, s0, w0, big) - a)
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _lerp(j, base, wb, geo, big):
     """Multilinear interpolation of row ``j`` in the located cell, one dimension at a time (a + w (b - a),
     dimension 0 first); a point on a grid point reads that one value (exact). Values above big count as big."""
@@ -139,7 +139,7 @@ def _lerp(j, base, wb, geo, big):
     return a + wb[2] * (_lerp2(j, base + 1, stride[0], stride[1], wb[0], wb[1], big) - a)
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _corner(base, c, geo):
     """Flat index of corner ``c`` (bit d: upper neighbour in dimension d) of a located cell."""
     stride = geo[3]
@@ -150,7 +150,7 @@ def _corner(base, c, geo):
     return idx
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _corner_weight(wb, c):
     p = 1.0
     for d in range(ND):
@@ -158,7 +158,7 @@ def _corner_weight(wb, c):
     return p
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _level(lrow, base, wb, geo):
     """Level-set value in the located cell: multilinear over the corners with a finite value (renormalised)."""
     acc, wsum = 0.0, 0.0
@@ -174,7 +174,7 @@ def _level(lrow, base, wb, geo):
     return acc / wsum if wsum > 0.0 else INF
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _final_level(p, final, geo):
     """Exact level-set function of the final-state set at point ``p``: the largest violation in grid steps."""
     flo, fhi = final
@@ -338,7 +338,7 @@ def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, 
     return 0
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _apply(k, u, xn, c, xs, us, costs):
     """Control u at stage k into the trajectory: next state, control, stage cost."""
     for d in range(ND):
@@ -368,7 +368,7 @@ def forward(xs, us, costs, n_controls, data, params, grid, j_all, l_all, big, fi
     return -1
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _admissible(u, nu, xn, c, j_next, l_next, geo, big, last, final):
     """Control u (already evaluated in ``xn``, ``c``) has a finite cost and a feasible next state."""
     if u < 0 or u >= nu or c[u] == INF:
@@ -383,7 +383,7 @@ def _admissible(u, nu, xn, c, j_next, l_next, geo, big, last, final):
     return True
 
 
-@nb.njit(cache=CACHE, inline="always")
+@nb.njit(cache=CACHE, inline="never")
 def _blend(wc, pc, sizes):
     """The control whose per-input indices are the weighted means (rounded) of the corners' policies."""
     m = sizes.size

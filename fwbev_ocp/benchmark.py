@@ -170,19 +170,21 @@ def solve_soc_state(vehicle, cycle: DriveCycle, soe0: float, soc0: float, soc_es
 
 
 def describe_hv(hv: HV, cycle: DriveCycle, settings, k: int) -> str:
+    """Why the hybrid cannot follow ``cycle``; ``k`` is the stage the DP's forward pass failed at (0 when the start
+    state is already doomed), so the message names the first stage from ``k`` on that the EM alone cannot drive."""
     st = hybrid_problem.hybrid.stages(hv, cycle, settings.dt_s)
-    if boundary_of(settings) == "cold-start":
-        short = np.flatnonzero(st.t_drs > np.asarray(hv.machine.envelope_nm(st.w_drs), dtype=float))
-        if short.size:
-            j = int(short[0])
-            return (f"from a cold start the flywheel cannot be spun up into its window before t = {j * st.dt:.1f} s "
-                    f"({st.v[j] * 3.6:.1f} km/h, {st.a[j]:.2f} m/s2), where the driveshaft needs "
-                    f"{st.t_drs[j]:.0f} Nm and the EM gives at most "
-                    f"{float(hv.machine.envelope_nm(st.w_drs[j])):.0f} Nm")
+    envelope_nm = np.asarray(hv.machine.envelope_nm(st.w_drs), dtype=float)
+    short = np.flatnonzero(st.t_drs > envelope_nm)
+    if boundary_of(settings) == "cold-start" and short.size:
+        j = int(short[0])
+        return (f"from a cold start the flywheel cannot be spun up into its window before t = {j * st.dt:.1f} s "
+                f"({st.v[j] * 3.6:.1f} km/h, {st.a[j]:.2f} m/s2), where the driveshaft needs "
+                f"{st.t_drs[j]:.0f} Nm and the EM gives at most {envelope_nm[j]:.0f} Nm")
+    later = short[short >= k]
+    k = int(later[0]) if later.size else k
     return (f"the hybrid cannot follow the cycle: at t = {k * st.dt:.1f} s ({st.v[k] * 3.6:.1f} km/h, "
             f"{st.a[k]:.2f} m/s2) the driveshaft needs {st.t_drs[k]:.0f} Nm; the EM gives at most "
-            f"{float(hv.machine.envelope_nm(st.w_drs[k])):.0f} Nm and the flywheel "
-            "cannot supply the rest (empty, or clutch A cannot engage)")
+            f"{envelope_nm[k]:.0f} Nm and the flywheel cannot supply the rest (empty, or clutch A cannot engage)")
 
 
 def describe_uc(uc, cycle: DriveCycle, settings, k: int) -> str:

@@ -91,6 +91,7 @@ def test_cycle_the_hybrid_cannot_follow_exits_2(tmp_path, cycles_dir):
                   "--soc-iterations", "1", "--out", str(tmp_path), "--cycles-dir", str(cycles_dir))
     assert out.returncode == 2, out.stderr
     assert "cannot follow the cycle" in out.stderr and "t = " in out.stderr and "Traceback" not in out.stderr
+    assert "t = 0.0 s" not in out.stderr      # the stage the EM falls short at, not the doomed start state
 
 
 @pytest.mark.slow

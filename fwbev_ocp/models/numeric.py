@@ -191,6 +191,6 @@ def numba_module_source(functions: dict[str, ca.Function], header: str) -> str:
         outputs = [f.name_out(k) for k in range(f.n_out())]
         result = f"{name}_outputs"
         lines += ["", f"{result} = namedtuple({result!r}, {outputs!r})", "", "",
-                  "@nb.njit(cache=True, error_model='numpy', inline='always')"]
+                  "@nb.njit(cache=True, error_model='numpy', inline='never')"]
         lines.append(numpy_source(f, name, ops=_SCALAR_OPS, result_type=result).rstrip())
     return "\n".join(lines) + "\n"

@@ -12,7 +12,7 @@ import numba as nb
 hybrid_state_outputs = namedtuple('hybrid_state_outputs', ['e_j', 'omega_fw_rad_s', 'p_fw_loss_w', 'engageable', 'slip_possible', 'r_cvt', 'r_out', 'e_engage_next_j', 'e_rate_lo_j', 'e_rate_hi_j', 'in_window'])
 
 
-@nb.njit(cache=True, error_model='numpy', inline='always')
+@nb.njit(cache=True, error_model='numpy', inline='never')
 def hybrid_state(soe, omega_drs_rad_s, omega_next_rad_s, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
     w0 = e_min_j
     w1 = soe
@@ -110,7 +110,7 @@ def hybrid_state(soe, omega_drs_rad_s, omega_next_rad_s, dt_s, inertia_kgm2, e_m
 hybrid_control_outputs = namedtuple('hybrid_control_outputs', ['soe_next', 'cost_as', 'feasible', 'engaged', 'slipping', 'p_fw_out_w', 'p_cvt_out_w', 'p_slip_w', 't_friction_nm', 'spinning_up', 'p_fw_loss_step_w'])
 
 
-@nb.njit(cache=True, error_model='numpy', inline='always')
+@nb.njit(cache=True, error_model='numpy', inline='never')
 def hybrid_control(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, r_cvt, r_out, e_engage_next_j, e_rate_lo_j, e_rate_hi_j, in_window, omega_drs_rad_s, t_drs_nm, clutch_a, t_em_nm, t_cvt_nm, charge_as, eta_forward, eta_reverse, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
     w0 = clutch_a
     w1 = 3.0
@@ -321,7 +321,7 @@ def hybrid_control(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, 
 hybrid_transition_outputs = namedtuple('hybrid_transition_outputs', ['soe_next', 'cost_as'])
 
 
-@nb.njit(cache=True, error_model='numpy', inline='always')
+@nb.njit(cache=True, error_model='numpy', inline='never')
 def hybrid_transition(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, r_cvt, r_out, e_engage_next_j, e_rate_lo_j, e_rate_hi_j, in_window, omega_drs_rad_s, t_drs_nm, clutch_a, t_em_nm, t_cvt_nm, charge_as, eta_forward, eta_reverse, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
     w0 = clutch_a
     w1 = 3.0

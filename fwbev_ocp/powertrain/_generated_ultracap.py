@@ -12,7 +12,7 @@ import numba as nb
 ultracap_state_outputs = namedtuple('ultracap_state_outputs', ['e_j', 'v_oc_v'])
 
 
-@nb.njit(cache=True, error_model='numpy', inline='always')
+@nb.njit(cache=True, error_model='numpy', inline='never')
 def ultracap_state(soe, dt_s, capacitance_f, resistance_ohm, e_min_j, e_cap_j, current_limit_a, dcdc_efficiency, dcdc_rating_w):
     w0 = e_min_j
     w1 = soe
@@ -32,7 +32,7 @@ def ultracap_state(soe, dt_s, capacitance_f, resistance_ohm, e_min_j, e_cap_j, c
 ultracap_control_outputs = namedtuple('ultracap_control_outputs', ['soe_next', 'cost_as', 'feasible', 'i_uc_a', 'p_term_w', 'p_uc_loss_w', 'p_dcdc_loss_w'])
 
 
-@nb.njit(cache=True, error_model='numpy', inline='always')
+@nb.njit(cache=True, error_model='numpy', inline='never')
 def ultracap_control(e_j, v_oc_v, p_uc_bus_w, charge_as, dt_s, capacitance_f, resistance_ohm, e_min_j, e_cap_j, current_limit_a, dcdc_efficiency, dcdc_rating_w):
     w0 = e_j
     w1 = v_oc_v
@@ -97,7 +97,7 @@ def ultracap_control(e_j, v_oc_v, p_uc_bus_w, charge_as, dt_s, capacitance_f, re
 ultracap_transition_outputs = namedtuple('ultracap_transition_outputs', ['soe_next', 'cost_as'])
 
 
-@nb.njit(cache=True, error_model='numpy', inline='always')
+@nb.njit(cache=True, error_model='numpy', inline='never')
 def ultracap_transition(e_j, v_oc_v, p_uc_bus_w, charge_as, dt_s, capacitance_f, resistance_ohm, e_min_j, e_cap_j, current_limit_a, dcdc_efficiency, dcdc_rating_w):
     w0 = e_j
     w1 = v_oc_v
