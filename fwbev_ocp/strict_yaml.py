@@ -13,6 +13,8 @@ Every problem is a :class:`~fwbev_ocp.errors.UserError` with a one-line message 
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import re
 from pathlib import Path
@@ -114,7 +116,14 @@ def _message(exc: BaseException, where: str) -> str:
 
 
 def parse(text: str, where: str) -> Any:
-    """The YAML document in ``text``; ``where`` (a file name) starts every error message."""
+    """The YAML document in ``text``; ``where`` (a file name) starts every error message. A text parsed before
+    is not parsed again (PyYAML's pure-Python parser takes about 80 ms for a parameter set, and a sweep reads the
+    same files for every case): the caller gets its own deep copy of the first parse."""
+    return copy.deepcopy(_parse_once(text, where))
+
+
+@functools.lru_cache(maxsize=256)
+def _parse_once(text: str, where: str) -> Any:
     try:
         return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except _PARSE_FAILURES as exc:
