@@ -90,6 +90,7 @@ def test_the_ratio_rule():
 
 
 # ------------------------------------------------------------------ cycles through the command lines
+@pytest.mark.slow   # 13-25 s with cold kernel caches: outside the fast selection (README, "The tests")
 def test_a_cycle_that_never_moves(cycles, tmp_path):
     r, out = bev_run(tmp_path, cycles["still"], "--model", "backward")
     assert r.returncode == 0, r.stderr
@@ -133,6 +134,7 @@ def test_a_steep_descent(tmp_path):
     check_ratios(c)
 
 
+@pytest.mark.slow   # 13-25 s with cold kernel caches: outside the fast selection (README, "The tests")
 def test_a_cycle_too_fast_is_one_line_exit_2_unless_accepted(cycles, tmp_path):
     r, out = bev_run(tmp_path, cycles["fast"], "--model", "backward")
     assert r.returncode == 2, r.stderr
@@ -192,6 +194,7 @@ def test_coarse_grid_warns_with_the_estimate(tmp_path):
     assert "warning: ece15: the benchmark's SOE grid" in r.stderr
 
 
+@pytest.mark.slow   # 13-25 s with cold kernel caches: outside the fast selection (README, "The tests")
 def test_grid_estimate_after_the_sweep_tracks_the_refined_answer(hv):
     """The estimate extrapolated from the start-SOE sweep (no extra solve) against what refining the grid 2.5x
     actually changes (a lower bound of the error, the answer converging from above): the same size."""

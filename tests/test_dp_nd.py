@@ -231,6 +231,7 @@ def double_integrator(k, x, data, params, x_next, cost):
         cost[j] = q1 * x[0] * x[0] + q2 * x[1] * x[1] + r * u * u
 
 
+@pytest.mark.slow   # 13-25 s with cold kernel caches: outside the fast selection (README, "The tests")
 def test_off_grid_double_integrator_against_riccati():
     dt, q, r = 0.2, np.diag([1.0, 0.1]), np.array([[0.1]])
     grids = (UniformGrid(-1.5, 1.5, 61), UniformGrid(-1.5, 1.5, 61))

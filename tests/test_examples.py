@@ -17,7 +17,11 @@ def test_there_are_examples():
     assert len(NOTEBOOKS) >= 3
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+# the first notebook in the fast selection, the others (15-25 s each with a fresh kernel) behind -m slow
+EXAMPLE_RUNS = [pytest.param(p, id=p.stem, marks=() if i == 0 else pytest.mark.slow) for i, p in enumerate(NOTEBOOKS)]
+
+
+@pytest.mark.parametrize("path", EXAMPLE_RUNS)
 def test_notebook_runs(path, tmp_path):
     shutil.copy(path, tmp_path / path.name)
     nb = nbformat.read(tmp_path / path.name, as_version=4)

@@ -256,6 +256,7 @@ def test_sweep_sigterm_keeps_finished_cases_ends_its_workers_and_resumes(tmp_pat
     assert not (tmp_path / "sweep.incomplete").exists()
 
 
+@pytest.mark.slow   # 13-25 s with cold kernel caches: outside the fast selection (README, "The tests")
 def test_sweep_of_isolated_cases_ends_their_processes(tmp_path):
     _interrupt_sweep(tmp_path, signal.SIGTERM, False, "--isolate")
 

@@ -180,6 +180,7 @@ def test_new_metrics_come_from_the_stored_summaries_without_new_runs(local_run):
     assert len(ok) == 2 and all(abs(r["metrics"]["cycles.ece15.bev.traction_shortfall_Wh"]) < 1e-9 for r in ok)
 
 
+@pytest.mark.slow   # 13-25 s with cold kernel caches: outside the fast selection (README, "The tests")
 def test_dask_local_cluster_gives_the_same_results(local_run, tmp_path):
     pytest.importorskip("dask.distributed")
     _, _, sweep, _, results = local_run
