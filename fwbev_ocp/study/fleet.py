@@ -44,7 +44,7 @@ STAT_COLUMNS = ("distance_km", "duration_s", "avg_speed_kph", "max_speed_kph", "
 
 @dataclass(frozen=True)
 class FleetSettings(StudySettings):
-    trips: str | None = option(None, "trip directory (default $FWBEV_SHARED/trips/cmap)", kind=str, path=True)
+    trips: str | None = option(None, "trip directory (default the CMAP trips shipped in fwbev_ocp/data/trips/cmap, or $FWBEV_SHARED/trips/cmap when set)", kind=str, path=True)
     format: str = option("cmap", "trip file format", kind=str, choices=("cmap", "generic"))
     min_trip_km: float = option(1.0, "shortest trip kept [km] (default 1)", lo=0.0, hi=1e6)
     boundary: str = option("both", "trip boundary of the hybrid's DP: cyclic (eq 138), cold-start (spin-up from "
