@@ -181,6 +181,12 @@ def test_learned_window_stops_at_the_route_distance(everyone):
     assert np.allclose(free.speed_mps, everyone.expected(10.0, 30))
 
 
+def test_learned_window_a_stop_nearer_than_one_step(everyone):
+    """A re-plan 0.18 m before the stop (the forward loop on LA92 met it): braking, standstill, a note; no error."""
+    w = markov.expected_window(everyone, 0.4, 12.0, 0.18)
+    assert w.notes and w.speed_kph[0] == pytest.approx(1.44) and np.all(w.speed_kph[1:] == 0)
+
+
 # ------------------------------------------------------------------ the rule without preview
 def test_soe_target_by_hand_and_monotone_in_speed():
     m, e_cap = 1600.0, 256 * 3600.0

@@ -191,7 +191,11 @@ def expected_window(chain: MarkovChain, v0_mps: float, duration_s: float, distan
     if arrived is None:
         notes = (f"not at the stop {distance_to_stop_m:g} m ahead by the window's end",)
     else:
-        v[: arrived + 1] = scale_to_distance(t[: arrived + 1], v[: arrived + 1], distance_to_stop_m)
+        try:
+            v[: arrived + 1] = scale_to_distance(t[: arrived + 1], v[: arrived + 1], distance_to_stop_m)
+        except ValueError:     # the stop is nearer than one step at the measured speed: no sample left to scale
+            notes = (f"the stop {distance_to_stop_m:g} m ahead is nearer than one {DT_S:g} s step can cover "
+                     "exactly; the profile brakes to it as capped",)
     return DriveCycle(name, t, 3.6 * v, None, "", notes)
 
 
