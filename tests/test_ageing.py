@@ -236,3 +236,20 @@ def test_break_even_cost_by_hand():
     assert costs.break_even_cost_eur(0.01, 15000, 10, 3.0) == pytest.approx(1279.53, abs=0.01)
     assert costs.break_even_cost_eur(0.01, 15000, 10, 0.0) == pytest.approx(1500.0)
     assert costs.break_even_cost_eur(-0.002, 15000, 10, 3.0) < 0
+
+
+def test_wear_of_a_trace_beyond_one_charge_is_that_of_one_charge():
+    """A trace whose SOC spans more than 1 (a trip longer than the pack's range) is outside the model: its DOD counts
+    as 1 (no overflow of exp(q3_2 exp(DOD^2)), which gave inf and a RuntimeWarning on a 270 km fleet trip)."""
+    import warnings
+
+    from fwbev_ocp.ageing.surrogate import trajectory_wear
+    from fwbev_ocp.params import load
+
+    params = load("hv")
+    temp = np.full(3, 25.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        beyond = trajectory_wear(params, temp, np.array([0.9, -0.8, -2.1]))
+    one = trajectory_wear(params, temp, np.array([0.9, 0.4, -0.1]))
+    assert np.all(np.isfinite(beyond)) and np.allclose(beyond, one, rtol=1e-12)

@@ -96,3 +96,33 @@ def test_interrupted_fleet_run_resumes(trips_dir, tmp_path):
         assert (out / "cases" / name).read_text() == text
     table = pd.read_csv(out / "trips.csv")
     assert list(table["trip"]) == SHORT and np.isfinite(table["hv_cycle_energy_Wh"]).all()
+
+
+def test_a_boundary_no_trip_finished_has_null_totals_and_figures():
+    """All trips failed (e.g. none can be spun up from a cold start): counts and nulls with the reason, and the
+    figures still draw (they said so instead of raising on the missing result columns)."""
+    from fwbev_ocp.study.fleet import figures
+
+    table = pd.DataFrame({"trip": ["a", "b"], "vehicle": ["v", "v"], "distance_km": [3.0, 4.5],
+                          "rms_accel_mps2": [0.5, 0.6], "status": ["failed", "not run"], "error": ["x", ""]})
+    t = fleet_totals(table, "cold-start")
+    assert t["n_ok"] == 0 and t["saving_pct"] is None and t["saving_pct_note"] == "no trip finished"
+    assert t["n_not_followed"] == 1 and t["distance_not_followed_km"] == 3.0 and t["n_not_run"] == 1
+    assert set(figures(table, ("cold-start",))) >= {"fleet_saving_histogram", "fleet_spinup_cost"}
+
+
+def test_trips_beyond_one_charge_are_flagged_against_the_packs_energy():
+    """The pack's energy from empty to the start SOC by hand (capacity x integral of the OCV table); a trip on which
+    the BEV draws more is flagged (a 270 km motorway trip of the fleet draws 57.8 kWh of a 19 kWh pack)."""
+    from fwbev_ocp.params import load
+    from fwbev_ocp.study.fleet import beyond_one_charge
+
+    study = Fleet(soc_start=0.9)
+    bat = load("hv")["battery"]
+    soc = np.linspace(0.0, 0.9, 2001)
+    ocv = bat["n_series"] * np.interp(soc, bat["soc_points"], bat["ocv_v"])
+    usable = study.usable_energy_wh()
+    assert usable == pytest.approx(bat["cell_capacity_ah"] * bat["n_parallel"] * np.trapezoid(ocv, soc), rel=1e-4)
+    assert 15e3 < usable < 19.5e3
+    table = pd.DataFrame({"bev_battery_throughput_Wh": [3659.5, 57844.1, np.nan]})
+    assert list(beyond_one_charge(table, usable)) == [False, True, False]

@@ -87,9 +87,10 @@ def trajectory_heat(ageing: dict, wear: np.ndarray, temp_c: np.ndarray, i_bat_a:
 
 
 def trajectory_wear(params, temp_c: np.ndarray, soc: np.ndarray) -> np.ndarray:
-    """w per step along a trajectory (cell temperature and SOC per step, the DOD their span)."""
+    """w per step along a trajectory (cell temperature and SOC per step, the DOD their span, at most 1: a trace
+    that draws more than one charge, e.g. a 270 km trip of the fleet, is beyond the model and counted as one)."""
     soc = np.asarray(soc, float)
-    dod = float(soc.max() - soc.min()) if soc.size else 0.0
+    dod = min(float(soc.max() - soc.min()), 1.0) if soc.size else 0.0
     return np.broadcast_to(wear_as_per_as(params["ageing"], params["costs"], temp_c, dod), soc.shape).copy()
 
 

@@ -186,16 +186,43 @@ class Fleet(Study):
         spec = self.sweep(Path(workdir), write=False)
         results = collect(spec, Path(workdir))
         table = trips_table(self.trips, spec.cases, results, s.boundaries())
+        table["beyond_one_charge"] = beyond_one_charge(table, self.usable_energy_wh())
         totals = {b: fleet_totals(table, b) for b in s.boundaries()}
-        summary = {"fleet": totals, "fleet_both_ok": both_ok_totals(table, s.boundaries()), "n_trips": len(self.trips), "trips_dir": str(self.root),
+        within = table[~table["beyond_one_charge"]]
+        summary = {"fleet": totals, "fleet_both_ok": both_ok_totals(table, s.boundaries()),
+                   "fleet_within_one_charge": {b: fleet_totals(within, b) for b in s.boundaries()},
+                   "usable_energy_Wh": self.usable_energy_wh(),
+                   "n_beyond_one_charge": int(table["beyond_one_charge"].sum()),
+                   "n_trips": len(self.trips), "trips_dir": str(self.root),
                    "settings": {**s.to_dict(), "params": self.params.name}, "runner": stats or {},
                    "failed": [{"trip": r["axes"]["trip"], "boundary": r["axes"]["boundary"], "error": r["error"]}
                               for r in results if r["status"] != "ok"]}
         lines = [f"{b}: {t['n_ok']} of {t['n_trips']} trips, {t['distance_km']:.0f} km, hybrid saves "
                  f"{_fmt(t['saving_pct'], '+.2f')} % (wins on {_fmt(t['share_trips_hv_wins_pct'], '.0f')} % of "
                  f"trips, {_fmt(t['share_km_hv_wins_pct'], '.0f')} % of km)" for b, t in totals.items()]
+        if summary["n_beyond_one_charge"]:
+            lines.append(f"{summary['n_beyond_one_charge']} trips need more than one charge (the BEV draws over "
+                         f"{summary['usable_energy_Wh'] / 1e3:.1f} kWh, its SOC leaves the battery model's range); "
+                         "without them: " + ", ".join(f"{b} {_fmt(t['saving_pct'], '+.2f')} %" for b, t in
+                                                       summary["fleet_within_one_charge"].items()))
         return Result(self.name, summary, {"trips": table}, key_table="trips", lines=lines,
                       draw=lambda: figures(table, s.boundaries()))
+
+
+    def usable_energy_wh(self) -> float:
+        """What the pack holds between the start SOC and empty, at its open-circuit voltage [Wh]."""
+        from ..models.battery import Pack
+
+        pack = Pack(self.params["battery"])
+        soc = np.linspace(0.0, self.settings.soc_start, 201)
+        return float(pack.capacity_ah * np.trapezoid(np.asarray(pack.ocv_v(soc), float).ravel(), soc))
+
+
+def beyond_one_charge(table: pd.DataFrame, usable_wh: float) -> pd.Series:
+    """Trips on which the BEV draws more chemical energy than the pack holds above empty at the start SOC."""
+    if "bev_battery_throughput_Wh" not in table.columns:
+        return pd.Series(False, index=table.index)
+    return (table["bev_battery_throughput_Wh"] > usable_wh).fillna(False).astype(bool)
 
 
 def _fmt(x, spec: str) -> str:
@@ -235,6 +262,8 @@ def fleet_totals(table: pd.DataFrame, boundary: str) -> dict:
     the shares of trips and of km where the hybrid uses less energy, and what it could not follow."""
     sfx = suffix(table, boundary)
     ok = table[table[f"status{sfx}"] == "ok"]
+    if ok.empty or f"hv_cycle_energy_Wh{sfx}" not in table.columns:
+        return _no_totals(table, sfx)
     km = float(ok["distance_km"].sum())
     bev, hv = float(ok["bev_cycle_energy_Wh"].sum()), float(ok[f"hv_cycle_energy_Wh{sfx}"].sum()) if len(ok) else 0.0
     wins = ok[ok[f"hv_minus_bev_Wh{sfx}"] < 0]
@@ -258,6 +287,19 @@ def fleet_totals(table: pd.DataFrame, boundary: str) -> dict:
     return out
 
 
+def _no_totals(table: pd.DataFrame, sfx: str) -> dict:
+    """The totals of a boundary no trip finished: counts, and null energies with the reason."""
+    failed = table[table[f"status{sfx}"] == "failed"] if len(table) else table
+    return {"n_trips": int(len(table)), "n_ok": 0, "distance_km": 0.0, "bev_energy_Wh": None, "hv_energy_Wh": None,
+            "hv_minus_bev_Wh": None, "bev_Wh_per_km": None, "hv_Wh_per_km": None, "saving_pct": None,
+            "saving_pct_note": "no trip finished", "share_trips_hv_wins_pct": None, "share_km_hv_wins_pct": None,
+            "median_trip_saving_pct": None, "spinup_energy_Wh": None, "spinup_slip_Wh": None, "parked_loss_Wh": None,
+            "bev_rms_current_A_mean": None, "hv_rms_current_A_mean": None, "bev_charge_throughput_Ah": None,
+            "hv_charge_throughput_Ah": None, "n_not_followed": int(len(failed)),
+            "distance_not_followed_km": float(failed["distance_km"].sum()) if len(failed) else 0.0,
+            "n_not_run": int((table[f"status{sfx}"] == "not run").sum()) if len(table) else 0}
+
+
 def both_ok_totals(table: pd.DataFrame, boundaries) -> dict | None:
     """The totals of each boundary over the trips every boundary finished (the like-for-like comparison)."""
     if len(boundaries) < 2:
@@ -271,8 +313,16 @@ LABELS = {"cyclic": "cyclic (eq 138)", "cold-start": "cold start, parked end"}
 
 
 def _ok(table: pd.DataFrame, b: str) -> tuple[pd.DataFrame, str]:
+    """The trips boundary ``b`` finished, with the per-boundary result columns (none when no trip finished: the
+    columns only exist for trips with results)."""
     sfx = suffix(table, b)
-    return table[table[f"status{sfx}"] == "ok"], sfx
+    ok = table[table[f"status{sfx}"] == "ok"]
+    return (ok if f"saving_pct{sfx}" in ok.columns else ok.iloc[0:0].assign(
+        **{f"{k}{sfx}": pd.Series(dtype=float) for k in FIGURE_COLUMNS})), sfx
+
+
+#: the per-boundary columns the figures read
+FIGURE_COLUMNS = ("saving_pct", "hv_minus_bev_Wh", "hv_spinup_energy_Wh", "hv_spinup_slip_Wh", "hv_parked_loss_Wh")
 
 
 def _finish(fig, ax, xlabel: str, ylabel: str, title: str, grid: bool = True) -> None:
@@ -282,7 +332,10 @@ def _finish(fig, ax, xlabel: str, ylabel: str, title: str, grid: bool = True) ->
     ax.set_title(title)
     if grid:
         ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no trip finished", transform=ax.transAxes, ha="center", va="center")
     fig.tight_layout()
 
 
@@ -309,7 +362,7 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
             ok, sfx = _ok(table, b)
             ax.scatter(ok[col], ok[f"saving_pct{sfx}"], s=10, alpha=0.7, label=LABELS[b])
         ax.axhline(0, color="k", lw=0.8)
-        if log:
+        if log and any(len(_ok(table, b)[0]) for b in boundaries):
             ax.set_xscale("log")
         _finish(fig, ax, xlabel, "saving vs BEV [%]", f"Saving per trip against {xlabel.split(' [')[0]}")
         figs[name] = fig
@@ -327,7 +380,8 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
         ax.scatter(ok["distance_km"], ok[f"hv_spinup_energy_Wh{sfx}"], s=10, label="spin-up energy at the driveshaft")
         ax.scatter(ok["distance_km"], ok[f"hv_spinup_slip_Wh{sfx}"], s=10, label="of which clutch slip")
         ax.scatter(ok["distance_km"], ok[f"hv_parked_loss_Wh{sfx}"], s=10, marker="x", label="parked loss at the end")
-        ax.set_xscale("log")
+        if len(ok):
+            ax.set_xscale("log")
         _finish(fig, ax, "trip length [km]", "energy per trip [Wh]",
                 "Cold start: spin-up cost and parked loss per trip")
         figs["fleet_spinup_cost"] = fig
