@@ -181,7 +181,11 @@ def describe_hv(hv: HV, cycle: DriveCycle, settings, k: int) -> str:
                 f"({st.v[j] * 3.6:.1f} km/h, {st.a[j]:.2f} m/s2), where the driveshaft needs "
                 f"{st.t_drs[j]:.0f} Nm and the EM gives at most {envelope_nm[j]:.0f} Nm")
     later = short[short >= k]
-    k = int(later[0]) if later.size else k
+    if not later.size:          # the EM's torque would do: what stops it is the battery's power (eq 142)
+        return (f"the hybrid cannot follow the cycle from t = {k * st.dt:.1f} s on: the driveshaft's demand stays "
+                "within the EM's torque envelope, but the battery's power limit at its SOC (eq 142; its resistance) "
+                "with what the flywheel can give falls short")
+    k = int(later[0])
     return (f"the hybrid cannot follow the cycle: at t = {k * st.dt:.1f} s ({st.v[k] * 3.6:.1f} km/h, "
             f"{st.a[k]:.2f} m/s2) the driveshaft needs {st.t_drs[k]:.0f} Nm; the EM gives at most "
             f"{envelope_nm[k]:.0f} Nm and the flywheel cannot supply the rest (empty, or clutch A cannot engage)")

@@ -94,6 +94,23 @@ def test_cycle_the_hybrid_cannot_follow_exits_2(tmp_path, cycles_dir):
     assert "t = 0.0 s" not in out.stderr      # the stage the EM falls short at, not the doomed start state
 
 
+def test_why_the_hybrid_cannot_follow_names_the_limit_that_binds(hv):
+    """The message of a DP that failed at its start state (stage 0): with the EM short somewhere it names the first
+    such stage and its torques (by hand from the stage data); with the demand inside the EM's envelope everywhere
+    it blames the battery's power, never a torque the EM has."""
+    from fwbev_ocp.benchmark import describe_hv
+    from fwbev_ocp.params import load
+    from fwbev_ocp.vehicles.hv import HV
+
+    ece = load_cycle("builtin:ece15")
+    assert "battery's power limit" in describe_hv(hv, ece, COARSE, 0)
+    weak = HV(load("hv", sets=["hv.electric_machine.max_torque_nm=20"]))
+    st = hybrid_problem.hybrid.stages(weak, ece, COARSE.dt_s)
+    first = int(np.flatnonzero(st.t_drs > np.asarray(weak.machine.envelope_nm(st.w_drs), dtype=float))[0])
+    msg = describe_hv(weak, ece, COARSE, 0)
+    assert f"at t = {first * st.dt:.1f} s" in msg and f"needs {st.t_drs[first]:.0f} Nm" in msg and first > 0
+
+
 @pytest.mark.slow
 def test_grid_convergence_on_us06(hv, cycles_dir):
     """Halving the SOE step and the time step changes the energy by less than 0.1 % (0.01 % base grid)."""
