@@ -360,7 +360,8 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
         fig, ax = plt.subplots(figsize=(7, 4))
         for b in boundaries:
             ok, sfx = _ok(table, b)
-            ax.scatter(ok[col], ok[f"saving_pct{sfx}"], s=10, alpha=0.7, label=LABELS[b])
+            if len(ok):
+                ax.scatter(ok[col], ok[f"saving_pct{sfx}"], s=10, alpha=0.7, label=LABELS[b])
         ax.axhline(0, color="k", lw=0.8)
         if log and any(len(_ok(table, b)[0]) for b in boundaries):
             ax.set_xscale("log")
@@ -369,6 +370,8 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
     fig, ax = plt.subplots(figsize=(7, 4))
     for b in boundaries:
         ok, sfx = _ok(table, b)
+        if not len(ok):
+            continue
         ax.plot(np.cumsum(ok["distance_km"]), np.cumsum(-ok[f"hv_minus_bev_Wh{sfx}"]) / 1e3, lw=1.2, label=LABELS[b])
     ax.axhline(0, color="k", lw=0.8)
     _finish(fig, ax, "cumulative distance over the fleet's trips (in fleet order) [km]",
@@ -377,10 +380,11 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
     if "cold-start" in boundaries:
         ok, sfx = _ok(table, "cold-start")
         fig, ax = plt.subplots(figsize=(7, 4))
-        ax.scatter(ok["distance_km"], ok[f"hv_spinup_energy_Wh{sfx}"], s=10, label="spin-up energy at the driveshaft")
-        ax.scatter(ok["distance_km"], ok[f"hv_spinup_slip_Wh{sfx}"], s=10, label="of which clutch slip")
-        ax.scatter(ok["distance_km"], ok[f"hv_parked_loss_Wh{sfx}"], s=10, marker="x", label="parked loss at the end")
         if len(ok):
+            ax.scatter(ok["distance_km"], ok[f"hv_spinup_energy_Wh{sfx}"], s=10, label="spin-up energy at the driveshaft")
+            ax.scatter(ok["distance_km"], ok[f"hv_spinup_slip_Wh{sfx}"], s=10, label="of which clutch slip")
+            ax.scatter(ok["distance_km"], ok[f"hv_parked_loss_Wh{sfx}"], s=10, marker="x",
+                       label="parked loss at the end")
             ax.set_xscale("log")
         _finish(fig, ax, "trip length [km]", "energy per trip [Wh]",
                 "Cold start: spin-up cost and parked loss per trip")
