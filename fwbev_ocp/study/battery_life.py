@@ -305,21 +305,28 @@ def figures(traces: dict, cycles: dict, life: dict, pareto: dict) -> dict:
     figs["capacity_years"] = fig
 
     if any(len(p["hv"]) > 1 for p in pareto.values()):
-        fig, axes = plt.subplots(1, len(pareto), figsize=(4 * len(pareto), 3.5), squeeze=False)
-        for ax, (name, p) in zip(axes[0], pareto.items()):
-            for v in VEHICLES:
-                e0 = p[v][0]["cycle_energy_Wh"]
-                a0 = p[v][0]["ageing_As"]
-                ax.plot([100 * (r["cycle_energy_Wh"] / e0 - 1) for r in p[v]],
-                        [100 * (r["ageing_As"] / a0 - 1) for r in p[v]], "o-", color=colours[v], label=v.upper())
-                for r in p[v]:
-                    ax.annotate(f"{r['ageing_weight']:g}", (100 * (r["cycle_energy_Wh"] / e0 - 1),
-                                                            100 * (r["ageing_As"] / a0 - 1)), fontsize=7)
-            ax.set_xlabel("energy vs lambda 0 [%]")
-            ax.set_ylabel("ageing vs lambda 0 [%]")
-            ax.set_title(name, fontsize=9)
-            ax.grid(alpha=0.3)
-        axes[0, 0].legend(fontsize=8)
+        # one row per vehicle, each panel on its own scale: the hybrid's front is ten times shorter than the BEV's
+        fig, axes = plt.subplots(len(VEHICLES), len(pareto), figsize=(4 * len(pareto), 3.2 * len(VEHICLES)),
+                                 squeeze=False)
+        for col, (name, p) in enumerate(pareto.items()):
+            for row, v in enumerate(VEHICLES):
+                _front(axes[row, col], p[v], colours[v], f"{name}: {v.upper()}")
+        fig.suptitle("Energy against ageing, by ageing weight lambda (labels), relative to lambda = 0", fontsize=10)
         fig.tight_layout()
         figs["pareto_energy_ageing"] = fig
     return figs
+
+
+def _front(ax, rows: list, colour: str, title: str) -> None:
+    """One vehicle's energy-ageing front on one cycle, in % of its lambda = 0 point, each point labelled."""
+    e0, a0 = rows[0]["cycle_energy_Wh"], rows[0]["ageing_As"]
+    x = [100 * (r["cycle_energy_Wh"] / e0 - 1) for r in rows]
+    y = [100 * (r["ageing_As"] / a0 - 1) for r in rows]
+    ax.plot(x, y, "o-", color=colour)
+    for xi, yi, r in zip(x, y, rows):
+        ax.annotate(f"{r['ageing_weight']:g}", (xi, yi), textcoords="offset points", xytext=(5, 3), fontsize=7)
+    ax.margins(0.15)
+    ax.set_xlabel("energy vs lambda 0 [%]")
+    ax.set_ylabel("ageing vs lambda 0 [%]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
