@@ -108,3 +108,13 @@ def test_soc_state_agrees_with_the_fixed_point_on_the_thesis_cycles(hv, cycles_d
     fixed, state = _agreement(hv, load_cycle(name, cycles_dir), start_soc(name), None, Settings(soe_step_pct=0.05))
     assert state["start_soe_pct"] == fixed["start_soe_pct"]
     assert abs(state["cycle_energy_Wh"] / fixed["cycle_energy_Wh"] - 1) < AGREEMENT
+
+
+def test_the_soc_per_charge_check_skips_torques_beyond_the_limits(hv, cycles_dir):
+    """US06's top speed (129 km/h): 50 Nm is beyond a limit there (an infinite charge); the coulomb-counting constant
+    comes from the feasible torques (the slow three-cycle test failed on US06 before)."""
+    from fwbev_ocp.powertrain.hybrid_problem import hybrid, soc_per_charge
+
+    st = hybrid.stages(hv, load_cycle("us06", cycles_dir), 0.1)
+    ratio = soc_per_charge(hv, hv.storage("rint"), st, 0.793)
+    assert ratio == pytest.approx(-1.0 / (3600.0 * hv.pack.capacity_ah), rel=1e-12)

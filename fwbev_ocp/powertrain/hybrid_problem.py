@@ -272,7 +272,8 @@ def soc_nodes(soc0: float, soc_low: float, step_pct: float) -> np.ndarray:
 
 def soc_per_charge(hv: HV, storage, st: Stages, soc: float) -> float:
     """The storage model's SOC change per As of charge over a step (its own SOC rule, eq 126), checked to be one
-    constant (coulomb counting) over the charges of a few EM torques at ``soc``."""
+    constant (coulomb counting) over the charges of a few EM torques at ``soc`` at the cycle's top driveshaft
+    speed (those within the limits there: on US06 at 129 km/h 50 Nm is not)."""
     t_em = np.linspace(0.0, 50.0, 6)
     k = int(np.argmax(st.w_drs))
     steps = Stages(st.dt, *(np.full(t_em.size, getattr(st, f)[k]) for f in ("v", "a", "p_whl", "t_drs", "w_drs",
@@ -280,8 +281,9 @@ def soc_per_charge(hv: HV, storage, st: Stages, soc: float) -> float:
     socs = np.full(t_em.size, soc)
     charge = charge_at(hv, storage, steps, BatteryCondition(socs), t_em, "charge_as")
     dsoc = charge_at(hv, storage, steps, BatteryCondition(socs), t_em, "dsoc")
-    ratio = dsoc / charge
-    if not np.all(np.isfinite(ratio)) or np.ptp(ratio) > 1e-9 * abs(ratio.mean()):
+    feasible = np.isfinite(charge) & (charge != 0.0)    # inf: the torque is beyond a limit at this speed
+    ratio = dsoc[feasible] / charge[feasible]
+    if ratio.size < 2 or not np.all(np.isfinite(ratio)) or np.ptp(ratio) > 1e-9 * abs(ratio.mean()):
         raise ValueError(f"the SOC as a DP state needs a storage model whose SOC change is proportional to the "
                          f"charge ({storage.name!r} is not)")
     return float(ratio.mean())
