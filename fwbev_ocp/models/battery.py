@@ -88,10 +88,16 @@ class Pack:
 
     def nominal_energy_wh(self) -> float:
         """Capacity x mean OCV over SOC (trapezoidal on the table)."""
+        soc = self.p["soc_points"]
+        return self.energy_between_wh(soc[0], soc[-1])
+
+    def energy_between_wh(self, soc_lo: float, soc_hi: float) -> float:
+        """Capacity x the integral of the OCV from ``soc_lo`` to ``soc_hi`` (exact on the piecewise-linear table)."""
         import numpy as np
 
-        soc, ocv = np.asarray(self.p["soc_points"]), np.asarray(self.p["ocv_v"])
-        return float(self.capacity_ah * self.n_s * np.trapezoid(ocv, soc))
+        pts, ocv = np.asarray(self.p["soc_points"], float), np.asarray(self.p["ocv_v"], float)
+        soc = np.unique(np.concatenate([[soc_lo, soc_hi], pts[(pts > soc_lo) & (pts < soc_hi)]]))
+        return float(self.capacity_ah * self.n_s * np.trapezoid(np.interp(soc, pts, ocv), soc))
 
     def max_power(self, v_eff, r0):
         """Largest terminal power: at the discharge current limit, or at the maximum-power point V^2 / 4R."""

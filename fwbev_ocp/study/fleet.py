@@ -213,9 +213,7 @@ class Fleet(Study):
         """What the pack holds between the start SOC and empty, at its open-circuit voltage [Wh]."""
         from ..models.battery import Pack
 
-        pack = Pack(self.params["battery"])
-        soc = np.linspace(0.0, self.settings.soc_start, 201)
-        return float(pack.capacity_ah * np.trapezoid(np.asarray(pack.ocv_v(soc), float).ravel(), soc))
+        return Pack(self.params["battery"]).energy_between_wh(0.0, self.settings.soc_start)
 
 
 def beyond_one_charge(table: pd.DataFrame, usable_wh: float) -> pd.Series:
