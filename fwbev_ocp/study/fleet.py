@@ -186,12 +186,13 @@ class Fleet(Study):
         spec = self.sweep(Path(workdir), write=False)
         results = collect(spec, Path(workdir))
         table = trips_table(self.trips, spec.cases, results, s.boundaries())
-        table["beyond_one_charge"] = beyond_one_charge(table, self.usable_energy_wh())
+        usable_wh = self.usable_energy_wh()
+        table["beyond_one_charge"] = beyond_one_charge(table, usable_wh)
         totals = {b: fleet_totals(table, b) for b in s.boundaries()}
         within = table[~table["beyond_one_charge"]]
         summary = {"fleet": totals, "fleet_both_ok": both_ok_totals(table, s.boundaries()),
                    "fleet_within_one_charge": {b: fleet_totals(within, b) for b in s.boundaries()},
-                   "usable_energy_Wh": self.usable_energy_wh(),
+                   "usable_energy_Wh": usable_wh,
                    "n_beyond_one_charge": int(table["beyond_one_charge"].sum()),
                    "n_trips": len(self.trips), "trips_dir": str(self.root),
                    "settings": {**s.to_dict(), "params": self.params.name}, "runner": stats or {},
@@ -260,24 +261,24 @@ def fleet_totals(table: pd.DataFrame, boundary: str) -> dict:
     the shares of trips and of km where the hybrid uses less energy, and what it could not follow."""
     sfx = suffix(table, boundary)
     ok = table[table[f"status{sfx}"] == "ok"]
-    if ok.empty or f"hv_cycle_energy_Wh{sfx}" not in table.columns:
+    if ok.empty or f"hv_cycle_energy_Wh{sfx}" not in table.columns:   # from here on ok has rows
         return _no_totals(table, sfx)
     km = float(ok["distance_km"].sum())
-    bev, hv = float(ok["bev_cycle_energy_Wh"].sum()), float(ok[f"hv_cycle_energy_Wh{sfx}"].sum()) if len(ok) else 0.0
+    bev, hv = float(ok["bev_cycle_energy_Wh"].sum()), float(ok[f"hv_cycle_energy_Wh{sfx}"].sum())
     wins = ok[ok[f"hv_minus_bev_Wh{sfx}"] < 0]
     failed = table[table[f"status{sfx}"] == "failed"]
     out = {"n_trips": int(len(table)), "n_ok": int(len(ok)), "distance_km": km,
            "bev_energy_Wh": bev, "hv_energy_Wh": hv, "hv_minus_bev_Wh": hv - bev,
            "bev_Wh_per_km": bev / km if km > 0 else None, "hv_Wh_per_km": hv / km if km > 0 else None,
            "saving_pct": 100 * (bev - hv) / bev if bev > 0 else None,
-           "share_trips_hv_wins_pct": 100 * len(wins) / len(ok) if len(ok) else None,
+           "share_trips_hv_wins_pct": 100 * len(wins) / len(ok),
            "share_km_hv_wins_pct": 100 * float(wins["distance_km"].sum()) / km if km > 0 else None,
-           "median_trip_saving_pct": float(np.median(ok[f"saving_pct{sfx}"])) if len(ok) else None,
+           "median_trip_saving_pct": float(np.median(ok[f"saving_pct{sfx}"])),
            "spinup_energy_Wh": float(ok[f"hv_spinup_energy_Wh{sfx}"].sum()),
            "spinup_slip_Wh": float(ok[f"hv_spinup_slip_Wh{sfx}"].sum()),
            "parked_loss_Wh": float(ok[f"hv_parked_loss_Wh{sfx}"].sum()),
-           "bev_rms_current_A_mean": float(ok["bev_rms_current_A"].mean()) if len(ok) else None,
-           "hv_rms_current_A_mean": float(ok[f"hv_rms_current_A{sfx}"].mean()) if len(ok) else None,
+           "bev_rms_current_A_mean": float(ok["bev_rms_current_A"].mean()),
+           "hv_rms_current_A_mean": float(ok[f"hv_rms_current_A{sfx}"].mean()),
            "bev_charge_throughput_Ah": float(ok["bev_charge_throughput_Ah"].sum()),
            "hv_charge_throughput_Ah": float(ok[f"hv_charge_throughput_Ah{sfx}"].sum()),
            "n_not_followed": int(len(failed)), "distance_not_followed_km": float(failed["distance_km"].sum()),
@@ -356,12 +357,14 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
     for name, col, xlabel, log in (("fleet_saving_vs_length", "distance_km", "trip length [km]", True),
                                    ("fleet_saving_vs_rms_accel", "rms_accel_mps2", "RMS acceleration [m/s2]", False)):
         fig, ax = plt.subplots(figsize=(7, 4))
+        plotted = False
         for b in boundaries:
             ok, sfx = _ok(table, b)
             if len(ok):
                 ax.scatter(ok[col], ok[f"saving_pct{sfx}"], s=10, alpha=0.7, label=LABELS[b])
+                plotted = True
         ax.axhline(0, color="k", lw=0.8)
-        if log and any(len(_ok(table, b)[0]) for b in boundaries):
+        if log and plotted:
             ax.set_xscale("log")
         _finish(fig, ax, xlabel, "saving vs BEV [%]", f"Saving per trip against {xlabel.split(' [')[0]}")
         figs[name] = fig
