@@ -126,3 +126,37 @@ def test_trips_beyond_one_charge_are_flagged_against_the_packs_energy():
     assert 15e3 < usable < 19.5e3
     table = pd.DataFrame({"bev_battery_throughput_Wh": [3659.5, 57844.1, np.nan]})
     assert list(beyond_one_charge(table, usable)) == [False, True, False]
+
+
+def test_the_predictive_controller_over_the_fleet(trips_dir, tmp_path):
+    """``--controller``: one MPC case per (trip, boundary) beside the benchmark; the rows are the cases' summaries,
+    the totals their distance-weighted sums, each run at the fleet's 1 s step, and a second run resumes every case
+    (nothing recomputed)."""
+    from fwbev_ocp.study.fleet_controller import controller_totals
+
+    study = Fleet(trips=str(trips_dir), trip=tuple(SHORT[:2]), boundary="cyclic", controller="dp", workers=2,
+                  **COARSE)
+    result = study.run(workdir=tmp_path)
+    table = result.tables["trips"]
+    assert (table["ctl_status"] == "ok").all()
+    for _, row in table.iterrows():
+        case = json.loads(next((tmp_path / "cases").glob(f"{row['trip']}.cyclic.controller.*.json")).read_text())
+        cyc = case["summary"]["cycles"][row["trip"]]
+        assert case["argv"][case["argv"].index("--dt") + 1] == "1.0"
+        assert row["ctl_dp_cycle_energy_Wh"] == cyc["dp"]["cycle_energy_Wh"]
+        assert row["ctl_benchmark_cycle_energy_Wh"] == cyc["benchmark"]["cycle_energy_Wh"]
+        assert row["ctl_dp_saving_pct"] == pytest.approx(
+            100 * (row["bev_cycle_energy_Wh"] - row["ctl_dp_cycle_energy_Wh"]) / row["bev_cycle_energy_Wh"])
+        assert row["ctl_dp_gap_to_benchmark_pct"] == pytest.approx(
+            100 * (row["ctl_dp_cycle_energy_Wh"] / row["ctl_benchmark_cycle_energy_Wh"] - 1), abs=0.05)
+    t = result.summary["fleet_controller"]["cyclic"]["dp"]
+    assert t == controller_totals(table, ("cyclic",), ["dp"])["cyclic"]["dp"]
+    assert t["n_ok"] == 2 and t["distance_km"] == pytest.approx(table["distance_km"].sum())
+    assert t["saving_pct"] == pytest.approx(
+        100 * (1 - table["ctl_dp_cycle_energy_Wh"].sum() / table["bev_cycle_energy_Wh"].sum()), rel=1e-12)
+    assert "fleet_controller_vs_benchmark" in result.plot(["fleet_controller_vs_benchmark"])
+    stamps = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "cases").glob("*.json")}
+    again = Fleet(trips=str(trips_dir), trip=tuple(SHORT[:2]), boundary="cyclic", controller="dp", workers=2,
+                  resume=True, **COARSE).run(workdir=tmp_path)
+    assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "cases").glob("*.json")} == stamps
+    assert again.summary["fleet_controller"] == result.summary["fleet_controller"]

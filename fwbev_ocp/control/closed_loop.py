@@ -49,14 +49,24 @@ class LoopSettings:
     plant: hybrid_problem.Settings = field(default_factory=hybrid_problem.Settings)
     source: object = None               # a preview source of .sources (None: the exact cycle)
     triggers: Triggers = field(default_factory=Triggers)
+    target_soe: float | None = None     # the SOE the windows' end values aim at (None: the start SOE; see below)
 
 
-def controller(vehicle, cycle: DriveCycle, planner, soe0: float, soc0: float, settings) -> Replanner:
-    """The re-planner of ``planner`` on the settings' preview, or the rule itself (a :class:`RuleController`)."""
+def controller(vehicle, cycle: DriveCycle, planner, soe0: float, soc0: float, settings,
+               boundary: str = "cyclic") -> Replanner:
+    """The re-planner of ``planner`` on the settings' preview, or the rule itself (a :class:`RuleController`).
+
+    The windows aim at the settings' ``target_soe``, by default the start SOE (eq 138's cyclic trip); a trip that
+    starts cold (``boundary`` ``"cold-start"``) starts below the window, so it needs a target (the studies take the
+    cyclic benchmark's start SOE: one controller, two boundaries), and it ends parked (its last window free)."""
     if isinstance(planner, RuleController):
         return planner
-    return Replanner(vehicle, cycle, planner, soe0, settings.horizon, settings.value_above, settings.value_below,
-                     soc0, settings.source, settings.triggers)
+    cold = boundary == "cold-start"
+    if cold and settings.target_soe is None:
+        raise ValueError("a cold-start trip needs the windows' target_soe (it starts below the window)")
+    target = soe0 if settings.target_soe is None else settings.target_soe
+    return Replanner(vehicle, cycle, planner, target, settings.horizon, settings.value_above, settings.value_below,
+                     soc0, settings.source, settings.triggers, parked=cold)
 
 
 def last_second_accel(v_mps, k: int, dt_s: float) -> float:
@@ -85,7 +95,7 @@ def run(vehicle, cycle: DriveCycle, planner, soe0: float, soc0: float,
     n = cycle.steps(plant.dt_s)["v_mps"].size
     soc_plan = form.planning_soc(cycle, plant.dt_s, soc0)
     problem = arch.build(vehicle, cycle, soc_plan, plant)
-    replanner = controller(vehicle, cycle, planner, soe0, soc0, settings)
+    replanner = controller(vehicle, cycle, planner, soe0, soc0, settings, getattr(plant, "boundary", "cyclic"))
     soe = np.empty(n + 1)
     u_seq = np.empty(n, dtype=np.int64)
     soe[0] = soe0

@@ -3,6 +3,9 @@
 The window's stages come from the same step model as the benchmark (the architecture's DP problem at ``dt_s``,
 battery charge tables at the measured SOC: :meth:`.forms.HybridForm.dp_problem`); the terminal cost on the grid is the window's :class:`~.plan.Terminal`. The answer
 is the grid policy u*(step, SOE), applied by nearest neighbour (:class:`~.plan.PolicyPlan`).
+
+From a flywheel below its window (a cold start, SOE < 0) the grid reaches down to the flywheel at rest, as the
+benchmark's does (:func:`~fwbev_ocp.benchmark.grid_lo`): the step model's spin-up mode is then part of the plan.
 """
 
 from __future__ import annotations
@@ -33,9 +36,15 @@ class DPPlanner:
         self.vehicle, self.s = vehicle, settings
         self.form = form_for(vehicle)
         self.dt_s = settings.dt_s
-        n = int(round(100.0 / settings.soe_step_pct)) + 1
-        self.grid = UniformGrid(0.0, 1.0, n)
+        self.grid = self.grid_from(0.0)
         self._compiled = False
+
+    def grid_from(self, lo: float) -> UniformGrid:
+        """The planner's SOE grid from ``lo`` (0, or the flywheel at rest for a plan from below the window) to 1."""
+        return UniformGrid(lo, 1.0, int(round((1.0 - lo) * 100.0 / self.s.soe_step_pct)) + 1)
+
+    def grid_for(self, soe0: float) -> UniformGrid:
+        return self.grid if soe0 >= 0.0 else self.grid_from(self.vehicle.flywheel.soe_at_rest)
 
     def prepare(self, previews, shorter: bool = False) -> None:
         """Compile the DP kernels (once per process) with a solve of the shortest window (``shorter``: nothing more
@@ -55,18 +64,19 @@ class DPPlanner:
     def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> PolicyPlan:
         t0 = time.perf_counter()
         sol, problem = self.solution(pv, soe0, soc0, terminal)
-        return PolicyPlan(pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, sol.policy, self.grid.values,
-                          problem, soe=sol.x[:, 0])
+        return PolicyPlan(pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, sol.policy,
+                          self.grid_for(soe0).values, problem, soe=sol.x[:, 0])
 
     def solution(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
         """The DP solution of the window and its problem (``hybrid_problem.build``)."""
         s = self.s
         step = s.em_torque_step_nm if self.vehicle.architecture == "hv" else s.buffer_power_step_kw
         problem = self.form.dp_problem(pv, soc0, s.dt_s, s.soe_step_pct, step)
-        dp = DP(self.grid, problem.transition, problem.n_controls, problem.data, problem.constants, "float64",
+        grid = self.grid_for(soe0)
+        dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, "float64",
                 big=DP_BIG)
         try:
-            sol = dp.solve(soe0, terminal.cost(self.grid.values))
+            sol = dp.solve(soe0, terminal.cost(grid.values))
         except Infeasible as exc:
             raise PlanFailed(f"DP: {exc}") from None
         return sol, problem

@@ -19,7 +19,7 @@ from ..plants.driver import CycleReference, PIDriver
 from ..plants.forward import tracking_error
 from ..plants.hybrid_forward import RECORD_KEYS, HVForwardPlant
 from ..plants.hybrid_replay import hv_audit
-from ..powertrain.hybrid import ENGAGED
+from ..powertrain.hybrid import ENGAGED, SPINUP
 from ..vehicles.hv import HV
 from .closed_loop import LOOP_KEYS, LoopResult, LoopSettings, controller, loop_summary
 from .replan import Triggers
@@ -40,6 +40,8 @@ class ForwardSettings:
     battery_model: str = "two_rc"
     source: object = None               # a preview source of .sources (None: the exact cycle)
     triggers: Triggers = Triggers()
+    target_soe: float | None = None     # the windows' target (None: the start SOE; a cold start needs one)
+    boundary: str = "cyclic"            # or "cold-start": the trip ends parked, the flywheel's energy lost
 
 
 def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
@@ -47,7 +49,7 @@ def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
     """Drive ``cycle`` in the forward model; the summary has the backward loop's keys plus driver tracking."""
     dt = settings.dt_s
     n = int(round(cycle.duration_s / dt))
-    replanner = controller(hv, cycle, planner, soe0, soc0, settings)
+    replanner = controller(hv, cycle, planner, soe0, soc0, settings, settings.boundary)
     plant = HVForwardPlant(hv, soe0, soc0, dt, settings.sync_tolerance, settings.battery_model,
                            v0_mps=float(cycle.speed_mps[0]))
     split = TorqueSplit(hv)
@@ -70,7 +72,7 @@ def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
         saturated = plant.step(split.actuate(f_cmd, m, plan), grade, rec, k)
         driver.integrate(error, dt, saturated)
         rec["t_s"][k], rec["v_ref_mps"][k] = t, v_ref
-    trace = forward_trace(hv, plant, rec)
+    trace = forward_trace(hv, plant, rec, parked=settings.boundary == "cold-start")
     audit = hv_audit(trace)
     summary = loop_summary(hv, cycle, trace, soc0, soe0, replanner)
     summary.update(tracking_error(trace))
@@ -80,8 +82,9 @@ def run_forward(hv: HV, cycle: DriveCycle, planner, soe0: float, soc0: float,
     return LoopResult(summary, trace, audit, replanner.records)
 
 
-def forward_trace(hv: HV, plant: HVForwardPlant, rec: dict) -> dict:
-    """The recorded steps with the totals the summary and the audit need."""
+def forward_trace(hv: HV, plant: HVForwardPlant, rec: dict, parked: bool = False) -> dict:
+    """The recorded steps with the totals the summary and the audit need (``parked``: the trip ends parked, the
+    flywheel's end energy is lost, as in :func:`~fwbev_ocp.plants.hybrid_replay.replay`)."""
     trace = dict(rec)
     n = trace["t_s"].size
     for key in ("power_limited", "em_limited"):
@@ -95,6 +98,10 @@ def forward_trace(hv: HV, plant: HVForwardPlant, rec: dict) -> dict:
         "p_em_to_fw_w": np.where(motoring & (t_cvt < 0), -p_fw, 0.0),
         "soc_end": np.array(plant.soc), "e_fw_start_j": np.array(plant.e_fw_start_j),
         "e_fw_end_j": np.array(plant.energy_fw_j()),
+        "parked_loss_j": np.array(plant.energy_fw_j() if parked else 0.0),
+        # as the backward model's mode SPINUP: slipping up from below the window, or charged through the CVT there
+        "spinning_up": ((trace["clutch_a"] == SPINUP) | ((trace["clutch_a"] == ENGAGED) & (trace["soe"] < 0.0)))
+        .astype(float),
         "kinetic_Wh": np.array((plant.kinetic_j() - plant.ke_start_j) / 3600.0),
         "feasible": np.ones(n), "regen_active": np.zeros(n, dtype=bool),
     })

@@ -98,6 +98,7 @@ class NLPPlanner:
         self.problems: dict[int, _Problem] = {}
         self.seeder = DPPlanner(vehicle, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct)) \
             if settings.seed == "dp" else None
+        self.spinup = self.seeder or DPPlanner(vehicle, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct))
 
     def prepare(self, previews, shorter: bool = False) -> None:
         """Build the solvers the run's windows need (the setup, before the run starts); ``shorter``: also those of
@@ -117,7 +118,13 @@ class NLPPlanner:
         return self.problems[n]
 
     def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
-        """Solve the window from (SOE, SOC); raises :class:`PlanFailed` if Ipopt does not converge."""
+        """Solve the window from (SOE, SOC); raises :class:`PlanFailed` if Ipopt does not converge.
+
+        From below the flywheel's window (a cold start) the smooth model, which has no spin-up through the slipping
+        clutch, cannot plan: the DP planner (the seeder's settings) plans that window on the same preview with the
+        step model's spin-up mode, and the NLP takes over at the next window."""
+        if soe0 < 0.0:
+            return self.spinup.plan(pv, soe0, soc0, terminal)
         seed = self._seed(pv, soe0, soc0, terminal)
         return self.problem(pv.n).solve(pv, soe0, soc0 if seed is None else seed[2], terminal, seed)
 

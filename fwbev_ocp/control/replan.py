@@ -13,13 +13,11 @@ converter at its efficiency, at the open-circuit voltage: each form's ``value_pe
 start SOE and ``value_below`` lambda below it. Below the start SOE a shortfall costs more than a surplus earns:
 the controller drifts back towards the start SOE, which it needs for the next launch it cannot see (with a free
 end, US06's second micro-trip ends with the flywheel too empty for the last acceleration). The last window
-enforces eq 138 (the benchmark's stiff penalty).
+enforces eq 138 (the benchmark's stiff penalty), or, for a trip that ends parked (``parked``, the cold-start
+boundary), leaves the end free: the energy left is worth nothing, so the plan discharges what pays into the drive.
 
-Preview sources other than ``exact`` (:mod:`.sources`, issue 21) are also re-planned as the car drives, at whole
-planner steps inside a window, from the measured state over the rest of the window: when the measured speed
-departs from the previewed one by more than ``Triggers.threshold_mps`` (``departure``), or every
-``Triggers.every_s`` seconds (``periodic``); never in the last ``MIN_REPLAN_S`` of a window. Each plan record
-says what triggered it.
+Below the flywheel's window (a cold start) the planner plans the spin-up (both planners: the DP planner's step
+model has it, the NLP hands such a window to the DP planner, :meth:`.nlp.NLPPlanner.plan`).
 """
 
 from __future__ import annotations
@@ -52,8 +50,9 @@ class Replanner:
     """The planner's side of a closed loop: windows, previews, end values, fallbacks and the plan records."""
 
     def __init__(self, vehicle, cycle: DriveCycle, planner, soe_target: float, horizon, value_above: float,
-                 value_below: float, soc0: float = 0.9, source=None, triggers: Triggers = Triggers()):
-        self.vehicle, self.planner, self.soe_target = vehicle, planner, soe_target
+                 value_below: float, soc0: float = 0.9, source=None, triggers: Triggers = Triggers(),
+                 parked: bool = False):
+        self.vehicle, self.planner, self.soe_target, self.parked = vehicle, planner, soe_target, parked
         self.form = form_for(vehicle)
         self.value_above, self.value_below = value_above, value_below
         self.cycle, self.source = cycle, source or ExactSource()
@@ -95,6 +94,8 @@ class Replanner:
         return None
 
     def terminal(self, pv: Preview, soc: float, last: bool) -> Terminal:
+        if last and self.parked:                # the trip ends parked: what is left is lost (worth nothing)
+            return Terminal(self.soe_target, 0.0, 0.0)
         if last:
             return Terminal.balance(self.soe_target, TERMINAL_PENALTY)
         lam = self.form.value_per_soe(pv, soc)

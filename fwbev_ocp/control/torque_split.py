@@ -12,7 +12,12 @@ DP policy u(t, SOE) by nearest neighbour) is applied to the measured state:
 - traction, not engageable: the EM alone; where the demand exceeds its envelope at low speed, clutch A slips
   with the CVT output at r_min omega_FW and carries the excess (the backward model's launch assist);
 - braking: the EM idles (it never generates in the hybrid, as in the backward model); engageable and below
-  SOE 1, the flywheel absorbs the planned share of the demand through the CVT; friction brakes take the rest.
+  SOE 1, the flywheel absorbs the planned share of the demand through the CVT; friction brakes take the rest;
+- below the flywheel's window (a cold start: SOE < 0), where the driveshaft turns faster than the CVT output can
+  (omega_drs > r_max omega_FW), a command that charges the flywheel (EM torque above the traction demand, or a
+  braking share) spins it up through clutch A slipping (``SPINUP``: the driveshaft drives the CVT output, at most
+  the clutch's capacity), as the backward model's spin-up mode; within the ratio range the output is synchronised
+  and clutch A closes, the flywheel charged through the CVT (engageable, above).
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import math
 
 from ..models.vehicle import driveshaft_torque_nm, wheel_torque_nm
 from ..plants.hybrid_forward import Actuation, Measurement
-from ..powertrain.hybrid import ENGAGED, OPEN, SLIP
+from ..powertrain.hybrid import ENGAGED, OPEN, SLIP, SPINUP
 from ..powertrain.hybrid_problem import EM_ALL
 from ..vehicles.hv import HV
 from .plan import Plan
@@ -31,12 +36,17 @@ class TorqueSplit:
     def __init__(self, hv: HV):
         self.wheel_radius_m, self.final_drive = hv.wheel_radius_m, hv.final_drive
         self.clutch_max_nm = hv.clutch_a_max_nm
-        self.r_min = hv.cvt.limits["r_min"]
+        self.r_min, self.r_max = hv.cvt.limits["r_min"], hv.cvt.limits["r_max"]
         self.n_overridden = 0           # steps whose command the flywheel's SOE could not follow (EM alone instead)
 
     def demand_nm(self, f_cmd_n: float) -> float:
         """Driveshaft torque for a wheel-force command (eqs 135-136)."""
         return driveshaft_torque_nm(f_cmd_n * self.wheel_radius_m, self.final_drive)
+
+    def spins_up(self, m: Measurement) -> bool:
+        """Below the window with the driveshaft faster than the CVT output can turn: the slipping clutch can
+        drive the flywheel up (``SPINUP``)."""
+        return m.soe < 0.0 and m.omega_drs_rad_s > self.r_max * m.omega_fw_rad_s
 
     def actuate(self, f_cmd_n: float, m: Measurement, plan: Plan) -> Actuation:
         t_dem = self.demand_nm(f_cmd_n)
@@ -59,9 +69,15 @@ class TorqueSplit:
             slip_ok = m.soe > 0.0 and m.omega_drs_rad_s < self.r_min * m.omega_fw_rad_s
             if excess > 0.0 and slip_ok:
                 return Actuation(t_em_all, min(excess, cap), SLIP, 0.0, t_dem)
+            if self.spins_up(m) and t_em_cmd != EM_ALL and t_em_cmd > t_dem:
+                t_em = min(t_em_cmd, m.t_max_nm)           # the EM's surplus spins the flywheel up
+                return Actuation(t_em, -min(t_em - t_dem, cap), SPINUP, 0.0, t_dem)
             return Actuation(t_em_all, 0.0, OPEN, 0.0, t_dem)
         demand = -t_dem
-        t_cvt = -min(absorb * demand, cap) if m.engageable and m.soe < 1.0 and math.isfinite(absorb) else 0.0
+        spin = not m.engageable and self.spins_up(m)
+        absorbs = (m.engageable or spin) and m.soe < 1.0 and math.isfinite(absorb)
+        t_cvt = -min(absorb * demand, cap) if absorbs else 0.0
         # friction takes the rest of the wheel braking force (the CVT's share reaches the wheels through eq 136)
         f_friction = -f_cmd_n + wheel_torque_nm(t_cvt, self.final_drive) / self.wheel_radius_m
-        return Actuation(0.0, t_cvt, ENGAGED if t_cvt != 0.0 else OPEN, max(f_friction, 0.0), t_dem)
+        mode = (SPINUP if spin else ENGAGED) if t_cvt != 0.0 else OPEN
+        return Actuation(0.0, t_cvt, mode, max(f_friction, 0.0), t_dem)

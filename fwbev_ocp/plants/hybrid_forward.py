@@ -18,6 +18,10 @@ brake force) and advances the state over one step ``dt`` (10 ms by default):
   J_out (omega_out - omega_drs) enters the driveshaft in that step, :func:`~fwbev_ocp.models.clutch.engagement_loss_j`)
   or slips under control: slipping, the output runs at r_min omega_FW and the clutch loses
   T (omega_out - omega_drs), with T driving the slower side only (:func:`~fwbev_ocp.models.clutch.slip_torque_nm`);
+  below the flywheel's window (a cold start) the clutch slips the other way (``SPINUP``, the backward model's
+  :func:`~fwbev_ocp.powertrain.hybrid.spinup_terms`): the output is brought to r_max omega_FW (its slowest) and
+  the faster driveshaft drives it, so T < 0 at the driveshaft spins the flywheel up; once the driveshaft is
+  within the CVT's ratio range and synchronised, clutch A closes and the flywheel charges through the CVT;
 - battery: two-RC (chapter 3.2) at the step (or Rint, to separate the battery model from the dynamics when
   comparing with the backward model), with the battery management system's limit: above the pack's maximum
   power the EM torque is reduced to what the battery can give.
@@ -33,7 +37,7 @@ from dataclasses import dataclass
 
 from ..models import clutch, cvt, flywheel, vehicle
 from ..models.electric_machine import drawn_power_w
-from ..powertrain.hybrid import ENGAGED, OPEN, SLIP, constants
+from ..powertrain.hybrid import ENGAGED, OMEGA_REST_RAD_S, OPEN, SLIP, SPINUP, constants
 from ..powertrain.hybrid_dp import eta_at
 from ..vehicles.bev import em_torque_for_power
 from ..vehicles.hv import HV
@@ -118,9 +122,10 @@ class HVForwardPlant:
 
     def measure(self, t_s: float) -> Measurement:
         w_drs = self.v * self.k_drs
-        r_drs = w_drs / self.omega_fw
+        w_fw = max(self.omega_fw, OMEGA_REST_RAD_S)          # no 1/0 for a flywheel at rest
+        r_drs = w_drs / w_fw
         rate_ok = self._r_drs_prev is None or cvt.ratio_change_ok(self._r_drs_prev, r_drs, self.rate, self.dt)
-        in_range = clutch.engageable(w_drs, self.omega_fw, self.r_min, self.r_max)
+        in_range = clutch.engageable(w_drs, w_fw, self.r_min, self.r_max)
         synced = self.engaged or abs(self.omega_out - w_drs) <= self.sync_tolerance * max(w_drs, 1.0)
         engageable = w_drs > 0 and in_range and synced and rate_ok
         return Measurement(t_s, self.v, w_drs, self.omega_fw, self.soe(), self.soc, engageable,
@@ -149,7 +154,7 @@ class HVForwardPlant:
         """Advance one step under ``act``; writes the step's flows into ``rec[key][k]``. Returns True when the
         powertrain delivered less than commanded (EM envelope or battery limit: the driver's integrator holds)."""
         hv, dt = self.hv, self.dt
-        v, w_fw = self.v, self.omega_fw
+        v, w_fw = self.v, max(self.omega_fw, OMEGA_REST_RAD_S)          # no 1/0 for a flywheel at rest
         w_drs = v * self.k_drs
         soe = self.soe()
         t_em, p_em, p_em_loss, bat, power_limited = self._electric(act.t_em_nm, w_drs)
@@ -168,11 +173,13 @@ class HVForwardPlant:
             t_drs_cvt = t_cvt
         else:
             r_out = self.omega_out / w_fw
-            target = self.r_min if clutch_a == SLIP else min(max(w_drs / w_fw, self.r_min), self.r_max)
+            target = {SLIP: self.r_min, SPINUP: self.r_max}.get(clutch_a, min(max(w_drs / w_fw, self.r_min),
+                                                                             self.r_max))
             step = self.rate * dt
             r_next = r_out + min(max(target - r_out, -step), step)
             w_out_next = r_next * w_fw
-            t_clutch = float(clutch.slip_torque_nm(t_cvt, self.omega_out, w_drs)) if clutch_a == SLIP else 0.0
+            slipping = clutch_a in (SLIP, SPINUP)
+            t_clutch = float(clutch.slip_torque_nm(t_cvt, self.omega_out, w_drs)) if slipping else 0.0
             p_slip = clutch.slip_power_w(t_clutch, self.omega_out, w_drs)
             r = r_out
             # speeding up or slowing the output inertia, plus what the slipping clutch transmits
@@ -209,7 +216,7 @@ class HVForwardPlant:
         # advance the state
         self._r_drs_prev = w_drs / w_fw
         self.v = max(0.0, v + a * dt)
-        self.omega_fw = fw.omega_next_rad_s
+        self.omega_fw = max(fw.omega_next_rad_s, 0.0)           # friction stops it; it does not reverse
         self.engaged = engaged_now
         self.omega_out = self.v * self.k_drs if engaged_now else w_out_next
         self.battery.commit(bat)

@@ -143,7 +143,8 @@ class HybridProblem:
 
     def control_for(self, k: int, soe: float, command: Command):
         """(u, step): the control of stage k nearest to ``command`` that the step model accepts from ``soe`` and that
-        keeps the SOE in [0, 1] whenever the flywheel delivers or absorbs power (eq 139); (-1, None) if none."""
+        keeps the SOE in [0, 1] whenever the flywheel delivers or absorbs power (eq 139), or, below the window (a
+        cold start), that spins it up (mode ``SPINUP``: the SOE rises towards 0, at most to 1); (-1, None) if none."""
         d = self.data[k]
         mode, n_u, d_t = int(d["mode"]), int(d["n_controls"]), float(d["em_step_nm"])
         t_em_cmd = command.t_em_nm
@@ -160,7 +161,8 @@ class HybridProblem:
         for u in order:
             out = self.step(k, soe, u)
             uses_flywheel = out.p_fw_out_w != 0.0          # engaged or slipping: eq 139 holds at the next step
-            if hybrid_dp.is_finite_step(out) and (not uses_flywheel or -1e-9 <= out.soe_next <= 1 + 1e-9):
+            lo = -math.inf if out.spinning_up else -1e-9   # a spin-up ends below the window (or just inside it)
+            if hybrid_dp.is_finite_step(out) and (not uses_flywheel or lo <= out.soe_next <= 1 + 1e-9):
                 return u, out
         return -1, None
 

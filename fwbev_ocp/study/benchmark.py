@@ -29,6 +29,7 @@ from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KE
 from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
+from .boundary import boundary_option, check_boundary, parked_from_option, parked_min_option
 from .options import StudySettings, allow_shortfall_option, option
 from .trajectory import trajectory_frame
 
@@ -82,15 +83,9 @@ class BenchmarkSettings(StudySettings):
                                          "(chapter 5.5)", kind=bool)
     explore_soe_step_pct: float = option(0.05, "SOE grid step of the comparison solves (default 0.05 %)",
                                          lo=0.001, hi=10.0)
-    boundary: str = option("cyclic", "trip boundary: cyclic (eq 138, final SOE = start SOE) or cold-start (the "
-                           "flywheel spun up from rest or after --parked-min through slipping clutch A; the trip "
-                           "ends parked, the energy left in the flywheel lost) (default cyclic)", kind=str,
-                           choices=("cyclic", "cold-start"))
-    parked_min: float | None = option(None, "cold start: minutes parked before the trip, the flywheel coasting "
-                                      "down (eq 123) from --parked-from-soe-pct (default: at rest)", lo=0.0,
-                                      hi=100000.0)
-    parked_from_soe_pct: float = option(100.0, "cold start after --parked-min: the SOE the flywheel was parked at "
-                                        "[%] (default 100)", lo=0.0, hi=100.0)
+    boundary: str = boundary_option()
+    parked_min: float | None = parked_min_option()
+    parked_from_soe_pct: float = parked_from_option()
     sweep_step_pct: float = option(0.5, "SOE grid step of the start-SOE sweep's solves [%] (default 0.5)", lo=0.01,
                                    hi=10.0)
     no_grid_error: bool = option(False, "skip the SOE grid's error estimate (one solve fewer per cycle unless the "
@@ -150,9 +145,7 @@ class Benchmark(Study):
 
     def prepare(self) -> None:
         s = self.settings
-        if self.params.architecture != "hv" and s.boundary == "cold-start":
-            raise UserError("--boundary cold-start is the flywheel's (spin-up through clutch A); --params "
-                            f"{self.params.name} is architecture '{self.params.architecture}'")
+        check_boundary(s, self.params.architecture, self.params.name)
         if self.params.architecture != "hv" and s.soc_model != "fixed-point":
             raise UserError(f"--soc-model {s.soc_model} is implemented for the flywheel hybrid (--params "
                             f"{self.params.name} is architecture '{self.params.architecture}')")

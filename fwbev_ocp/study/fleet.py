@@ -30,7 +30,10 @@ import pandas as pd
 
 from ..errors import UserError
 from .base import Result, Study, dp_units, safe_name
+from .fleet_controller import CONTROLLER_CHOICES, add_controller_columns, controller_figure, controller_options, \
+    controller_totals, controller_units
 from .options import StudySettings, option
+from .previews import preview_option
 
 BOUNDARY_CHOICES = ("cyclic", "cold-start", "both")
 #: what each trip row takes from the hybrid's and the BEV's benchmark summary, per vehicle
@@ -72,6 +75,10 @@ class FleetSettings(StudySettings):
                                         lo=0.0, hi=100.0)
     grid_error: bool = option(False, "estimate each trip's SOE-grid error (one more solve per cold-start trip)",
                               kind=bool)
+    controller: str = option("none", "also drive every trip with the predictive controller (studies.mpc at --dt, "
+                             "micro-trip previews): none (default), nlp, dp or both", kind=str,
+                             choices=CONTROLLER_CHOICES)
+    preview: str = preview_option()
 
     def check(self) -> None:
         if self.scheduler and self.executor != "dask":
@@ -148,12 +155,17 @@ class Fleet(Study):
             if write and not (path.exists() and path.read_text() == text):
                 atomic_write_text(path, text)
             for boundary in s.boundaries():
-                options = s.benchmark_options(str(path.resolve()), boundary)
-                blob = json.dumps({"options": {k: v for k, v in options.items() if k != "cycles"}, "trip": text,
-                                   "params": values}, sort_keys=True, default=str)
-                case_id = f"{safe_name(trip.name)}.{boundary}.{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
-                cases.append(Case(len(cases), {"trip": trip.name, "boundary": boundary}, base.plus(Inputs(options)),
-                                  case_id, [trip.name], self._units(trip)))
+                kinds = [("benchmark", s.benchmark_options(str(path.resolve()), boundary), self._units(trip))]
+                if s.controller != "none":
+                    kinds.append(("mpc", controller_options(s, str(path.resolve()), boundary),
+                                  controller_units(s, trip.cycle.duration_s)))
+                for study, options, units in kinds:
+                    blob = json.dumps({"options": {k: v for k, v in options.items() if k != "cycles"},
+                                       "trip": text, "params": values}, sort_keys=True, default=str)
+                    tag = "" if study == "benchmark" else ".controller"
+                    case_id = f"{safe_name(trip.name)}.{boundary}{tag}.{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
+                    cases.append(Case(len(cases), {"trip": trip.name, "boundary": boundary, "kind": study},
+                                      base.plus(Inputs(options)), case_id, [trip.name], units, study))
         return Sweep(self.root, "benchmark", self.title, base, [], "grid", [], cases)
 
     def _units(self, trip) -> float:
@@ -161,7 +173,11 @@ class Fleet(Study):
         return dp_units(n, [self.settings.soe_step_pct])
 
     def plan(self) -> list[tuple[str, float]]:
-        return [(f"{t.name} {b}", self._units(t)) for t in self.trips for b in self.settings.boundaries()]
+        s = self.settings
+        ctl = [] if s.controller == "none" else [
+            (f"{t.name} {b} controller", controller_units(s, t.cycle.duration_s)) for t in self.trips
+            for b in s.boundaries()]
+        return [(f"{t.name} {b}", self._units(t)) for t in self.trips for b in s.boundaries()] + ctl
 
     def _run(self, progress) -> Result:
         if self.workdir is not None:
@@ -185,10 +201,13 @@ class Fleet(Study):
         s = self.settings
         spec = self.sweep(Path(workdir), write=False)
         results = collect(spec, Path(workdir))
-        table = trips_table(self.trips, spec.cases, results, s.boundaries())
+        of = {kind: [(c, r) for c, r in zip(spec.cases, results) if c.axes["kind"] == kind]
+              for kind in ("benchmark", "mpc")}
+        table = trips_table(self.trips, *zip(*of["benchmark"]), s.boundaries())
         usable_wh = self.usable_energy_wh()
         table["beyond_one_charge"] = beyond_one_charge(table, usable_wh)
         totals = {b: fleet_totals(table, b) for b in s.boundaries()}
+        runs = add_controller_columns(table, self.trips, *zip(*of["mpc"]), s.boundaries()) if of["mpc"] else []
         within = table[~table["beyond_one_charge"]]
         summary = {"fleet": totals, "fleet_both_ok": both_ok_totals(table, s.boundaries()),
                    "fleet_within_one_charge": {b: fleet_totals(within, b) for b in s.boundaries()},
@@ -196,8 +215,11 @@ class Fleet(Study):
                    "n_beyond_one_charge": int(table["beyond_one_charge"].sum()),
                    "n_trips": len(self.trips), "trips_dir": str(self.root),
                    "settings": {**s.to_dict(), "params": self.params.name}, "runner": stats or {},
-                   "failed": [{"trip": r["axes"]["trip"], "boundary": r["axes"]["boundary"], "error": r["error"]}
-                              for r in results if r["status"] != "ok"]}
+                   "failed": [{"trip": r["axes"]["trip"], "boundary": r["axes"]["boundary"],
+                               "kind": r["axes"]["kind"], "error": r["error"]} for r in results if r["status"] != "ok"]}
+        if runs:
+            summary["fleet_controller"] = controller_totals(table, s.boundaries(), runs)
+            summary["fleet_controller_within_one_charge"] = controller_totals(within, s.boundaries(), runs)
         lines = [f"{b}: {t['n_ok']} of {t['n_trips']} trips, {t['distance_km']:.0f} km, hybrid saves "
                  f"{_fmt(t['saving_pct'], '+.2f')} % (wins on {_fmt(t['share_trips_hv_wins_pct'], '.0f')} % of "
                  f"trips, {_fmt(t['share_km_hv_wins_pct'], '.0f')} % of km)" for b, t in totals.items()]
@@ -206,8 +228,17 @@ class Fleet(Study):
                          f"{summary['usable_energy_Wh'] / 1e3:.1f} kWh, its SOC leaves the battery model's range); "
                          "without them: " + ", ".join(f"{b} {_fmt(t['saving_pct'], '+.2f')} %" for b, t in
                                                        summary["fleet_within_one_charge"].items()))
-        return Result(self.name, summary, {"trips": table}, key_table="trips", lines=lines,
-                      draw=lambda: figures(table, s.boundaries()))
+        for b, per_run in summary.get("fleet_controller", {}).items():
+            lines += [f"{b} controller {run}: {t['n_ok']} trips, saves {_fmt(t['saving_pct'], '+.2f')} % vs BEV, "
+                      f"{_fmt(t.get('gap_to_benchmark_pct'), '+.2f')} % vs its benchmark" for run, t in per_run.items()]
+
+        def draw() -> dict:
+            figs = figures(table, s.boundaries())
+            if runs:
+                figs["fleet_controller_vs_benchmark"] = controller_figure(table, s.boundaries(), runs)
+            return figs
+
+        return Result(self.name, summary, {"trips": table}, key_table="trips", lines=lines, draw=draw)
 
 
     def usable_energy_wh(self) -> float:

@@ -33,6 +33,7 @@ from ..ratios import put, shown
 from .base import Result, Study, cycle_ref, load_cycles, safe_name
 from .benchmark import warn_grid
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
+from .boundary import boundary_option, controller_start, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, option
 from .previews import ORDER, Sources, every_option, preview_option, reserve_option, sources, start_soe, \
     threshold_option, triggers, value_figure, value_table
@@ -60,6 +61,9 @@ class ForwardSettings(StudySettings):
     replan_threshold_kph: float = threshold_option()
     replan_every_s: float | None = every_option()
     reserve_soe: float = reserve_option()
+    boundary: str = boundary_option()
+    parked_min: float | None = parked_min_option()
+    parked_from_soe_pct: float = parked_from_option()
 
 
 def make_planner(name: str, hv):
@@ -95,7 +99,8 @@ class Forward(Study):
                 FORWARD_KEYS + ("sim_time_s", "gap_to_benchmark_pct")),
                ("cycles", CYCLE, tuple(k for k in RUN_KEYS if k.startswith("backward")),
                 LOOP_KEYS + ("gap_to_benchmark_pct",)),
-               ("cycles", CYCLE, tuple(diff_key(s) for s in ORDER) + ("benchmark_energy_Wh_per_km",))]
+               ("cycles", CYCLE, tuple(diff_key(s) for s in ORDER) + ("benchmark_energy_Wh_per_km",
+                                                                       "cyclic_start_soe_pct"))]
 
     def prepare(self) -> None:
         self.cycles = load_cycles(self.settings.cycles, self.settings.cycles_dir)
@@ -106,7 +111,8 @@ class Forward(Study):
         for name, cycle in self.cycles.items():
             n = int(round(cycle.duration_s / 0.1)) + 1
             loop = n * NLP_UNITS_PER_STEP
-            items.append((f"{name} DP benchmark", benchmark_units(n, s.benchmark_soe_step_pct)))
+            items.append((f"{name} DP benchmark", benchmark_units(n, s.benchmark_soe_step_pct)
+                          * (1.0 if s.boundary == "cyclic" else 2.0)))
             for src in sources(s.preview):
                 items += [(f"{name} {key('backward', src)}", loop),
                           (f"{name} {key('forward', src)}", loop + cycle.duration_s / s.dt_s * FORWARD_UNITS_PER_STEP)]
@@ -116,22 +122,24 @@ class Forward(Study):
         from ..control.forward_loop import ForwardSettings as LoopForwardSettings
         from ..vehicles import trace_figures
         from ..vehicles.hv import HV
-        from ..benchmark import start_state
 
         s = self.settings
         hv = HV(self.params, s.transmission)
-        base = LoopForwardSettings(dt_s=s.dt_s, battery_model=s.battery)
+        base = LoopForwardSettings(dt_s=s.dt_s, battery_model=s.battery, boundary=s.boundary)
         made = Sources(reserve_soe=s.reserve_soe)
         results, traces, audits, trajectories = {}, {}, {}, {}
         for name, cycle in self.cycles.items():
-            soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
+            start = controller_start(hv, cycle, s, s.benchmark_soe_step_pct)
+            soc0, soe0, bench = start.soc0, start.soe0, start.benchmark
             progress.done(f"{name} DP benchmark (start SOE {100 * soe0:.0f} %)")
             warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
-            results[name] = {"benchmark_energy_Wh_per_km": bench.summary["energy_Wh_per_km"]}
+            results[name] = {"benchmark_energy_Wh_per_km": bench.summary["energy_Wh_per_km"],
+                             "cyclic_start_soe_pct": 100 * start.cyclic_start_soe}
             traces[name] = {}
+            run_base = replace(base, target_soe=start.target_soe)
             for src in sources(s.preview):
-                self._source_runs(hv, cycle, src, made, base, start_soe(src, soe0), soc0, bench.summary,
-                                  results[name], traces[name], audits, progress)
+                self._source_runs(hv, cycle, src, made, run_base, start_soe(src, soe0, s.boundary), soc0,
+                                  bench.summary, results[name], traces[name], audits, progress)
             trajectories[name] = stacked(traces[name])
             self.checkpoint(f"trajectory_{safe_name(name)}", trajectories[name])
         summary = {"cycles": results, "warnings": self.warnings,
@@ -140,6 +148,8 @@ class Forward(Study):
                                 "params": self.params.name, "parameter_files": self.params.files,
                                 "preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph,
                                 "replan_every_s": s.replan_every_s, "reserve_soe": s.reserve_soe,
+                                "boundary": s.boundary, "parked_min": s.parked_min,
+                                "parked_from_soe_pct": s.parked_from_soe_pct,
                                 "learned": made.notes}}
         rows = []
         for name, r in results.items():
@@ -193,7 +203,9 @@ class Forward(Study):
         s, name = self.settings, cycle.name
         planner = "rule" if src == "none" else s.planner
         source, trig = made.make(src, cycle), triggers(s.replan_threshold_kph, s.replan_every_s)
-        bwd = run_backward(hv, cycle, make_planner(planner, hv), soe0, soc0, LoopSettings(source=source, triggers=trig))
+        bwd = run_backward(hv, cycle, make_planner(planner, hv), soe0, soc0,
+                           LoopSettings(source=source, triggers=trig, target_soe=base.target_soe,
+                                        plant=plant_settings(s, "hv")))
         put(bwd.summary, "gap_to_benchmark_pct", gap_to_benchmark(bwd.summary, bench))
         progress.done(f"{name} {key('backward', src)}: {shown(bwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
         t0 = time.perf_counter()

@@ -24,11 +24,13 @@ from ..control.closed_loop import LOOP_KEYS, LoopSettings
 from ..errors import UserError
 from ..sweep.metrics import CYCLE
 from ..transmission.vehicle_cvt import TRANSMISSIONS
-from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
+from ..benchmark import BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
 from ..vehicles.metrics import BATTERY_STRESS_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
+from .boundary import boundary_option, check_boundary, controller_start, parked_from_option, parked_min_option, \
+    plant_settings
 from .options import StudySettings, option
 from .previews import ALL_RUNS, Sources, every_option, preview_option, reserve_option, run_name, sources, \
     start_soe, threshold_option, triggers, value_figure, value_table
@@ -75,6 +77,13 @@ class MPCSettings(StudySettings):
     replan_threshold_kph: float = threshold_option()
     replan_every_s: float | None = every_option()
     reserve_soe: float = reserve_option()
+    boundary: str = boundary_option()
+    parked_min: float | None = parked_min_option()
+    parked_from_soe_pct: float = parked_from_option()
+    dt_s: float = option(0.1, "time step of the plant and of the benchmark [s] (default 0.1, the thesis's; 1 for "
+                         "1 Hz GPS trips, as studies.fleet)", flag="--dt", lo=0.01, hi=1.0)
+    soc_start: float | None = option(None, "start SOC 0..1 (default Table 20's for the thesis's cycles, 0.9 "
+                                     "otherwise)", lo=0.05, hi=1.0)
 
     def check(self) -> None:
         if self.value_above > self.value_below:
@@ -137,17 +146,22 @@ class MPC(Study):
     architecture = ("hv", "uc")
     METRICS = [("cycles", CYCLE, ALL_RUNS, LOOP_KEYS + ("gap_to_benchmark_pct",)),
                ("cycles", CYCLE, ALL_RUNS, UC_SUMMARY_KEYS),
-               ("cycles", CYCLE, "benchmark", SUMMARY_KEYS + UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS + BENCHMARK_KEYS)]
+               ("cycles", CYCLE, "benchmark", SUMMARY_KEYS + BOUNDARY_KEYS + UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS
+                + BENCHMARK_KEYS),
+               ("cycles", CYCLE, ("cyclic_start_soe_pct",))]
 
     def prepare(self) -> None:
+        check_boundary(self.settings, self.params.architecture, self.params.name)
         self.cycles = load_cycles(self.settings.cycles, self.settings.cycles_dir)
 
     def plan(self) -> list[tuple[str, float]]:
         s = self.settings
         items = []
         for name, cycle in self.cycles.items():
-            n = int(round(cycle.duration_s / 0.1)) + 1
-            items.append((f"{name} DP benchmark", benchmark_units(n, s.benchmark_soe_step_pct)))
+            n = int(round(cycle.duration_s / 0.1)) + 1                  # the loops' cost: their plans, at 1 s
+            n_plant = int(round(cycle.duration_s / s.dt_s)) + 1
+            items.append((f"{name} DP benchmark", benchmark_units(n_plant, s.benchmark_soe_step_pct)
+                          * (1.0 if s.boundary == "cyclic" else 2.0)))
             for run, p, src in s.runs():
                 cost = n * NLP_UNITS_PER_STEP if p == "nlp" else dp_units(n // 10, [s.soe_step_pct] * 3)
                 items.append((f"{name} {run}", cost * (0.1 if p == "rule" else 1.0)))
@@ -155,7 +169,6 @@ class MPC(Study):
         return items
 
     def _run(self, progress) -> Result:
-        from ..benchmark import start_state
         from ..vehicles import trace_figures
         from ..vehicles.registry import build_vehicle
 
@@ -163,20 +176,22 @@ class MPC(Study):
         arch = self.params.architecture
         hv = build_vehicle(self.params, transmission=s.transmission) if arch == "hv" else build_vehicle(self.params)
         loop = LoopSettings(horizon=s.horizon, value_above=s.value_above, value_below=s.value_below,
-                            plant=ARCHITECTURES[arch].settings())
+                            plant=plant_settings(s, arch, dt_s=s.dt_s))
         results, traces, sweeps, plan_rows, trajectories = {}, {}, {}, {}, {}
         made = Sources(reserve_soe=s.reserve_soe)
         for name, cycle in self.cycles.items():
-            soc0, soe0, bench = start_state(hv, cycle, s.benchmark_soe_step_pct)
+            start = controller_start(hv, cycle, s, s.benchmark_soe_step_pct, s.dt_s, s.soc_start)
+            soc0, soe0, bench = start.soc0, start.soe0, start.benchmark
             progress.done(f"{name} DP benchmark ({bench.timing_s:.1f} s, start SOE {100 * soe0:.0f} %)")
             warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
-            results[name] = {"benchmark": bench.summary}
+            results[name] = {"benchmark": bench.summary, "cyclic_start_soe_pct": 100 * start.cyclic_start_soe}
             traces[name] = {"benchmark": bench.trace}
             made_sources = {src: made.make(src, cycle) for src in sources(s.preview)}
             for run, planner_name, src in s.runs():
-                run_loop = replace(loop, source=made_sources[src],
+                run_loop = replace(loop, source=made_sources[src], target_soe=start.target_soe,
                                    triggers=triggers(s.replan_threshold_kph, s.replan_every_s))
-                res = self._loop(hv, cycle, planner_name, start_soe(src, soe0), soc0, run_loop, bench.summary)
+                res = self._loop(hv, cycle, planner_name, start_soe(src, soe0, s.boundary), soc0, run_loop,
+                                 bench.summary)
                 results[name][run], traces[name][run] = res.summary, res.trace
                 plan_rows[(name, run)] = res.plans
                 gap = shown(res.summary["gap_to_benchmark_pct"], "+.2f", "%")
@@ -184,7 +199,8 @@ class MPC(Study):
                               f"{res.summary['n_fallbacks']} fallbacks, {res.summary['n_replans']} re-plans")
             rows = []
             for step in s.sweep_steps():
-                res = self._loop(hv, cycle, step, soe0, soc0, loop, bench.summary)
+                res = self._loop(hv, cycle, step, soe0, soc0, replace(loop, target_soe=start.target_soe),
+                                 bench.summary)
                 rows.append({"soe_step_pct": step, **{k: res.summary[k] for k in ("energy_Wh_per_km",
                              "compute_time_s", "gap_to_benchmark_pct")}})
                 progress.done(f"{name} DP planner at {step:g} % SOE")
@@ -197,6 +213,8 @@ class MPC(Study):
                                 "soe_step_pct": s.soe_step_pct,
                                 "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
                                 "plant_dt_s": loop.plant.dt_s, "value_above": s.value_above,
+                                "boundary": s.boundary, "parked_min": s.parked_min,
+                                "parked_from_soe_pct": s.parked_from_soe_pct,
                                 "value_below": s.value_below, "params": self.params.name,
                                 "parameter_files": self.params.files, **preview_settings(s, made)}}
         runs = [r[0] for r in s.runs()]

@@ -119,11 +119,12 @@ def soe_corrected(summary: dict, e_cap_wh: float) -> float | None:
     return e - summary["delta_fw_soe_pct"] / 100.0 * e_cap_wh / summary["distance_km"]
 
 
-def start_soe(source: str, soe0: float) -> float:
-    """The start SOE of a run: the benchmark's, except for the rule, which starts at its own standstill target."""
+def start_soe(source: str, soe0: float, boundary: str = "cyclic") -> float:
+    """The start SOE of a run: the benchmark's, except for the rule on a cyclic trip, which starts at its own
+    standstill target (from a cold start every run starts with the flywheel below its window)."""
     from ..control.rule import TUNED
 
-    return TUNED.soe_high if source == "none" else soe0
+    return TUNED.soe_high if source == "none" and boundary == "cyclic" else soe0
 
 
 def value_table(results: dict, planners, present: list[str], e_cap_wh: float, key_of=run_name,

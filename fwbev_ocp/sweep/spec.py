@@ -118,13 +118,14 @@ class Case:
     case_id: str = ""
     cycles: list[str] = field(default_factory=list)
     units: float = 1.0                 # work, for the progress ETA
+    study: str | None = None           # the case's own study (None: the sweep's)
 
     @property
     def argv(self) -> list[str]:
         return self.inputs.argv()
 
     def to_dict(self, study: str, metrics: list[str]) -> dict:
-        return {"index": self.index, "id": self.case_id, "study": study, "axes": self.axes,
+        return {"index": self.index, "id": self.case_id, "study": self.study or study, "axes": self.axes,
                 "inputs": self.inputs.to_dict(), "argv": self.argv, "cycles": self.cycles, "metrics": metrics,
                 "units": self.units}
 
