@@ -219,3 +219,31 @@ def test_forward_preview_all_end_to_end(tmp_path, cycles_dir):
     runs = summary["cycles"]["ece15"]
     assert {"forward", "forward_route", "forward_learned", "forward_none", "backward_none"} <= set(runs)
     assert (out / "value_of_information.csv").is_file()
+
+
+def test_reserve_tuning_picks_the_best_point_that_drives_every_cycle():
+    """The reserve's tuning score: energy relative to the best point per cycle and source, a point under which some
+    cycle cannot be followed (inf) is out, whatever its other energies."""
+    from fwbev_ocp.control.tune_reserve import select
+
+    points = [{"settings": {"reserve_soe": 0.0}, "energy_Wh_per_km": {"a/route": 90.0, "b/route": float("inf")}},
+              {"settings": {"reserve_soe": 0.1}, "energy_Wh_per_km": {"a/route": 110.0, "b/route": 100.0}},
+              {"settings": {"reserve_soe": 0.2}, "energy_Wh_per_km": {"a/route": 100.0, "b/route": 105.0}}]
+    best = select(points)
+    assert best["settings"] == {"reserve_soe": 0.2}       # (100/90 + 105/100) / 2 < (110/90 + 1) / 2
+    assert points[0]["score"] is None and points[0]["energy_Wh_per_km"]["b/route"] is None
+    assert points[1]["score"] == pytest.approx((110 / 90 + 1.0) / 2)
+
+
+def test_the_reserve_plan_tops_up_at_the_sources_time_constant(hv):
+    """The forecast source's reserve time constant reaches the plan: the top-up torque scales as 1 / tau."""
+    from fwbev_ocp.control.forms import form_for
+    from fwbev_ocp.control.plan import FallbackPlan, ReservePlan
+
+    form = form_for(hv)
+    base = FallbackPlan(0.0, 1.0, 10, 0.0, form.safe_command)
+    fast, slow = ReservePlan(base, 0.2, form, 2.0), ReservePlan(base, 0.2, form, 20.0)
+    t_dem, w = 50.0, 300.0
+    extra = [p.command(0.0, 0.1, w, demand=t_dem).t_em_nm - t_dem for p in (fast, slow)]
+    assert extra[0] == pytest.approx(0.1 * form.e_cap_j / 2.0 / w)
+    assert extra[1] == pytest.approx(extra[0] / 10)

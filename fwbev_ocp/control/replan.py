@@ -123,7 +123,7 @@ class Replanner:
             reason = str(exc)
             plan = FallbackPlan(w.start_s, self.planner.dt_s, pv.n, time.perf_counter() - t0, self.form.safe_command)
         if self.source.reserve_soe is not None:
-            plan = ReservePlan(plan, self.source.reserve_soe, self.form)
+            plan = ReservePlan(plan, self.source.reserve_soe, self.form, self.source.reserve_tau_s)
             self._guards.append(plan)
         t_plan = time.perf_counter() - t0
         soe_plan = getattr(plan, "soe", None)

@@ -27,9 +27,13 @@ from ..forecast import markov, route
 
 #: the preview sources of the predictive controller, and the rule without preview
 SOURCES = ("exact", "route", "learned", "none")
-#: assumption: the SOE kept for the assist the EM cannot give when the preview is a forecast (the rule's reserve,
-#: control/rule.py; without it the NLP on the route preview empties the flywheel before US06's launch at 85 s)
+#: the SOE kept for the assist the EM cannot give when the preview is a forecast (without it the NLP on the route
+#: preview empties the flywheel before US06's launch at 85 s) and the time constant of its top-up [s]: tuned by
+#: ``python -m fwbev_ocp.control.tune_reserve`` on WLTC class 3, HWFET, NEDC, FTP-72, Artemis Rural, NYCC and
+#: Artemis Motorway 130 (docs/data/tune_reserve_hv.json): below 0.1 Artemis Rural or Motorway cannot be driven;
+#: 0.1 with 30 s scores 1.0131, with the earlier assumed 2 s 1.0150, 0.2 at best 1.0322
 RESERVE_SOE = 0.1
+RESERVE_TAU_S = 30.0
 
 
 class ExactSource:
@@ -50,8 +54,9 @@ class RouteSource:
     name = "route"
     replans = True
 
-    def __init__(self, rates: route.Rates = route.TYPICAL, reserve_soe: float | None = RESERVE_SOE):
-        self.rates, self.reserve_soe = rates, reserve_soe
+    def __init__(self, rates: route.Rates = route.TYPICAL, reserve_soe: float | None = RESERVE_SOE,
+                 reserve_tau_s: float = RESERVE_TAU_S):
+        self.rates, self.reserve_soe, self.reserve_tau_s = rates, reserve_soe, reserve_tau_s
 
     def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
         return route.route_window(cycle, start_s, end_s, self.rates, dt_s).cycle
@@ -64,8 +69,9 @@ class LearnedSource:
     name = "learned"
     replans = True
 
-    def __init__(self, chain: markov.MarkovChain, reserve_soe: float | None = RESERVE_SOE):
-        self.chain, self.reserve_soe = chain, reserve_soe
+    def __init__(self, chain: markov.MarkovChain, reserve_soe: float | None = RESERVE_SOE,
+                 reserve_tau_s: float = RESERVE_TAU_S):
+        self.chain, self.reserve_soe, self.reserve_tau_s = chain, reserve_soe, reserve_tau_s
 
     def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
         seg = route.segment(cycle, start_s, end_s)

@@ -74,14 +74,25 @@ def select(points: list[dict], cycles: list[str]) -> dict:
                     key=lambda p: p["score"]))
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cycles", nargs="+", default=list(TUNING_CYCLES))
+def tuning_inputs(argv, description: str, cycles, out: str):
+    """The command line of a tuning script (``--cycles``, ``--params``, ``--out``): (args, vehicle, cycles by name)."""
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--cycles", nargs="+", default=list(cycles))
     ap.add_argument("--params", default="hv")
-    ap.add_argument("--out", default="results/tune_rule_hv.json")
+    ap.add_argument("--out", default=out)
     args = ap.parse_args(argv)
-    vehicle = build_vehicle(load(args.params))
-    cycles = {c: load_cycle(c) for c in args.cycles}
+    return args, build_vehicle(load(args.params)), {c: load_cycle(c) for c in args.cycles}
+
+
+def save_tuning(result: dict, out: str) -> None:
+    """Write a tuning's JSON and print its best point."""
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    Path(out).write_text(json.dumps(result, indent=1))
+    print("best:", json.dumps(result["best"]))
+
+
+def main(argv: list[str] | None = None) -> None:
+    args, vehicle, cycles = tuning_inputs(argv, __doc__.split("\n\n")[0], TUNING_CYCLES, "results/tune_rule_hv.json")
     points = []
     t0 = time.perf_counter()
     for values in itertools.product(*GRID.values()):
@@ -89,11 +100,8 @@ def main(argv: list[str] | None = None) -> None:
         points.append({"settings": dict(zip(GRID, values)), "energy_Wh_per_km": score(vehicle, cycles, s)})
         print(points[-1], flush=True)
     top = select(points, list(cycles))
-    result = {"cycles": list(cycles), "params": args.params, "grid": GRID, "best": top, "points": points,
-              "wall_s": time.perf_counter() - t0}
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(result, indent=1))
-    print("best:", json.dumps(top))
+    save_tuning({"cycles": list(cycles), "params": args.params, "grid": GRID, "best": top, "points": points,
+                 "wall_s": time.perf_counter() - t0}, args.out)
 
 
 if __name__ == "__main__":
