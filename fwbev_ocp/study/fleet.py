@@ -7,7 +7,10 @@ boundary) is one case of the sweep runner (:mod:`fwbev_ocp.sweep.runner`: a loca
 case written atomically to ``DIR/cases/<id>.json``, ``resume`` skipping the finished ones), whose study is
 :class:`~fwbev_ocp.study.benchmark.Benchmark` on that one trip (the BEV baseline and the hybrid's DP). A trip
 the hybrid cannot follow (a cold start whose flywheel cannot be in its window before the EM alone falls short)
-is a failed case with the benchmark's one-line reason, counted in the totals as such.
+is a failed case with the benchmark's one-line reason, counted in the totals as such. With ``controller`` (nlp,
+dp, both) each (trip, boundary) also gets a case of :class:`~fwbev_ocp.study.mpc.MPC` in the same sweep, the
+predictive controller on that trip (:mod:`.fleet_controller`: its columns, totals ``summary["fleet_controller"]``
+and figure).
 
 The result: ``summary["fleet"][boundary]`` (distance-weighted totals over the trips both vehicles finish: BEV and
 hybrid energy, saving in %, shares of trips and of km where the hybrid wins, spin-up and parked losses, trips
