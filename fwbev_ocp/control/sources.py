@@ -29,11 +29,12 @@ from ..forecast import markov, route
 SOURCES = ("exact", "route", "learned", "none")
 #: the SOE kept for the assist the EM cannot give when the preview is a forecast (without it the NLP on the route
 #: preview empties the flywheel before US06's launch at 85 s) and the time constant of its top-up [s]: tuned by
-#: ``python -m fwbev_ocp.control.tune_reserve`` on WLTC class 3, HWFET, NEDC, FTP-72, Artemis Rural, NYCC and
-#: Artemis Motorway 130 (docs/data/tune_reserve_hv.json): below 0.1 Artemis Rural or Motorway cannot be driven;
-#: 0.1 with 30 s scores 1.0131, with the earlier assumed 2 s 1.0150, 0.2 at best 1.0322
+#: ``python -m fwbev_ocp.control.tune_reserve`` (DP planner) on WLTC class 3, HWFET, NEDC, FTP-72, Artemis Rural,
+#: NYCC and Artemis Motorway 130 (docs/data/tune_reserve_hv.json): below 0.1 Artemis Rural or Motorway cannot be
+#: driven; 0.1 with 30 s scores 1.0131, with 2 s 1.0150. The top-up stays at 2 s: with 30 s the NLP planner on a
+#: forecast cannot follow US06 (at 300 s, benchmarks/bench_mpc.py --preview all), and the gain is 0.2 %
 RESERVE_SOE = 0.1
-RESERVE_TAU_S = 30.0
+RESERVE_TAU_S = 2.0
 
 
 class ExactSource:
