@@ -29,7 +29,7 @@ from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KE
 from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
-from .boundary import boundary_option, check_boundary, parked_from_option, parked_min_option
+from .boundary import boundary_option, check_boundary, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, option
 from .trajectory import trajectory_frame
 
@@ -111,12 +111,9 @@ class BenchmarkSettings(StudySettings):
             return ARCHITECTURES["uc"].settings(dt_s=self.dt_s, soe_step_pct=step,
                                                 power_step_kw=self.buffer_power_step_kw,
                                                 soc_iterations=self.soc_iterations, **battery)
-        return ARCHITECTURES["hv"].settings(dt_s=self.dt_s, soe_step_pct=step,
-                                            em_torque_step_nm=self.em_torque_step_nm, launch=launch or self.launch,
-                                            soc_iterations=self.soc_iterations, boundary=self.boundary,
-                                            parked_min=self.parked_min,
-                                            parked_from_soe_pct=self.parked_from_soe_pct, soc_model=self.soc_model,
-                                            soc_node_step_pct=self.soc_node_step_pct, **battery)
+        return plant_settings(self, "hv", dt_s=self.dt_s, soe_step_pct=step, em_torque_step_nm=self.em_torque_step_nm,
+                              launch=launch or self.launch, soc_iterations=self.soc_iterations,
+                              soc_model=self.soc_model, soc_node_step_pct=self.soc_node_step_pct, **battery)
 
     def start_soe(self) -> float | None:
         """The start SOE (None: the sweep picks it); a cold start's is the boundary's (``run_benchmark``)."""

@@ -33,6 +33,7 @@ import pandas as pd
 
 from ..errors import UserError
 from .base import Result, Study, dp_units, safe_name
+from .boundary import parked_from_option, parked_min_option
 from .fleet_controller import CONTROLLER_CHOICES, add_controller_columns, controller_figure, controller_options, \
     controller_totals, controller_units
 from .options import StudySettings, option
@@ -72,10 +73,8 @@ class FleetSettings(StudySettings):
     start_soe_pct: float | str = option("sweep", "cyclic: start SOE in % or 'sweep' (default sweep)", lo=0.0,
                                         hi=100.0, words=("sweep",))
     soc_start: float = option(0.9, "start SOC 0..1 (default 0.9)", lo=0.05, hi=1.0)
-    parked_min: float | None = option(None, "cold start: minutes parked before each trip (default: flywheel at "
-                                      "rest)", lo=0.0, hi=100000.0)
-    parked_from_soe_pct: float = option(100.0, "cold start after --parked-min: the SOE it was parked at [%]",
-                                        lo=0.0, hi=100.0)
+    parked_min: float | None = parked_min_option()
+    parked_from_soe_pct: float = parked_from_option()
     grid_error: bool = option(False, "estimate each trip's SOE-grid error (one more solve per cold-start trip)",
                               kind=bool)
     controller: str = option("none", "also drive every trip with the predictive controller (studies.mpc at --dt, "
@@ -99,9 +98,14 @@ class FleetSettings(StudySettings):
             out["start-soe-pct"] = self.start_soe_pct
             out["sweep-step-pct"] = self.sweep_step_pct
         else:
-            out["parked-from-soe-pct"] = self.parked_from_soe_pct
-            if self.parked_min is not None:
-                out["parked-min"] = self.parked_min
+            out.update(self.parked_options())
+        return out
+
+    def parked_options(self) -> dict:
+        """The cold-start options of a trip's case (the benchmark's and the controller's)."""
+        out = {"parked-from-soe-pct": self.parked_from_soe_pct}
+        if self.parked_min is not None:
+            out["parked-min"] = self.parked_min
         return out
 
 

@@ -30,9 +30,7 @@ def controller_options(s, cycle_csv: str, boundary: str) -> dict:
            "benchmark-soe-step-pct": s.soe_step_pct, "resolution-sweep": [], "soc-start": s.soc_start,
            "preview": s.preview}
     if boundary == "cold-start":
-        out["parked-from-soe-pct"] = s.parked_from_soe_pct
-        if s.parked_min is not None:
-            out["parked-min"] = s.parked_min
+        out.update(s.parked_options())
     return out
 
 
