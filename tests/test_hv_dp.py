@@ -166,3 +166,28 @@ def test_reachable_set_pruning_does_not_change_the_optimum(hv, cycles_dir):
     pruned = solve_once(hv, cyc, 0.3, soc, Settings(soe_step_pct=0.5, prune=True))[0]
     assert pruned.stage_cost_sum == pytest.approx(full.stage_cost_sum, rel=1e-12)
     np.testing.assert_array_equal(pruned.u, full.u)
+
+
+def test_every_window_has_one_record_type_and_the_padding_changes_no_optimum(hv, cycles_dir):
+    """The charge table has the columns of the EM's peak torque whatever the cycle (one numba specialisation for
+    every window of a controller): a window cruising fast, whose own levels need fewer columns, gets the same record
+    type as a launch, and its DP optimum equals the one on the table cut to its own levels (bit for bit)."""
+    from dp import DP, UniformGrid
+    from fwbev_ocp.benchmark import DP_BIG
+
+    us06 = load_cycle("us06", cycles_dir)
+    fast, launch = us06.slice(150.0, 250.0), us06.slice(0.0, 60.0)
+    settings = Settings(dt_s=1.0, soe_step_pct=1.0)
+    p_fast = hybrid_problem.build(hv, fast, np.full(100, 0.85), settings)
+    p_launch = hybrid_problem.build(hv, launch, np.full(60, 0.85), settings)
+    assert p_fast.data.dtype == p_launch.data.dtype
+    own = int(p_fast.data["n_em_levels"].max())
+    assert own < p_fast.data["charge_levels_as"].shape[1]           # the case this test is about: real padding
+    cut = np.zeros(p_fast.data.size, dtype=hybrid_problem.hybrid.stage_dtype(own))
+    for name in cut.dtype.names:
+        cut[name] = p_fast.data[name][:, :own] if name == "charge_levels_as" else p_fast.data[name]
+    grid = UniformGrid(0.0, 1.0, 101)
+    j_end = 1e4 * np.abs(grid.values - 0.6)
+    sols = [DP(grid, p_fast.transition, p_fast.n_controls, data, p_fast.constants, "float64", big=DP_BIG)
+            .solve(0.6, j_end) for data in (p_fast.data, cut)]
+    assert np.array_equal(sols[0].u, sols[1].u) and sols[0].stage_cost_sum == sols[1].stage_cost_sum

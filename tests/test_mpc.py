@@ -93,6 +93,20 @@ def test_nlp_optimum_agrees_with_the_exact_model(hv, us06):
     assert plan.planned_cost_as == pytest.approx(charge + end, rel=2e-3)
 
 
+def test_the_expanded_nlp_plans_as_the_mx_graph_and_equal_vehicles_share_solvers(hv, us06):
+    """Expanding the NLP to SX (the default for short horizons, for speed) changes no plan beyond Ipopt's tolerance;
+    planners of equal step models share one solver per horizon (a sweep worker builds it once), others do not."""
+    pv = preview(hv, us06, windows(us06, "microtrip")[2])
+    end = Terminal(US06_SOE0, 1.5, 1.0)
+    plans = [NLPPlanner(hv, NLPSettings(expand=e, seed="safe")).plan(pv, US06_SOE0, US06_SOC0, end)
+             for e in (True, False)]
+    assert plans[0].planned_cost_as == pytest.approx(plans[1].planned_cost_as, rel=1e-6)
+    assert np.max(np.abs(plans[0].soe - plans[1].soe)) < 1e-4
+    same, other = NLPPlanner(HV(load("hv"))), NLPPlanner(HV(load("hv", sets=["hv.battery.resistance_scale=2.0"])))
+    assert same.problem(pv.n).solver is NLPPlanner(hv).problem(pv.n).solver
+    assert other.problem(pv.n).solver is not same.problem(pv.n).solver
+
+
 def test_nlp_at_the_plant_step_keeps_the_exact_engagement_rule(hv, cycles_dir):
     """At the plant's step the complementarity form puts CVT torque beyond the slip assist only where the exact
     model's clutch can close at the step's start (within the plant's 2 Nm torque step; the logistic gate centred on
@@ -205,6 +219,17 @@ def test_planner_failures_fall_back_to_the_safe_rule_and_are_counted(hv, cycles_
     braking = fb & (tr["mode"] == MODE_BRAKING)
     assert np.all(tr["p_into_fw_w"][braking] == 0)          # flywheel idle: no regeneration into it
     assert abs(res.summary["audit_residual_rel"]) < 1e-9
+
+
+def test_an_nlp_plan_that_does_not_converge_is_its_seeds_plan(hv, cycles_dir):
+    """With too few Ipopt iterations to converge, every window's plan is the coarse DP seed's (counted, with
+    Ipopt's reason), the car follows the cycle and the audit closes; the safe rule is not needed."""
+    ece = load_cycle("builtin:ece15")
+    res = run(hv, ece, NLPPlanner(hv, NLPSettings(max_iter=2)), 0.3, 0.9)
+    assert {p["source"] for p in res.plans} == {"seed"}
+    assert res.summary["n_seed_plans"] == res.summary["n_plans"] and res.summary["n_fallbacks"] == 0
+    assert all("Maximum_Iterations" in p["reason"] for p in res.plans)
+    assert abs(res.summary["audit_residual_rel"]) < 1e-9 and res.summary["n_unfit_steps"] == 0
 
 
 def test_mpc_cli_contract(tmp_path, cycles_dir):

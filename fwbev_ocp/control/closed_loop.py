@@ -38,7 +38,7 @@ from .rule import RuleController
 #: summary keys of a closed-loop run: the benchmark's, battery stress, and the controller's own
 LOOP_KEYS = SUMMARY_KEYS + BOUNDARY_KEYS + BATTERY_STRESS_KEYS + (
     "delta_fw_soe_pct", "compute_time_s", "max_plan_time_s", "setup_time_s", "n_plans", "n_fallbacks",
-    "n_replans", "n_reserve_steps", "n_unfit_steps", "n_microtrips", "audit_residual_rel")
+    "n_seed_plans", "n_replans", "n_reserve_steps", "n_unfit_steps", "n_microtrips", "audit_residual_rel")
 
 
 @dataclass

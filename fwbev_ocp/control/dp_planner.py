@@ -64,8 +64,13 @@ class DPPlanner:
     def solve(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> PolicyPlan:
         t0 = time.perf_counter()
         sol, problem = self.solution(pv, soe0, soc0, terminal)
-        return PolicyPlan(pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, sol.policy,
-                          self.grid_for(soe0).values, problem, soe=sol.x[:, 0])
+        return self.policy_plan(pv, soe0, sol, problem, time.perf_counter() - t0)
+
+    def policy_plan(self, pv: Preview, soe0: float, sol, problem, plan_time_s: float) -> PolicyPlan:
+        """The plan of a solution of :meth:`solution` (also the NLP planner's answer when Ipopt runs out of
+        iterations: its seed)."""
+        return PolicyPlan(pv.window.start_s, self.s.dt_s, plan_time_s, sol.policy, self.grid_for(soe0).values,
+                          problem, soe=sol.x[:, 0])
 
     def solution(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
         """The DP solution of the window and its problem (``hybrid_problem.build``)."""

@@ -5,7 +5,9 @@ bounds, the smooth step, the plan's commands) comes from its form (:mod:`.forms`
 
 One parametric NLP is built per padded horizon length N (steps of ``dt_s``, 1 s) and reused for every window of
 a run (demand, speeds and initial state are parameters and bounds; shorter windows are padded with inactive
-steps whose dynamics are the identity), warm-started from the previous solution shifted (sliding windows) or,
+steps whose dynamics are the identity), and by every planner of the process with the same step model (a sweep
+worker's cases: :func:`solver_for`); up to :data:`EXPAND_MAX_STEPS` steps the NLP is expanded to CasADi's
+scalar graph (SX), warm-started from the previous solution shifted (sliding windows) or,
 for a new micro-trip, from a coarse DP plan of the window (``NLPSettings.seed``; ``"safe"``: the safe rule).
 
 Per step k (demand T_drs,k and omega_drs,k from the preview, eqs 133-136):
@@ -39,6 +41,7 @@ penalty of eq 138). The ratio-rate limit is left to the plant.
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import casadi as ca
@@ -50,6 +53,12 @@ from .plan import PlanFailed, Terminal, TrajectoryPlan
 from .preview import Preview
 
 COST_SCALE = 1e-3      # objective in kAs
+#: with ``NLPSettings.expand`` None, horizons of up to this many steps are expanded to SX: an Ipopt iteration then
+#: costs about 2.5 x less (LA92, route preview: 6.6 against 17 ms), but the expansion's build grows faster than the
+#: horizon (1.3 s at 256 steps, 6.4 s at 1024, 20 s at 2048 on the 2-core machine), so longer ones keep the MX graph
+EXPAND_MAX_STEPS = 1024
+#: solvers kept per process (:func:`solver_for`)
+SOLVER_CACHE_SIZE = 32
 
 
 @dataclass
@@ -62,7 +71,7 @@ class NLPSettings:
     tol: float = 1e-6
     feedback_tau_s: float = 2.0
     linear_solver: str = "mumps"
-    expand: bool = False
+    expand: bool | None = None       # expand the NLP to SX: None = up to EXPAND_MAX_STEPS steps
     hessian: str = "exact"
     seed: str = "dp"                 # initial guess of a new micro-trip: "dp" (coarse DP planner) or "safe"
     seed_soe_step_pct: float = 2.0
@@ -95,6 +104,7 @@ class NLPPlanner:
         if settings.engagement not in ("gate", "exact"):
             raise ValueError(f"NLPSettings.engagement {settings.engagement!r}: 'gate' or 'exact'")
         self.step = self.form.step_function(settings)
+        self.step_key = self.step.serialize()       # the step model's whole graph: equal models, equal keys
         self.problems: dict[int, _Problem] = {}
         self.seeder = DPPlanner(vehicle, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct)) \
             if settings.seed == "dp" else None
@@ -117,20 +127,36 @@ class NLPPlanner:
             self.problems[n] = _Problem(self, n)
         return self.problems[n]
 
-    def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> TrajectoryPlan:
-        """Solve the window from (SOE, SOC); raises :class:`PlanFailed` if Ipopt does not converge.
+    def plan(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
+        """Solve the window from (SOE, SOC); raises :class:`PlanFailed` if Ipopt does not converge and there is no
+        seed. With a seed, a plan Ipopt does not converge on (within ``max_iter`` iterations) is the seed's, the
+        coarse DP plan of the same window and state (:class:`~.plan.PolicyPlan` with source ``"seed"``, counted as
+        ``n_seed_plans``), better than the safe rule the controller falls back to without a plan.
+
+        (An iteration budget, ``max_iter`` 60, was tried for the 1 s per-plan budget: an exact window converges in
+        10-31 iterations, but a re-plan on a forecast that conflicts with the measured state can take 100-180, 1.5-2.5
+        s at 512 steps; with 60 the slowest plan of US06 with the learned preview fell from 2.2 to 1.25 s, and the
+        3-6 seed plans per cycle cost 0.4 % of its energy. Not the default: see docs/previews.md.)
 
         From below the flywheel's window (a cold start) the smooth model, which has no spin-up through the slipping
         clutch, cannot plan: the DP planner (the seeder's settings) plans that window on the same preview with the
         step model's spin-up mode, and the NLP takes over at the next window."""
         if soe0 < 0.0:
             return self.spinup.plan(pv, soe0, soc0, terminal)
+        t0 = time.perf_counter()
         seed = self._seed(pv, soe0, soc0, terminal)
-        return self.problem(pv.n).solve(pv, soe0, soc0 if seed is None else seed[2], terminal, seed)
+        try:
+            return self.problem(pv.n).solve(pv, soe0, soc0 if seed is None else seed[2], terminal, seed)
+        except PlanFailed as exc:
+            if seed is None:
+                raise
+            plan = self.seeder.policy_plan(pv, soe0, *seed[3], time.perf_counter() - t0)
+            plan.source, plan.reason = "seed", str(exc)
+            return plan
 
     def _seed(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
-        """(controls, SOE, SOC) along the coarse DP plan of the window (the SOC at each step's start, drawn down
-        by the plan's charge), or None (safe-rule guess)."""
+        """(controls, SOE, SOC, (solution, problem)) along the coarse DP plan of the window (the SOC at each step's
+        start, drawn down by the plan's charge), or None (safe-rule guess)."""
         if self.seeder is None:
             return None
         try:
@@ -141,7 +167,23 @@ class NLPPlanner:
         steps = [problem.step(k, soe[k], sol.u[k]) for k in range(pv.n)]
         charge = np.array([s.cost_as if np.isfinite(s.cost_as) else 0.0 for s in steps])
         soc = soc0 - np.concatenate([[0.0], np.cumsum(charge)[:-1]]) / (3600.0 * self.vehicle.pack.capacity_ah)
-        return self.form.seed_controls(steps), soe, soc
+        return self.form.seed_controls(steps), soe, soc, (sol, problem)
+
+
+_SOLVERS: "OrderedDict[tuple, ca.Function]" = OrderedDict()
+
+
+def solver_for(key: tuple, build) -> ca.Function:
+    """The solver of ``key`` (step model, horizon, options) built by ``build()`` once per process and shared by every
+    planner with that key (the sweep's cases in one worker), the :data:`SOLVER_CACHE_SIZE` most recent kept. A
+    solver is a pure function of its arguments, so sharing changes no plan."""
+    if key in _SOLVERS:
+        _SOLVERS.move_to_end(key)
+        return _SOLVERS[key]
+    _SOLVERS[key] = solver = build()
+    while len(_SOLVERS) > SOLVER_CACHE_SIZE:
+        _SOLVERS.popitem(last=False)
+    return solver
 
 
 class _Problem:
@@ -166,11 +208,13 @@ class _Problem:
         self._n_eq = n + 1
         self._n_ineq = self.step.size1_out("ineq") * n
         pars = ca.vertcat(ca.vec(p), below, above, target)
+        expand = s.expand if s.expand is not None else n <= EXPAND_MAX_STEPS
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": s.max_iter, "ipopt.tol": s.tol,
                 "ipopt.acceptable_tol": 1e-4, "ipopt.linear_solver": s.linear_solver, "ipopt.sb": "yes",
-                "ipopt.mu_strategy": "adaptive", "expand": s.expand,
+                "ipopt.mu_strategy": "adaptive", "expand": expand,
                 "ipopt.hessian_approximation": s.hessian}
-        self.solver = ca.nlpsol("hv_plan", "ipopt", {"x": x, "p": pars, "f": cost, "g": g}, opts)
+        self.solver = solver_for((planner.step_key, n, repr(sorted(opts.items()))),
+                                 lambda: ca.nlpsol("hv_plan", "ipopt", {"x": x, "p": pars, "f": cost, "g": g}, opts))
         self._nx = x.shape[0]
         self.lbg = np.concatenate([np.zeros(self._n_eq), np.full(self._n_ineq, -np.inf)])
         self.ubg = np.zeros(self._n_eq + self._n_ineq)

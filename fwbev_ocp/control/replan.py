@@ -122,6 +122,7 @@ class Replanner:
         except PlanFailed as exc:
             reason = str(exc)
             plan = FallbackPlan(w.start_s, self.planner.dt_s, pv.n, time.perf_counter() - t0, self.form.safe_command)
+        reason = reason or getattr(plan, "reason", "")
         if self.source.reserve_soe is not None:
             plan = ReservePlan(plan, self.source.reserve_soe, self.form, self.source.reserve_tau_s)
             self._guards.append(plan)
@@ -139,5 +140,6 @@ class Replanner:
         return {"compute_time_s": float(sum(times)), "max_plan_time_s": max(times),
                 "setup_time_s": self.setup_time_s, "n_plans": len(self.records),
                 "n_fallbacks": sum(p["source"] == "fallback" for p in self.records),
+                "n_seed_plans": sum(p["source"] == "seed" for p in self.records),
                 "n_replans": sum(p["trigger"] != "window" for p in self.records),
                 "n_reserve_steps": sum(g.n_guarded for g in self._guards)}

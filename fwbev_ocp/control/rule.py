@@ -91,4 +91,4 @@ class RuleController:
     def stats(self) -> dict:
         t = self.plan.time_s
         return {"compute_time_s": t, "max_plan_time_s": t, "setup_time_s": 0.0, "n_plans": 1, "n_fallbacks": 0,
-                "n_replans": 0, "n_reserve_steps": 0}
+                "n_seed_plans": 0, "n_replans": 0, "n_reserve_steps": 0}

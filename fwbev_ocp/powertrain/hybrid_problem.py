@@ -89,17 +89,32 @@ def charge_at(hv: HV, storage, st: Stages, battery: BatteryCondition, t_em: np.n
                                  per_step(battery.heat_as_per_j), battery.ageing_weight)[key]
 
 
+def level_count(t_max_nm, dt_t_nm: float):
+    """Engaged EM torque levels up to ``t_max_nm`` at steps of ``dt_t_nm``: 0, dT, ..., floor(t_max / dT) dT and
+    t_max itself (the old tables left the top one out: see CHANGELOG)."""
+    return np.floor(np.asarray(t_max_nm) / dt_t_nm + 1e-9).astype(int) + 2
+
+
+def peak_torque_nm(hv: HV) -> float:
+    """The EM's peak torque: its envelope at rest (the constant-torque region)."""
+    return float(np.max(hv.machine.envelope_nm(np.zeros(1))))
+
+
 def charge_tables(hv: HV, storage, st: Stages, battery: BatteryCondition, dt_t_nm: float) -> dict:
     """The battery's stage cost [As] (:func:`charge_at`) per step for the EM alone (clutch open), at its envelope,
-    idle, and at every engaged EM torque level up to the envelope (columns beyond a step's levels are inf)."""
+    idle, and at every engaged EM torque level up to the envelope (columns beyond a step's levels are inf).
+
+    The table has the columns of the EM's peak torque whatever the cycle (:func:`level_count`): every problem of a
+    vehicle at one torque step then has one record type, and the kernels compiled for it serve every window of a
+    predictive controller (a width per window made each new width a new numba specialisation: a compile per
+    process, 0.1-0.6 s, inside the plan that met it)."""
     t_max = hv.machine.envelope_nm(st.w_drs)
     motoring = st.mode == MODE_MOTORING
-    n_em = np.where(motoring, np.floor(t_max / dt_t_nm + 1e-9).astype(int) + 2, 0)
-    u_max = int(n_em.max()) if n_em.size else 0
+    n_em = np.where(motoring, level_count(t_max, dt_t_nm), 0)
+    u_max = max(int(n_em.max()) if n_em.size else 0, int(level_count(peak_torque_nm(hv), dt_t_nm)))
     levels = np.minimum(np.arange(max(u_max, 1))[None, :] * dt_t_nm, t_max[:, None])
     c_open = charge_at(hv, storage, st, battery, np.where(motoring, st.t_drs, 0.0))      # inf beyond the envelope
     c_levels = charge_at(hv, storage, st, battery, levels)
-    # levels 0, dT, ..., floor(t_max / dT) dT and t_max itself (the old tables left the top one out: see CHANGELOG)
     c_levels = np.where(np.arange(c_levels.shape[1])[None, :] < n_em[:, None], c_levels, INF)
     # EM idle: no torque, but while it turns (clutch B closed) its no-load losses come from the battery
     idle = charge_at(hv, storage, st, battery, np.zeros(st.v.size))
