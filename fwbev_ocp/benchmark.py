@@ -289,19 +289,7 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     check_soc_model(settings)
     solved = {}
     if soe0 is None:
-        problem = path.build(vehicle, cycle, settings)        # one problem (the start path) serves the sweep
-        for s in np.round(np.arange(0.0, 1.0001, 0.1), 3):
-            try:
-                solved[float(s)] = path.solve(vehicle, cycle, float(s), settings, sweep_step_pct, problem)
-                sweep.append({"start_soe_pct": 100 * s, "charge_Ah": solved[float(s)][0].stage_cost_sum / 3600,
-                              "feasible": True})
-            except Infeasible:
-                sweep.append({"start_soe_pct": 100 * s, "charge_Ah": float("nan"), "feasible": False})
-        feasible = [r for r in sweep if r["feasible"]]
-        if not feasible:
-            raise UserError(f"{cycle.name}: no start SOE from 0 to 100 % lets the {vehicle.architecture} vehicle "
-                            "follow the cycle")
-        soe0 = min(feasible, key=lambda r: r["charge_Ah"])["start_soe_pct"] / 100
+        soe0, sweep, solved = start_soe_sweep(vehicle, cycle, path, settings, sweep_step_pct)
         if iterations > 1 or state:   # the sweep's solve at the chosen start SOE: the first SOC trajectory
             sol, problem = solved[soe0]
             path = path.following(vehicle, settings, arch.replay(problem, sol.x[:, 0], sol.u, soc0))
@@ -342,6 +330,38 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
         coarse = (*solved[soe0], sweep_step_pct) if sweep else None
         summary.update(soe_grid_error(vehicle, cycle, soe0, used, soc0, settings, summary, coarse))
     return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
+
+
+#: the start SOEs the sweep tries
+SWEEP_SOES = tuple(float(s) for s in np.round(np.arange(0.0, 1.0001, 0.1), 3))
+
+
+def start_soe_sweep(vehicle, cycle: DriveCycle, path: BatteryPath, settings, sweep_step_pct: float = 0.5):
+    """The start-SOE sweep of the cyclic benchmark: a solve at each of :data:`SWEEP_SOES` on the ``sweep_step_pct``
+    grid (one problem, along ``path``, serves them all); the start SOE is the one of least charge. Returns (start
+    SOE, one row per start SOE, {start SOE: (solution, problem)} of the feasible ones); raises :class:`UserError` if
+    none is feasible."""
+    problem = path.build(vehicle, cycle, settings)
+    solved, sweep = {}, []
+    for s in SWEEP_SOES:
+        try:
+            solved[s] = path.solve(vehicle, cycle, s, settings, sweep_step_pct, problem)
+            sweep.append({"start_soe_pct": 100 * s, "charge_Ah": solved[s][0].stage_cost_sum / 3600, "feasible": True})
+        except Infeasible:
+            sweep.append({"start_soe_pct": 100 * s, "charge_Ah": float("nan"), "feasible": False})
+    feasible = [r for r in sweep if r["feasible"]]
+    if not feasible:
+        raise UserError(f"{cycle.name}: no start SOE from 0 to 100 % lets the {vehicle.architecture} vehicle "
+                        "follow the cycle")
+    return min(feasible, key=lambda r: r["charge_Ah"])["start_soe_pct"] / 100, sweep, solved
+
+
+def cyclic_start_soe(vehicle, cycle: DriveCycle, soc0: float, settings, sweep_step_pct: float = 0.5) -> float:
+    """The start SOE the cyclic benchmark of ``cycle`` would choose (its start-SOE sweep alone, without the final
+    solve): what a cold-start controller run aims its windows at."""
+    n = cycle.steps(settings.dt_s)["v_mps"].size
+    return start_soe_sweep(vehicle, cycle, BatteryPath.start(vehicle, settings, n, soc0), settings,
+                           sweep_step_pct)[0]
 
 
 #: a solve at least this many times coarser than the final one serves the grid-error estimate as it is

@@ -212,6 +212,22 @@ def test_cyclic_reproduces_the_benchmark_before_boundaries(hv):
     assert r.summary["spinup_energy_Wh"] == 0.0 and r.summary["parked_loss_Wh"] == 0.0
 
 
+def test_the_sweep_alone_gives_the_cyclic_benchmarks_start_soe(hv):
+    """What a cold-start controller run aims at (the cyclic benchmark's start SOE) comes from the start-SOE sweep
+    alone, without the benchmark's final solve: the same SOE as the whole benchmark picks, on a cycle whose sweep
+    picks neither end of the range."""
+    from fwbev_ocp.benchmark import SWEEP_SOES, cyclic_start_soe
+    from fwbev_ocp.cycles import load as load_cycle
+
+    s = ARCHITECTURES["hv"].settings(dt_s=1.0, soe_step_pct=0.5)
+    for name in ("nycc", "us06"):
+        cyc = load_cycle(name)
+        r = run_benchmark(hv, cyc, 0.9, None, s, grid_error=False)
+        soe = cyclic_start_soe(hv, cyc, 0.9, s)
+        assert soe in SWEEP_SOES and soe == r.summary["start_soe_pct"] / 100
+    assert soe not in (SWEEP_SOES[0], SWEEP_SOES[-1])          # US06's: 50 %
+
+
 def test_cold_start_is_the_flywheels():
     """The ultracapacitor vehicle has no spin-up: --boundary cold-start with --params uc is a bad input."""
     from fwbev_ocp.errors import UserError

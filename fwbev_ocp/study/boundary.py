@@ -14,7 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..benchmark import ARCHITECTURES, HVResult, cold_start_soe, run_benchmark, start_soc, start_state
+from ..benchmark import (ARCHITECTURES, HVResult, cold_start_soe, cyclic_start_soe, run_benchmark, start_soc,
+                         start_state)
 from ..errors import UserError
 from .options import option
 
@@ -66,12 +67,15 @@ class ControllerStart:
 def controller_start(vehicle, cycle, settings, soe_step_pct: float, dt_s: float = 0.1,
                      soc0: float | None = None) -> ControllerStart:
     """The start state of a controller run at the settings' boundary (see the module docstring): the cyclic
-    benchmark (its start SOE), and for a cold start also the cold-start benchmark at the same SOE step; both at
-    the plant's step ``dt_s`` from ``soc0`` (None: Table 20's for the thesis's cycles, else 0.9)."""
-    soc0, soe_cyclic, bench = start_state(vehicle, cycle, soe_step_pct, start_soc(cycle.name) if soc0 is None
-                                          else soc0, dt_s)
+    benchmark, or for a cold start the cold-start benchmark at the same SOE step and the start SOE the cyclic one
+    would choose (its start-SOE sweep alone); at the plant's step ``dt_s`` from ``soc0`` (None: Table 20's for the
+    thesis's cycles, else 0.9)."""
+    soc0 = start_soc(cycle.name) if soc0 is None else soc0
     if getattr(settings, "boundary", "cyclic") == "cyclic":
+        soc0, soe_cyclic, bench = start_state(vehicle, cycle, soe_step_pct, soc0, dt_s)
         return ControllerStart(soc0, soe_cyclic, None, bench, soe_cyclic)
+    arch = ARCHITECTURES[vehicle.architecture]
+    soe_cyclic = cyclic_start_soe(vehicle, cycle, soc0, arch.settings(soe_step_pct=soe_step_pct, dt_s=dt_s))
     cold = plant_settings(settings, vehicle.architecture, soe_step_pct=soe_step_pct, dt_s=dt_s)
     bench = run_benchmark(vehicle, cycle, soc0, None, cold)
     return ControllerStart(soc0, cold_start_soe(vehicle, cold), soe_cyclic, bench, soe_cyclic)
