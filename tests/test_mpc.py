@@ -107,6 +107,26 @@ def test_the_expanded_nlp_plans_as_the_mx_graph_and_equal_vehicles_share_solvers
     assert other.problem(pv.n).solver is not same.problem(pv.n).solver
 
 
+def test_the_last_plan_seeds_a_sliding_window_of_the_same_demand_only(hv, us06):
+    """The NLP's shifted warm start: a window sliding along the same preview starts from the last plan shifted; a
+    re-plan that sees another demand (a new forecast) or the next window (no overlap) starts from its own seed."""
+    from fwbev_ocp.control.preview import Window
+
+    planner = NLPPlanner(hv, NLPSettings(seed="safe"))
+    end = Terminal(US06_SOE0, 1.5, 1.0)
+    first = preview(hv, us06, Window(20.0, 80.0, False))
+    planner.plan(first, US06_SOE0, US06_SOC0, end)
+    problem = planner.problem(first.n)
+
+    def shift(pv):
+        return problem._shift(pv, problem._arrays(pv, US06_SOC0)[0])
+
+    assert shift(preview(hv, us06, Window(30.0, 80.0, False))) == 10
+    forecast = type(us06)(us06.name, us06.time_s, 1.05 * us06.speed_kph)      # the same window, another demand
+    assert shift(preview(hv, forecast, Window(30.0, 80.0, False))) == 0
+    assert shift(preview(hv, us06, Window(80.0, 130.0, False))) == 0
+
+
 def test_nlp_at_the_plant_step_keeps_the_exact_engagement_rule(hv, cycles_dir):
     """At the plant's step the complementarity form puts CVT torque beyond the slip assist only where the exact
     model's clutch can close at the step's start (within the plant's 2 Nm torque step; the logistic gate centred on

@@ -192,7 +192,7 @@ class _Problem:
     def __init__(self, planner: NLPPlanner, n: int):
         self.planner, self.form, self.n, self.s = planner, planner.form, n, planner.s
         self.step = planner.step
-        self._last = None            # (window start, x) of the previous solve, for shifted warm starts
+        self._last = None            # (window start, x, parameters, steps) of the last solve, for shifted warm starts
         s = self.s
         nu = self.form.nu
         u = ca.MX.sym("u", nu, n)
@@ -245,6 +245,22 @@ class _Problem:
             x[self._iu[i, :m]] = controls[:, i] / self.form.scale()
         return x
 
+    def _shift(self, pv: Preview, par: np.ndarray) -> int:
+        """Steps by which the last solve's window precedes this one, if this one starts inside it and sees the same
+        demand over their overlap (a sliding window on the same preview); else 0. A re-plan on a new forecast sees
+        another demand: the last plan is then a poor guess (on US06 with the learned preview, a re-plan took Ipopt
+        146 iterations from it and 14 from the seed of its own forecast), so the seed or the safe rule is used."""
+        if self._last is None:
+            return 0
+        shift = int(round((pv.window.start_s - self._last[0]) / self.s.dt_s))
+        if shift <= 0:
+            return 0
+        old, k = self._last[2], min(pv.n, self._last[3] - shift)      # the overlap of the two windows
+        if k <= 0:
+            return 0
+        rows = [r for r in range(par.shape[0]) if r != self.form.soc_row]     # the SOC is re-measured each plan
+        return shift if np.allclose(old[rows, shift:shift + k], par[rows, :k], rtol=1e-9, atol=1e-9) else 0
+
     def solve(self, pv: Preview, soe0: float, soc, terminal: Terminal, seed=None) -> TrajectoryPlan:
         """Solve one window from SOE ``soe0``; ``soc`` is the SOC, one value or one per step of the window."""
         t0 = time.perf_counter()
@@ -258,12 +274,11 @@ class _Problem:
         lbx[self._isoe[0]] = ubx[self._isoe[0]] = soe0
         ubx[self._islack] = np.inf
         x0 = self._guess(pv, soe0, seed)
-        last = self._last
-        if last is not None and 0 < pv.window.start_s - last[0] < m * self.s.dt_s:   # sliding window: shift
-            shift = int(round((pv.window.start_s - last[0]) / self.s.dt_s))
-            u_prev = last[1][iu].reshape(n, self.form.nu)
+        shift = self._shift(pv, par)
+        if shift:                                     # a sliding window of the same demand: the last plan, shifted
+            u_prev = self._last[1][iu].reshape(n, self.form.nu)
             x0[iu] = np.vstack([u_prev[shift:], np.repeat(u_prev[-1:], shift, axis=0)]).ravel()
-            soe_prev = last[1][self._isoe]
+            soe_prev = self._last[1][self._isoe]
             x0[self._isoe] = np.concatenate([soe_prev[shift:], np.repeat(soe_prev[-1], shift)])
             x0[self._isoe[0]] = soe0
         sol = self.solver(x0=np.clip(x0, lbx, ubx), p=p, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
@@ -272,7 +287,7 @@ class _Problem:
             self._last = None
             raise PlanFailed(f"Ipopt: {stats['return_status']}")
         x = np.asarray(sol["x"]).ravel()
-        self._last = (pv.window.start_s, x)
+        self._last = (pv.window.start_s, x, par, m)
         u = x[iu].reshape(n, self.form.nu)[:m] * self.form.scale()
         soe = x[self._isoe][:m + 1].copy()
         plan = self.form.plan(pv, pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, u, soe,
