@@ -7,8 +7,9 @@ One parametric NLP is built per padded horizon length N (steps of ``dt_s``, 1 s)
 a run (demand, speeds and initial state are parameters and bounds; shorter windows are padded with inactive
 steps whose dynamics are the identity), and by every planner of the process with the same step model (a sweep
 worker's cases: :func:`solver_for`); up to :data:`EXPAND_MAX_STEPS` steps the NLP is expanded to CasADi's
-scalar graph (SX), warm-started from the previous solution shifted (sliding windows) or,
-for a new micro-trip, from a coarse DP plan of the window (``NLPSettings.seed``; ``"safe"``: the safe rule).
+scalar graph (SX), warm-started from the previous solution shifted where the window slides over the same demand
+(:meth:`_Problem._shift`) and otherwise (a new micro-trip, a re-plan on a new forecast) from a coarse DP plan of
+the window (``NLPSettings.seed``; ``"safe"``: the safe rule).
 
 Per step k (demand T_drs,k and omega_drs,k from the preview, eqs 133-136):
 
