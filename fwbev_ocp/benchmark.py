@@ -402,6 +402,11 @@ def start_soc(cycle_name: str) -> float:
     return TABLE20.get(cycle_name, {}).get("soc_start", 0.9)
 
 
+def controller_settings(vehicle, soe_step_pct: float, dt_s: float):
+    """The cyclic benchmark's settings a controller study is judged against (and takes its start SOE from)."""
+    return ARCHITECTURES[vehicle.architecture].settings(soe_step_pct=soe_step_pct, dt_s=dt_s)
+
+
 def start_state(vehicle, cycle: DriveCycle, soe_step_pct: float = 0.05, soc0: float | None = None,
                 dt_s: float = 0.1) -> tuple[float, float, HVResult]:
     """(start SOC, start SOE, benchmark) for the controller studies: Table 20's start SOC of the cycle (0.9 for
@@ -409,8 +414,7 @@ def start_state(vehicle, cycle: DriveCycle, soe_step_pct: float = 0.05, soc0: fl
     ``dt_s``, the controller's plant's)."""
     if soc0 is None:
         soc0 = start_soc(cycle.name)
-    settings = ARCHITECTURES[vehicle.architecture].settings(soe_step_pct=soe_step_pct, dt_s=dt_s)
-    bench = run_benchmark(vehicle, cycle, soc0, None, settings)
+    bench = run_benchmark(vehicle, cycle, soc0, None, controller_settings(vehicle, soe_step_pct, dt_s))
     return soc0, bench.summary["start_soe_pct"] / 100, bench
 
 

@@ -44,6 +44,7 @@ from __future__ import annotations
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -187,13 +188,22 @@ def solver_for(key: tuple, build) -> ca.Function:
     return solver
 
 
+class _LastSolve(NamedTuple):
+    """What a solve leaves for the next window's shifted warm start."""
+
+    start_s: float
+    x: np.ndarray            # the NLP's solution vector
+    par: np.ndarray          # the parameters it was solved for (padded to the horizon)
+    steps: int               # the window's active steps
+
+
 class _Problem:
     """The parametric NLP of one padded horizon size n."""
 
     def __init__(self, planner: NLPPlanner, n: int):
         self.planner, self.form, self.n, self.s = planner, planner.form, n, planner.s
         self.step = planner.step
-        self._last = None            # (window start, x, parameters, steps) of the last solve, for shifted warm starts
+        self._last: _LastSolve | None = None        # for shifted warm starts
         s = self.s
         nu = self.form.nu
         u = ca.MX.sym("u", nu, n)
@@ -253,14 +263,15 @@ class _Problem:
         146 iterations from it and 14 from the seed of its own forecast), so the seed or the safe rule is used."""
         if self._last is None:
             return 0
-        shift = int(round((pv.window.start_s - self._last[0]) / self.s.dt_s))
+        last = self._last
+        shift = int(round((pv.window.start_s - last.start_s) / self.s.dt_s))
         if shift <= 0:
             return 0
-        old, k = self._last[2], min(pv.n, self._last[3] - shift)      # the overlap of the two windows
+        k = min(pv.n, last.steps - shift)                               # the overlap of the two windows
         if k <= 0:
             return 0
         rows = [r for r in range(par.shape[0]) if r != self.form.soc_row]     # the SOC is re-measured each plan
-        return shift if np.allclose(old[rows, shift:shift + k], par[rows, :k], rtol=1e-9, atol=1e-9) else 0
+        return shift if np.allclose(last.par[rows, shift:shift + k], par[rows, :k], rtol=1e-9, atol=1e-9) else 0
 
     def solve(self, pv: Preview, soe0: float, soc, terminal: Terminal, seed=None) -> TrajectoryPlan:
         """Solve one window from SOE ``soe0``; ``soc`` is the SOC, one value or one per step of the window."""
@@ -277,9 +288,9 @@ class _Problem:
         x0 = self._guess(pv, soe0, seed)
         shift = self._shift(pv, par)
         if shift:                                     # a sliding window of the same demand: the last plan, shifted
-            u_prev = self._last[1][iu].reshape(n, self.form.nu)
+            u_prev = self._last.x[iu].reshape(n, self.form.nu)
             x0[iu] = np.vstack([u_prev[shift:], np.repeat(u_prev[-1:], shift, axis=0)]).ravel()
-            soe_prev = self._last[1][self._isoe]
+            soe_prev = self._last.x[self._isoe]
             x0[self._isoe] = np.concatenate([soe_prev[shift:], np.repeat(soe_prev[-1], shift)])
             x0[self._isoe[0]] = soe0
         sol = self.solver(x0=np.clip(x0, lbx, ubx), p=p, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
@@ -288,7 +299,7 @@ class _Problem:
             self._last = None
             raise PlanFailed(f"Ipopt: {stats['return_status']}")
         x = np.asarray(sol["x"]).ravel()
-        self._last = (pv.window.start_s, x, par, m)
+        self._last = _LastSolve(pv.window.start_s, x, par, m)
         u = x[iu].reshape(n, self.form.nu)[:m] * self.form.scale()
         soe = x[self._isoe][:m + 1].copy()
         plan = self.form.plan(pv, pv.window.start_s, self.s.dt_s, time.perf_counter() - t0, u, soe,

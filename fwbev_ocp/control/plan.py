@@ -60,6 +60,7 @@ class Terminal:
 
 class Plan:
     source = "plan"
+    reason = ""            # why a plan is not the planner's own (a seed's: Ipopt's status), for the plan records
 
     def __init__(self, start_s: float, dt_s: float, n: int, plan_time_s: float):
         self.start_s, self.dt_s, self.n, self.plan_time_s = start_s, dt_s, n, plan_time_s

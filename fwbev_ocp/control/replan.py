@@ -122,7 +122,7 @@ class Replanner:
         except PlanFailed as exc:
             reason = str(exc)
             plan = FallbackPlan(w.start_s, self.planner.dt_s, pv.n, time.perf_counter() - t0, self.form.safe_command)
-        reason = reason or getattr(plan, "reason", "")
+        reason = reason or plan.reason
         if self.source.reserve_soe is not None:
             plan = ReservePlan(plan, self.source.reserve_soe, self.form, self.source.reserve_tau_s)
             self._guards.append(plan)

@@ -14,8 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..benchmark import (ARCHITECTURES, HVResult, cold_start_soe, cyclic_start_soe, run_benchmark, start_soc,
-                         start_state)
+from ..benchmark import (ARCHITECTURES, HVResult, cold_start_soe, controller_settings, cyclic_start_soe,
+                         run_benchmark, start_soc, start_state)
 from ..errors import UserError
 from .options import option
 
@@ -74,8 +74,7 @@ def controller_start(vehicle, cycle, settings, soe_step_pct: float, dt_s: float 
     if getattr(settings, "boundary", "cyclic") == "cyclic":
         soc0, soe_cyclic, bench = start_state(vehicle, cycle, soe_step_pct, soc0, dt_s)
         return ControllerStart(soc0, soe_cyclic, None, bench, soe_cyclic)
-    arch = ARCHITECTURES[vehicle.architecture]
-    soe_cyclic = cyclic_start_soe(vehicle, cycle, soc0, arch.settings(soe_step_pct=soe_step_pct, dt_s=dt_s))
+    soe_cyclic = cyclic_start_soe(vehicle, cycle, soc0, controller_settings(vehicle, soe_step_pct, dt_s))
     cold = plant_settings(settings, vehicle.architecture, soe_step_pct=soe_step_pct, dt_s=dt_s)
     bench = run_benchmark(vehicle, cycle, soc0, None, cold)
     return ControllerStart(soc0, cold_start_soe(vehicle, cold), soe_cyclic, bench, soe_cyclic)
