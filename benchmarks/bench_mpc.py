@@ -8,7 +8,8 @@ compilation: once per vehicle software) and the energy gap to the DP benchmark; 
 
 ``--preview route|learned|none|all`` (issue 21) times the planners on those previews instead (``none``: the rule
 without preview; ``all``: none, route, learned and exact; the full-horizon NLP only with exact), with re-plans at
-``--replan-threshold-kph`` (default 10) and ``--replan-every-s``; each row also has the re-plan and fallback counts.
+``--replan-threshold-kph`` (default 10) and ``--replan-every-s``, the NLP at ``--nlp-forecast-dt-s`` on the forecasts
+(default 2, the studies'); each row also has the re-plan and fallback counts.
 The budget: 5 s of compute per cycle, 1 s per plan (``within_budget`` per row).
 """
 
@@ -28,7 +29,8 @@ from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
 from fwbev_ocp.params import load  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 from fwbev_ocp.benchmark import start_state  # noqa: E402
-from fwbev_ocp.study.previews import ORDER, Sources, run_name, sources, start_soe, triggers  # noqa: E402
+from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, ORDER, Sources, nlp_step_s, run_name, sources, start_soe, \
+    triggers  # noqa: E402
 from studies.mpc import make_planner  # noqa: E402  (the study's planners: at the plant step for --horizon full)
 
 BUDGET_CYCLE_S, BUDGET_PLAN_S = 5.0, 1.0
@@ -40,12 +42,13 @@ def main() -> None:
     ap.add_argument("--preview", default="exact", choices=ORDER + ("all",))
     ap.add_argument("--replan-threshold-kph", type=float, default=10.0)
     ap.add_argument("--replan-every-s", type=float, default=None)
+    ap.add_argument("--nlp-forecast-dt-s", type=float, default=FORECAST_NLP_DT_S)
     args = ap.parse_args()
     hv = HV(load("hv"))
     made = Sources()
     trig = triggers(args.replan_threshold_kph, args.replan_every_s)
     out = {"machine_note": MACHINE_NOTE, "preview": args.preview, "replan_threshold_kph": args.replan_threshold_kph,
-           "replan_every_s": args.replan_every_s, "budget_cycle_s": BUDGET_CYCLE_S, "budget_plan_s": BUDGET_PLAN_S,
+           "replan_every_s": args.replan_every_s, "nlp_forecast_dt_s": args.nlp_forecast_dt_s, "budget_cycle_s": BUDGET_CYCLE_S, "budget_plan_s": BUDGET_PLAN_S,
            "cycles": {}}
     for name in args.cycles:
         cycle = load_cycle(name)
@@ -64,7 +67,8 @@ def main() -> None:
             for _ in range(args.repeats if horizon == "microtrip" else 1):
                 t0 = time.perf_counter()
                 made_planner = RuleController(hv) if planner == "rule" else \
-                    make_planner(planner, hv, horizon, DPPlannerSettings.soe_step_pct, loop.plant.dt_s)
+                    make_planner(planner, hv, horizon, DPPlannerSettings.soe_step_pct, loop.plant.dt_s,
+                                 nlp_step_s(args, loop.source))
                 res = run(hv, cycle, made_planner, start_soe(src, soe0), soc0, loop)
                 s = res.summary
                 reps.append({"wall_s": time.perf_counter() - t0, "compute_time_s": s["compute_time_s"],

@@ -2,6 +2,7 @@
 plant limits along the traces, and the studies end to end on ECE-15."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ import pytest
 from fwbev_ocp.control.closed_loop import LoopSettings, run
 from fwbev_ocp.control.dp_planner import DPPlanner
 from fwbev_ocp.control.forward_loop import ForwardSettings, run_forward
-from fwbev_ocp.control.nlp import NLPPlanner
+from fwbev_ocp.control.nlp import NLPPlanner, NLPSettings
 from fwbev_ocp.control.preview import windows
 from fwbev_ocp.control.replan import Replanner, Triggers
 from fwbev_ocp.control.rule import TUNED, RuleController
@@ -20,7 +21,9 @@ from fwbev_ocp.cycles.stats import STOP_SPEED_KPH
 from fwbev_ocp.params import load
 from fwbev_ocp.powertrain.hybrid import ENGAGED
 from fwbev_ocp.roads.fleet import load_fleet
-from fwbev_ocp.study.previews import Sources
+from fwbev_ocp.errors import UserError
+from fwbev_ocp.study.mpc import MPCSettings
+from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, Sources, nlp_step_s
 from fwbev_ocp.vehicles.hv import HV
 from helpers import run_cli
 
@@ -133,11 +136,13 @@ def check_limits(hv, trace: dict, forward: bool = False) -> None:
 
 
 def _planner(name, hv):
+    if name == "nlp_forecast_step":             # the studies' NLP on a forecast (previews.FORECAST_NLP_DT_S)
+        return NLPPlanner(hv, NLPSettings(dt_s=FORECAST_NLP_DT_S))
     return NLPPlanner(hv) if name == "nlp" else DPPlanner(hv)
 
 
 @pytest.mark.parametrize("source,planner", [("exact", "dp"), ("route", "dp"), ("learned", "dp"), ("route", "nlp"),
-                                            ("none", "rule")])
+                                            ("learned", "nlp_forecast_step"), ("none", "rule")])
 def test_no_source_violates_a_plant_limit_backward(source, planner, hv, ece, fleet):
     made = Sources()
     made._fleet = fleet
@@ -147,6 +152,20 @@ def test_no_source_violates_a_plant_limit_backward(source, planner, hv, ece, fle
     assert abs(res.summary["audit_residual_rel"]) < 1e-6
     if source in ("route", "learned"):
         assert {p["preview"] for p in res.plans} == {source}
+    if planner == "nlp_forecast_step":           # windows in 2 s steps, re-plans at whole 2 s steps
+        for p in res.plans:
+            assert abs(p["steps"] - (p["end_s"] - p["start_s"]) / FORECAST_NLP_DT_S) <= 1
+        replans = [p["start_s"] / FORECAST_NLP_DT_S for p in res.plans if p["trigger"] != "window"]
+        assert replans and np.allclose(replans, np.round(replans))
+
+
+def test_the_nlp_step_is_the_forecasts_only_on_a_forecast(ece):
+    s = MPCSettings(cycles=("ece15",))
+    assert nlp_step_s(s, None) == NLPSettings.dt_s == 1.0
+    assert nlp_step_s(s, RouteSource()) == FORECAST_NLP_DT_S == s.nlp_forecast_dt_s
+    assert nlp_step_s(replace(s, nlp_forecast_dt_s=3.0), RouteSource()) == 3.0
+    with pytest.raises(UserError, match="nlp-forecast-dt-s 1.05"):
+        MPCSettings(cycles=("ece15",), nlp_forecast_dt_s=1.05)
 
 
 @pytest.mark.parametrize("source", ["route", "none"])

@@ -35,8 +35,8 @@ from .benchmark import warn_grid
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
 from .boundary import boundary_option, controller_start, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, option
-from .previews import ORDER, Sources, every_option, preview_option, reserve_option, sources, start_soe, \
-    threshold_option, triggers, value_figure, value_table
+from .previews import ORDER, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_step_s, \
+    preview_option, reserve_option, sources, start_soe, threshold_option, triggers, value_figure, value_table
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
 #: the forward energy audit closes within this (relative); beyond it the step is too coarse for the dynamics
@@ -60,20 +60,25 @@ class ForwardSettings(StudySettings):
     preview: str = preview_option()
     replan_threshold_kph: float = threshold_option()
     replan_every_s: float | None = every_option()
+    nlp_forecast_dt_s: float = forecast_dt_option()
     reserve_soe: float = reserve_option()
     boundary: str = boundary_option()
     parked_min: float | None = parked_min_option()
     parked_from_soe_pct: float = parked_from_option()
 
+    def check(self) -> None:
+        check_forecast_dt(self)
 
-def make_planner(name: str, hv):
+
+def make_planner(name: str, hv, nlp_dt_s: float = 1.0):
+    """The planner of a run; the NLP at ``nlp_dt_s`` (:func:`.previews.nlp_step_s`)."""
     from ..control.dp_planner import DPPlanner
-    from ..control.nlp import NLPPlanner
+    from ..control.nlp import NLPPlanner, NLPSettings
     from ..control.rule import RuleController
 
     if name == "rule":
         return RuleController(hv)
-    return NLPPlanner(hv) if name == "nlp" else DPPlanner(hv)
+    return NLPPlanner(hv, NLPSettings(dt_s=nlp_dt_s)) if name == "nlp" else DPPlanner(hv)
 
 
 def key(who: str, source: str) -> str:
@@ -203,13 +208,15 @@ class Forward(Study):
         s, name = self.settings, cycle.name
         planner = "rule" if src == "none" else s.planner
         source, trig = made.make(src, cycle), triggers(s.replan_threshold_kph, s.replan_every_s)
-        bwd = run_backward(hv, cycle, make_planner(planner, hv), soe0, soc0,
+        nlp_dt_s = nlp_step_s(s, source)
+        bwd = run_backward(hv, cycle, make_planner(planner, hv, nlp_dt_s), soe0, soc0,
                            LoopSettings(source=source, triggers=trig, target_soe=base.target_soe,
                                         plant=plant_settings(s, "hv")))
         put(bwd.summary, "gap_to_benchmark_pct", gap_to_benchmark(bwd.summary, bench))
         progress.done(f"{name} {key('backward', src)}: {shown(bwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
         t0 = time.perf_counter()
-        fwd = run_forward(hv, cycle, make_planner(planner, hv), soe0, soc0, replace(base, source=source, triggers=trig))
+        fwd = run_forward(hv, cycle, make_planner(planner, hv, nlp_dt_s), soe0, soc0,
+                          replace(base, source=source, triggers=trig))
         fwd.summary["sim_time_s"] = time.perf_counter() - t0
         put(fwd.summary, "gap_to_benchmark_pct", gap_to_benchmark(fwd.summary, bench))
         self.follow(hv, fwd.trace, name, "the hybrid (forward model)")

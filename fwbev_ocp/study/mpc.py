@@ -32,8 +32,8 @@ from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
 from .boundary import boundary_option, check_boundary, controller_start, parked_from_option, parked_min_option, \
     plant_settings
 from .options import StudySettings, option
-from .previews import ALL_RUNS, Sources, every_option, preview_option, reserve_option, run_name, sources, \
-    start_soe, threshold_option, triggers, value_figure, value_table
+from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_step_s, \
+    preview_option, reserve_option, run_name, sources, start_soe, threshold_option, triggers, value_figure, value_table
 from .trajectory import trajectory_frame
 
 
@@ -76,6 +76,7 @@ class MPCSettings(StudySettings):
     preview: str = preview_option()
     replan_threshold_kph: float = threshold_option()
     replan_every_s: float | None = every_option()
+    nlp_forecast_dt_s: float = forecast_dt_option()
     reserve_soe: float = reserve_option()
     boundary: str = boundary_option()
     parked_min: float | None = parked_min_option()
@@ -92,6 +93,7 @@ class MPCSettings(StudySettings):
         if self.horizon == "full" and self.preview not in ("exact", "none"):
             raise UserError(f"--horizon full with --preview {self.preview}: the route and learned previews forecast "
                             "micro-trips or windows of seconds; use --horizon microtrip or a number")
+        check_forecast_dt(self)
 
     def planners(self) -> list[str]:
         return ["nlp", "dp"] if self.planner == "both" else [self.planner]
@@ -109,14 +111,15 @@ class MPCSettings(StudySettings):
             and "exact" in sources(self.preview) else ()
 
 
-def make_planner(name: str, hv, horizon, soe_step_pct: float, plant_dt_s: float):
+def make_planner(name: str, hv, horizon, soe_step_pct: float, plant_dt_s: float, nlp_dt_s: float = 1.0):
     """The planner of a run. With the whole cycle known (``full``) the NLP runs at the plant's step with the
-    plant's engagement rule (``NLPSettings.at_plant_step``): the check of the DP benchmark by a second method."""
+    plant's engagement rule (``NLPSettings.at_plant_step``): the check of the DP benchmark by a second method;
+    otherwise at ``nlp_dt_s`` (:func:`.previews.nlp_step_s`: 1 s, or the forecasts' step)."""
     from ..control.dp_planner import DPPlanner, DPPlannerSettings
     from ..control.nlp import NLPPlanner, NLPSettings
 
     if name == "nlp":
-        settings = NLPSettings.at_plant_step(plant_dt_s) if horizon == "full" else NLPSettings()
+        settings = NLPSettings.at_plant_step(plant_dt_s) if horizon == "full" else NLPSettings(dt_s=nlp_dt_s)
         return NLPPlanner(hv, settings, exact_sizes=horizon != "microtrip")
     return DPPlanner(hv, DPPlannerSettings(soe_step_pct=soe_step_pct))
 
@@ -252,7 +255,7 @@ class MPC(Study):
         if planner == "rule":
             made = RuleController(hv)
         elif isinstance(planner, str):
-            made = make_planner(planner, hv, s.horizon, s.soe_step_pct, loop.plant.dt_s)
+            made = make_planner(planner, hv, s.horizon, s.soe_step_pct, loop.plant.dt_s, nlp_step_s(s, loop.source))
         else:
             made = DPPlanner(hv, DPPlannerSettings(soe_step_pct=planner))
         res = run_loop(hv, cycle, made, soe0, soc0, loop)

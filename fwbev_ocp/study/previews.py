@@ -1,7 +1,8 @@
 """Preview sources in the controller studies (issue 21): the options, the runs, the value-of-information table.
 
 ``studies.mpc`` and ``studies.forward`` take ``--preview exact|route|learned|none|all`` (``all``: the four, in the
-order none, route, learned, exact), ``--replan-threshold-kph`` and ``--replan-every-s``. A run is named by its
+order none, route, learned, exact), ``--replan-threshold-kph``, ``--replan-every-s`` and ``--nlp-forecast-dt-s``
+(the NLP planner's step on a forecast, :data:`FORECAST_NLP_DT_S`). A run is named by its
 planner and source: ``nlp`` / ``dp`` for ``exact`` (the names of the studies before previews), ``nlp_route``,
 ``dp_learned``, ... and ``rule`` for ``none`` (one run whatever the planner: the rule plans nothing).
 
@@ -23,12 +24,19 @@ import pandas as pd
 
 from ..control.replan import Triggers
 from ..control.sources import SOURCES
+from ..errors import UserError
 from .options import option
 
 #: the order of the value-of-information table: each step up adds information
 ORDER = ("none", "route", "learned", "exact")
 #: default re-planning threshold [km/h] of the route and learned previews
 DEFAULT_THRESHOLD_KPH = 10.0
+#: the NLP planner's step [s] on the route and learned previews (1 s on the exact preview, NLPSettings.dt_s). A
+#: forecast makes the planner re-plan 47-129 times a cycle (10 km/h threshold); at 1 s each NLP re-plan costs about
+#: 50-80 ms and LA92 takes 6-9.5 s of planning, over the controller's 5 s per cycle; at 2 s the windows have half the
+#: steps and the planning takes 1.2-3.6 s per cycle (slowest plan 0.33 s) at about 1 point of the benchmark more on
+#: average over the three cycles and both forecasts (docs/previews.md, "Planner speed"). The DP planner stays at 1 s.
+FORECAST_NLP_DT_S = 2.0
 
 
 def preview_option():
@@ -46,6 +54,27 @@ def threshold_option():
 def every_option():
     return option(None, "route and learned previews: also re-plan every this many seconds (default: never)",
                   lo=1.0, hi=3600.0)
+
+
+def forecast_dt_option():
+    return option(FORECAST_NLP_DT_S, "route and learned previews: the NLP planner's step [s] (default "
+                  f"{FORECAST_NLP_DT_S:g}: within the 5 s per-cycle budget; 1, the exact preview's, plans about 1 "
+                  "point better on average and takes up to 9.5 s per cycle)", lo=1.0, hi=5.0)
+
+
+def nlp_step_s(settings, source) -> float:
+    """The NLP planner's step [s] for a run on ``source`` (None: the exact preview or the rule)."""
+    from ..control.nlp import NLPSettings
+
+    return settings.nlp_forecast_dt_s if source is not None and source.replans else NLPSettings.dt_s
+
+
+def check_forecast_dt(settings) -> None:
+    """``--nlp-forecast-dt-s`` must be a whole number of plant steps (re-plans fall on planner steps)."""
+    ratio = settings.nlp_forecast_dt_s / settings.dt_s
+    if abs(ratio - round(ratio)) > 1e-9:
+        raise UserError(f"--nlp-forecast-dt-s {settings.nlp_forecast_dt_s:g}: must be a whole number of plant "
+                        f"steps (--dt {settings.dt_s:g})")
 
 
 def reserve_option():
