@@ -266,3 +266,55 @@ def test_the_reserve_plan_tops_up_at_the_sources_time_constant(hv):
     extra = [p.command(0.0, 0.1, w, demand=t_dem).t_em_nm - t_dem for p in (fast, slow)]
     assert extra[0] == pytest.approx(0.1 * form.e_cap_j / 2.0 / w)
     assert extra[1] == pytest.approx(extra[0] / 10)
+
+
+# ------------------------------------------------------------------ the forecasts' reach on long micro-trips
+def _motorway(slow_kph: float = 108.0) -> DriveCycle:
+    """One 3000 s micro-trip at 108 km/h with a 30 s stop; with ``slow_kph`` the speed is that from 100 to 900 s and
+    as much above 108 km/h from 1100 to 1900 s (the same distance, stop and arrival)."""
+    t = np.arange(0.0, 3031.0)
+    v = np.full(t.size, 108.0)
+    v[:16] = np.linspace(0.0, 108.0, 16)
+    v[2985:3001] = np.linspace(108.0, 0.0, 16)
+    v[3001:] = 0.0
+    v[100:900] = slow_kph
+    v[1100:1900] = 2 * 108.0 - slow_kph
+    return DriveCycle("motorway", t, v)
+
+
+def test_long_microtrips_are_planned_in_windows_of_the_forecasts_reach(hv):
+    from fwbev_ocp.control.sources import FORECAST_REACH_S
+    cycle = _motorway()
+    ws = windows(cycle, "microtrip", 1.0, FORECAST_REACH_S)
+    assert len(ws) == 3 and ws[0].start_s == 0.0 and ws[-1].end_s == cycle.duration_s
+    assert all(a.end_s == b.start_s for a, b in zip(ws, ws[1:]))                    # contiguous
+    assert all(w.end_s - w.start_s <= FORECAST_REACH_S for w in ws)
+    assert [w.last for w in ws] == [False, False, True]
+    assert windows(cycle, "microtrip", 1.0) == windows(cycle, "microtrip", 1.0, None)
+    assert len(windows(cycle, "microtrip", 1.0)) == 1
+
+
+def test_the_forecasts_reach_cuts_no_standard_cycle(cycles_dir):
+    from fwbev_ocp.control.sources import FORECAST_REACH_S
+    from fwbev_ocp.cycles import available
+    for name, _ in available(cycles_dir):
+        cycle = load_cycle(name, cycles_dir)
+        assert windows(cycle, "microtrip", 1.0, FORECAST_REACH_S) == windows(cycle, "microtrip", 1.0), name
+
+
+def test_a_window_cut_from_a_microtrip_is_forecast_from_the_microtrip_alone(fleet):
+    """The route and learned forecasts of the first window of a long micro-trip know the micro-trip's stop and
+    arrival and the measured state, not the distance covered by the window's end (future data): two micro-trips
+    that start alike and reach the same stop at the same time, one slower in the first window and faster in the
+    second, get the same forecast."""
+    from fwbev_ocp.control.sources import LearnedSource
+    from fwbev_ocp.forecast import markov
+    a, b = _motorway(), _motorway(slow_kph=80.0)
+    assert a.distance_km == pytest.approx(b.distance_km, rel=1e-9)
+    w = windows(a, "microtrip", 1.0, 1200.0)[0]
+    sources = [RouteSource(), LearnedSource(markov.fit(t.cycle for t in fleet.trips[:20]))]
+    for src in sources:
+        fa = src.window(a, w.start_s, w.end_s, 1.0, 30.0, 0.0)
+        fb = src.window(b, w.start_s, w.end_s, 1.0, 30.0, 0.0)
+        assert fa.duration_s == pytest.approx(w.end_s - w.start_s)
+        np.testing.assert_array_equal(fa.speed_kph, fb.speed_kph)

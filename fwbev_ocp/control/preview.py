@@ -1,8 +1,9 @@
 """What the controller knows ahead (thesis 6.3): a window of the cycle at 1 s, and when it re-plans.
 
-Horizons: ``microtrip`` (at the start of each micro-trip, that micro-trip with its trailing stop), ``full``
-(the whole cycle at t = 0) and a number of seconds H (a window of H s re-planned every ``dt`` step, shorter at the
-cycle's end). The last window of a cycle carries the SOE balance of eq 138.
+Horizons: ``microtrip`` (at the start of each micro-trip, that micro-trip with its trailing stop; with
+``max_s``, a longer micro-trip in equal windows of at most ``max_s``: :func:`windows`), ``full`` (the whole cycle at
+t = 0) and a number of seconds H (a window of H s re-planned every ``dt`` step, shorter at the cycle's end). The last
+window of a cycle carries the SOE balance of eq 138.
 """
 
 from __future__ import annotations
@@ -23,16 +24,29 @@ class Window:
     last: bool          # the window reaches the cycle's end (eq 138 applies)
 
 
-def windows(cycle: DriveCycle, horizon: str | float, dt_s: float = 1.0) -> list[Window]:
+def windows(cycle: DriveCycle, horizon: str | float, dt_s: float = 1.0, max_s: float | None = None) -> list[Window]:
+    """The planning windows of ``cycle``. ``max_s`` (micro-trip horizon only): a micro-trip longer than this is
+    planned in equal windows of at most ``max_s``, their bounds on the ``dt_s`` grid (the forecast previews'
+    reach, :data:`.sources.FORECAST_REACH_S`; None: whole micro-trips, the thesis's)."""
     duration = cycle.duration_s
     if horizon == "microtrip":
         trips = split(cycle)
-        return [Window(t.start_s, t.end_s, t.index == len(trips) - 1) for t in trips]
+        return [w for t in trips for w in _pieces(t.start_s, t.end_s, t.index == len(trips) - 1, dt_s, max_s)]
     if horizon == "full":
         return [Window(0.0, duration, True)]
     h = float(horizon)
     starts = np.arange(0.0, duration - 1e-9, dt_s)
     return [Window(float(s), float(min(s + h, duration)), bool(s + h >= duration - 1e-9)) for s in starts]
+
+
+def _pieces(start_s: float, end_s: float, last: bool, dt_s: float, max_s: float | None) -> list[Window]:
+    """[start_s, end_s] as one window, or as equal windows of at most ``max_s`` (only the final one ``last``)."""
+    n = 1 if max_s is None else int(np.ceil((end_s - start_s) / max_s - 1e-9))
+    if n <= 1:
+        return [Window(start_s, end_s, last)]
+    cuts = [start_s + dt_s * round(k * (end_s - start_s) / n / dt_s) for k in range(1, n)]
+    bounds = [start_s, *cuts, end_s]
+    return [Window(a, b, last and b == end_s) for a, b in zip(bounds, bounds[1:])]
 
 
 @dataclass

@@ -57,7 +57,7 @@ class Replanner:
         self.value_above, self.value_below = value_above, value_below
         self.cycle, self.source = cycle, source or ExactSource()
         self.triggers = triggers if self.source.replans else Triggers()
-        self.windows = windows(cycle, horizon, planner.dt_s)
+        self.windows = windows(cycle, horizon, planner.dt_s, self.source.reach_s)
         t0 = time.perf_counter()
         self._soc_plan = self.form.planning_soc(cycle, planner.dt_s, soc0)
         self.previews = [self._preview(w, float(cycle.speed_mps[min(int(round(w.start_s / planner.dt_s)),

@@ -12,6 +12,10 @@ A source turns a window ``[start_s, end_s]`` of the cycle being driven into the 
   on other trips (:func:`fwbev_ocp.forecast.markov.expected_window`), from the measured speed and acceleration,
   stopping at the route's distance to the stop when the window ends at a stop.
 
+A micro-trip longer than a forecast's reach (:data:`FORECAST_REACH_S`; GPS trips only) is planned in windows of at
+most that: each forecast is made for the rest of the micro-trip from what the car knows about it and cut at the
+window's end (:func:`microtrip_end`), so that a window never knows the distance it will have covered by its end.
+
 The ``none`` baseline has no preview: :mod:`.rule`.
 
 A plan made on a forecast may spend the flywheel where the real cycle then asks for more than the EM can give
@@ -22,7 +26,7 @@ only what the EM cannot (:class:`.plan.ReservePlan`); the exact preview has no r
 
 from __future__ import annotations
 
-from ..cycles import DriveCycle
+from ..cycles import DriveCycle, split
 from ..forecast import markov, route
 
 #: the preview sources of the predictive controller, and the rule without preview
@@ -35,6 +39,13 @@ SOURCES = ("exact", "route", "learned", "none")
 #: forecast cannot follow US06 (at 300 s, benchmarks/bench_mpc.py --preview all), and the gain is 0.2 %
 RESERVE_SOE = 0.1
 RESERVE_TAU_S = 2.0
+#: the longest window a forecast is planned over [s]: a longer micro-trip (an hour on a motorway in the GPS trips)
+#: is planned in equal windows of at most this (:func:`.preview.windows`), each forecast from what the car knows
+#: about the whole micro-trip (its stop and arrival) and cut at the window's end. Longer than every micro-trip of
+#: the shipped standard cycles (the longest: Artemis Motorway 130's 1025 s), so only GPS trips are cut; without
+#: it a re-plan on an hour-long micro-trip solves the hour again (the DP planner up to 121 s of planning on one
+#: 113-minute trip, docs/previews.md)
+FORECAST_REACH_S = 1200.0
 
 
 class ExactSource:
@@ -43,6 +54,7 @@ class ExactSource:
     name = "exact"
     replans = False             # nothing to depart from: the plan sees what happens
     reserve_soe = None
+    reach_s = None              # whole micro-trips (the thesis's)
 
     def window(self, cycle: DriveCycle, start_s: float, end_s: float, dt_s: float, v_mps: float = 0.0,
                a_mps2: float = 0.0) -> DriveCycle:
@@ -56,11 +68,13 @@ class RouteSource:
     replans = True
 
     def __init__(self, rates: route.Rates = route.TYPICAL, reserve_soe: float | None = RESERVE_SOE,
-                 reserve_tau_s: float = RESERVE_TAU_S):
-        self.rates, self.reserve_soe, self.reserve_tau_s = rates, reserve_soe, reserve_tau_s
+                 reserve_tau_s: float = RESERVE_TAU_S, reach_s: float | None = FORECAST_REACH_S):
+        self.rates, self.reserve_soe, self.reserve_tau_s, self.reach_s = rates, reserve_soe, reserve_tau_s, reach_s
 
     def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
-        return route.route_window(cycle, start_s, end_s, self.rates, dt_s).cycle
+        stop_s = microtrip_end(cycle, start_s, end_s)
+        whole = route.route_window(cycle, start_s, stop_s, self.rates, dt_s).cycle
+        return whole if stop_s == end_s else whole.slice(0.0, end_s - start_s)
 
 
 class LearnedSource:
@@ -71,10 +85,19 @@ class LearnedSource:
     replans = True
 
     def __init__(self, chain: markov.MarkovChain, reserve_soe: float | None = RESERVE_SOE,
-                 reserve_tau_s: float = RESERVE_TAU_S):
-        self.chain, self.reserve_soe, self.reserve_tau_s = chain, reserve_soe, reserve_tau_s
+                 reserve_tau_s: float = RESERVE_TAU_S, reach_s: float | None = FORECAST_REACH_S):
+        self.chain, self.reserve_soe, self.reserve_tau_s, self.reach_s = chain, reserve_soe, reserve_tau_s, reach_s
 
     def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
-        seg = route.segment(cycle, start_s, end_s)
+        seg = route.segment(cycle, start_s, microtrip_end(cycle, start_s, end_s))
         to_stop = seg.distance_m if seg.v_end_mps == 0.0 else None
         return markov.expected_window(self.chain, max(v_mps, 0.0), end_s - start_s, to_stop, a_mps2)
+
+
+def microtrip_end(cycle: DriveCycle, start_s: float, end_s: float) -> float:
+    """The end of the micro-trip that the window [start_s, end_s] lies in (``end_s`` itself for a whole micro-trip
+    or its rest): what the navigation knows ahead of a window cut from a longer micro-trip (its stop, its arrival)."""
+    for trip in split(cycle):
+        if trip.start_s - 1e-9 <= start_s < trip.end_s - 1e-9:
+            return max(trip.end_s, end_s)
+    return end_s
