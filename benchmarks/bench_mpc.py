@@ -29,7 +29,7 @@ from fwbev_ocp.cycles import load as load_cycle  # noqa: E402
 from fwbev_ocp.params import load  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 from fwbev_ocp.benchmark import start_state  # noqa: E402
-from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, ORDER, Sources, nlp_step_s, run_name, sources, start_soe, \
+from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, ORDER, Sources, nlp_settings, run_name, sources, start_soe, \
     triggers  # noqa: E402
 from studies.mpc import make_planner  # noqa: E402  (the study's planners: at the plant step for --horizon full)
 
@@ -68,7 +68,7 @@ def main() -> None:
                 t0 = time.perf_counter()
                 made_planner = RuleController(hv) if planner == "rule" else \
                     make_planner(planner, hv, horizon, DPPlannerSettings.soe_step_pct, loop.plant.dt_s,
-                                 nlp_step_s(args, loop.source))
+                                 nlp_settings(args, loop.source))
                 res = run(hv, cycle, made_planner, start_soe(src, soe0), soc0, loop)
                 s = res.summary
                 reps.append({"wall_s": time.perf_counter() - t0, "compute_time_s": s["compute_time_s"],

@@ -23,7 +23,7 @@ from fwbev_ocp.powertrain.hybrid import ENGAGED
 from fwbev_ocp.roads.fleet import load_fleet
 from fwbev_ocp.errors import UserError
 from fwbev_ocp.study.mpc import MPCSettings
-from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, Sources, nlp_step_s
+from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, FORECAST_NLP_MAX_ITER, Sources, nlp_settings
 from fwbev_ocp.vehicles.hv import HV
 from helpers import run_cli
 
@@ -137,7 +137,7 @@ def check_limits(hv, trace: dict, forward: bool = False) -> None:
 
 def _planner(name, hv):
     if name == "nlp_forecast_step":             # the studies' NLP on a forecast (previews.FORECAST_NLP_DT_S)
-        return NLPPlanner(hv, NLPSettings(dt_s=FORECAST_NLP_DT_S))
+        return NLPPlanner(hv, nlp_settings(MPCSettings(cycles=("ece15",)), RouteSource()))
     return NLPPlanner(hv) if name == "nlp" else DPPlanner(hv)
 
 
@@ -161,9 +161,11 @@ def test_no_source_violates_a_plant_limit_backward(source, planner, hv, ece, fle
 
 def test_the_nlp_step_is_the_forecasts_only_on_a_forecast(ece):
     s = MPCSettings(cycles=("ece15",))
-    assert nlp_step_s(s, None) == NLPSettings.dt_s == 1.0
-    assert nlp_step_s(s, RouteSource()) == FORECAST_NLP_DT_S == s.nlp_forecast_dt_s
-    assert nlp_step_s(replace(s, nlp_forecast_dt_s=3.0), RouteSource()) == 3.0
+    assert nlp_settings(s, None) == NLPSettings() and NLPSettings().dt_s == 1.0
+    on_forecast = nlp_settings(s, RouteSource())
+    assert on_forecast.dt_s == FORECAST_NLP_DT_S == s.nlp_forecast_dt_s
+    assert on_forecast.max_iter == FORECAST_NLP_MAX_ITER < NLPSettings().max_iter
+    assert nlp_settings(replace(s, nlp_forecast_dt_s=3.0), RouteSource()).dt_s == 3.0
     with pytest.raises(UserError, match="nlp-forecast-dt-s 1.05"):
         MPCSettings(cycles=("ece15",), nlp_forecast_dt_s=1.05)
 

@@ -35,7 +35,7 @@ from .benchmark import warn_grid
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
 from .boundary import boundary_option, controller_start, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, option
-from .previews import ORDER, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_step_s, \
+from .previews import ORDER, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
     preview_option, reserve_option, sources, start_soe, threshold_option, triggers, value_figure, value_table
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
@@ -70,15 +70,15 @@ class ForwardSettings(StudySettings):
         check_forecast_dt(self)
 
 
-def make_planner(name: str, hv, nlp_dt_s: float = 1.0):
-    """The planner of a run; the NLP at ``nlp_dt_s`` (:func:`.previews.nlp_step_s`)."""
+def make_planner(name: str, hv, nlp=None):
+    """The planner of a run; the NLP with ``nlp`` (:func:`.previews.nlp_settings`; None: ``NLPSettings()``)."""
     from ..control.dp_planner import DPPlanner
     from ..control.nlp import NLPPlanner, NLPSettings
     from ..control.rule import RuleController
 
     if name == "rule":
         return RuleController(hv)
-    return NLPPlanner(hv, NLPSettings(dt_s=nlp_dt_s)) if name == "nlp" else DPPlanner(hv)
+    return NLPPlanner(hv, nlp or NLPSettings()) if name == "nlp" else DPPlanner(hv)
 
 
 def key(who: str, source: str) -> str:
@@ -208,14 +208,14 @@ class Forward(Study):
         s, name = self.settings, cycle.name
         planner = "rule" if src == "none" else s.planner
         source, trig = made.make(src, cycle), triggers(s.replan_threshold_kph, s.replan_every_s)
-        nlp_dt_s = nlp_step_s(s, source)
-        bwd = run_backward(hv, cycle, make_planner(planner, hv, nlp_dt_s), soe0, soc0,
+        nlp = nlp_settings(s, source)
+        bwd = run_backward(hv, cycle, make_planner(planner, hv, nlp), soe0, soc0,
                            LoopSettings(source=source, triggers=trig, target_soe=base.target_soe,
                                         plant=plant_settings(s, "hv")))
         put(bwd.summary, "gap_to_benchmark_pct", gap_to_benchmark(bwd.summary, bench))
         progress.done(f"{name} {key('backward', src)}: {shown(bwd.summary['energy_Wh_per_km'], '.2f', 'Wh/km')}")
         t0 = time.perf_counter()
-        fwd = run_forward(hv, cycle, make_planner(planner, hv, nlp_dt_s), soe0, soc0,
+        fwd = run_forward(hv, cycle, make_planner(planner, hv, nlp), soe0, soc0,
                           replace(base, source=source, triggers=trig))
         fwd.summary["sim_time_s"] = time.perf_counter() - t0
         put(fwd.summary, "gap_to_benchmark_pct", gap_to_benchmark(fwd.summary, bench))

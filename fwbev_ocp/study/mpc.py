@@ -32,7 +32,7 @@ from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
 from .boundary import boundary_option, check_boundary, controller_start, parked_from_option, parked_min_option, \
     plant_settings
 from .options import StudySettings, option
-from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_step_s, \
+from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
     preview_option, reserve_option, run_name, sources, start_soe, threshold_option, triggers, value_figure, value_table
 from .trajectory import trajectory_frame
 
@@ -111,15 +111,15 @@ class MPCSettings(StudySettings):
             and "exact" in sources(self.preview) else ()
 
 
-def make_planner(name: str, hv, horizon, soe_step_pct: float, plant_dt_s: float, nlp_dt_s: float = 1.0):
+def make_planner(name: str, hv, horizon, soe_step_pct: float, plant_dt_s: float, nlp=None):
     """The planner of a run. With the whole cycle known (``full``) the NLP runs at the plant's step with the
     plant's engagement rule (``NLPSettings.at_plant_step``): the check of the DP benchmark by a second method;
-    otherwise at ``nlp_dt_s`` (:func:`.previews.nlp_step_s`: 1 s, or the forecasts' step)."""
+    otherwise with ``nlp`` (:func:`.previews.nlp_settings`; None: ``NLPSettings()``)."""
     from ..control.dp_planner import DPPlanner, DPPlannerSettings
     from ..control.nlp import NLPPlanner, NLPSettings
 
     if name == "nlp":
-        settings = NLPSettings.at_plant_step(plant_dt_s) if horizon == "full" else NLPSettings(dt_s=nlp_dt_s)
+        settings = NLPSettings.at_plant_step(plant_dt_s) if horizon == "full" else nlp or NLPSettings()
         return NLPPlanner(hv, settings, exact_sizes=horizon != "microtrip")
     return DPPlanner(hv, DPPlannerSettings(soe_step_pct=soe_step_pct))
 
@@ -255,7 +255,7 @@ class MPC(Study):
         if planner == "rule":
             made = RuleController(hv)
         elif isinstance(planner, str):
-            made = make_planner(planner, hv, s.horizon, s.soe_step_pct, loop.plant.dt_s, nlp_step_s(s, loop.source))
+            made = make_planner(planner, hv, s.horizon, s.soe_step_pct, loop.plant.dt_s, nlp_settings(s, loop.source))
         else:
             made = DPPlanner(hv, DPPlannerSettings(soe_step_pct=planner))
         res = run_loop(hv, cycle, made, soe0, soc0, loop)

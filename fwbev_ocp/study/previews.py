@@ -2,7 +2,7 @@
 
 ``studies.mpc`` and ``studies.forward`` take ``--preview exact|route|learned|none|all`` (``all``: the four, in the
 order none, route, learned, exact), ``--replan-threshold-kph``, ``--replan-every-s`` and ``--nlp-forecast-dt-s``
-(the NLP planner's step on a forecast, :data:`FORECAST_NLP_DT_S`). A run is named by its
+(the NLP planner's step on a forecast, :data:`FORECAST_NLP_DT_S`; its iterations :data:`FORECAST_NLP_MAX_ITER`). A run is named by its
 planner and source: ``nlp`` / ``dp`` for ``exact`` (the names of the studies before previews), ``nlp_route``,
 ``dp_learned``, ... and ``rule`` for ``none`` (one run whatever the planner: the rule plans nothing).
 
@@ -37,6 +37,12 @@ DEFAULT_THRESHOLD_KPH = 10.0
 #: steps and the planning takes 1.2-3.6 s per cycle (slowest plan 0.33 s) at about 1 point of the benchmark more on
 #: average over the three cycles and both forecasts (docs/previews.md, "Planner speed"). The DP planner stays at 1 s.
 FORECAST_NLP_DT_S = 2.0
+#: the NLP's Ipopt iterations on a forecast, beyond which the plan is its DP seed's (``n_seed_plans``): a re-plan on
+#: a forecast that conflicts with the measured state (a low SOE to bring back by the trip's end) can take hundreds
+#: of iterations, 3.8 s on a GPS trip (4033363_3-trip001; with the cap 0.93 s and +3.80 instead of +4.03 % of the
+#: benchmark); on the three cycles at 2 s the cap changes nothing but 3 plans of LA92 learned (same energy to 0.01
+#: Wh/km). A converging plan takes 10-31 (docs/previews.md "Planner speed")
+FORECAST_NLP_MAX_ITER = 60
 
 
 def preview_option():
@@ -62,11 +68,14 @@ def forecast_dt_option():
                   "point better on average and takes up to 9.5 s per cycle)", lo=1.0, hi=5.0)
 
 
-def nlp_step_s(settings, source) -> float:
-    """The NLP planner's step [s] for a run on ``source`` (None: the exact preview or the rule)."""
+def nlp_settings(settings, source):
+    """The NLP planner's settings for a run on ``source`` (None: the exact preview or the rule): the defaults, or on
+    a forecast the step ``settings.nlp_forecast_dt_s`` and :data:`FORECAST_NLP_MAX_ITER` iterations."""
     from ..control.nlp import NLPSettings
 
-    return settings.nlp_forecast_dt_s if source is not None and source.replans else NLPSettings.dt_s
+    if source is None or not source.replans:
+        return NLPSettings()
+    return NLPSettings(dt_s=settings.nlp_forecast_dt_s, max_iter=FORECAST_NLP_MAX_ITER)
 
 
 def check_forecast_dt(settings) -> None:
