@@ -135,10 +135,10 @@ class NLPPlanner:
         coarse DP plan of the same window and state (:class:`~.plan.PolicyPlan` with source ``"seed"``, counted as
         ``n_seed_plans``), better than the safe rule the controller falls back to without a plan.
 
-        (An iteration budget, ``max_iter`` 60, was tried for the 1 s per-plan budget: an exact window converges in
-        10-31 iterations, but a re-plan on a forecast that conflicts with the measured state can take 100-180, 1.5-2.5
-        s at 512 steps; with 60 the slowest plan of US06 with the learned preview fell from 2.2 to 1.25 s, and the
-        3-6 seed plans per cycle cost 0.4 % of its energy. Not the default: see docs/previews.md.)
+        (An exact window converges in 10-31 iterations, but a re-plan on a forecast that conflicts with the measured
+        state can take hundreds: the studies plan forecasts with ``max_iter`` 60,
+        :data:`fwbev_ocp.study.previews.FORECAST_NLP_MAX_ITER`, and such a plan is then its seed's; see
+        docs/previews.md.)
 
         From below the flywheel's window (a cold start) the smooth model, which has no spin-up through the slipping
         clutch, cannot plan: the DP planner (the seeder's settings) plans that window on the same preview with the
@@ -148,17 +148,16 @@ class NLPPlanner:
         t0 = time.perf_counter()
         seed = self._seed(pv, soe0, soc0, terminal)
         try:
-            return self.problem(pv.n).solve(pv, soe0, soc0 if seed is None else seed[2], terminal, seed)
+            return self.problem(pv.n).solve(pv, soe0, soc0 if seed is None else seed.soc, terminal, seed)
         except PlanFailed as exc:
             if seed is None:
                 raise
-            plan = self.seeder.policy_plan(pv, soe0, *seed[3], time.perf_counter() - t0)
+            plan = self.seeder.policy_plan(pv, soe0, seed.solution, seed.problem, time.perf_counter() - t0)
             plan.source, plan.reason = "seed", str(exc)
             return plan
 
-    def _seed(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
-        """(controls, SOE, SOC, (solution, problem)) along the coarse DP plan of the window (the SOC at each step's
-        start, drawn down by the plan's charge), or None (safe-rule guess)."""
+    def _seed(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal) -> "_Seed | None":
+        """The coarse DP plan of the window (:class:`_Seed`), or None (safe-rule guess)."""
         if self.seeder is None:
             return None
         try:
@@ -169,7 +168,17 @@ class NLPPlanner:
         steps = [problem.step(k, soe[k], sol.u[k]) for k in range(pv.n)]
         charge = np.array([s.cost_as if np.isfinite(s.cost_as) else 0.0 for s in steps])
         soc = soc0 - np.concatenate([[0.0], np.cumsum(charge)[:-1]]) / (3600.0 * self.vehicle.pack.capacity_ah)
-        return self.form.seed_controls(steps), soe, soc, (sol, problem)
+        return _Seed(self.form.seed_controls(steps), soe, soc, sol, problem)
+
+
+class _Seed(NamedTuple):
+    """The coarse DP plan an NLP plan starts from."""
+
+    controls: np.ndarray     # per step of the window, the form's controls
+    soe: np.ndarray          # SOE at each step's start and the window's end
+    soc: np.ndarray          # SOC at each step's start, drawn down by the plan's charge
+    solution: object         # the DP planner's solution and problem (for its policy plan)
+    problem: object
 
 
 _SOLVERS: "OrderedDict[tuple, ca.Function]" = OrderedDict()
@@ -249,7 +258,7 @@ class _Problem:
             controls = self.form.safe_controls(pv)
             x[self._isoe] = soe0
         else:
-            controls, soe = seed[:2]
+            controls, soe = seed.controls, seed.soe
             x[self._isoe[:m + 1]] = soe
             x[self._isoe[m + 1:]] = soe[-1]
         for i in range(self.form.nu):
