@@ -48,8 +48,8 @@ def main() -> None:
     made = Sources()
     trig = triggers(args.replan_threshold_kph, args.replan_every_s)
     out = {"machine_note": MACHINE_NOTE, "preview": args.preview, "replan_threshold_kph": args.replan_threshold_kph,
-           "replan_every_s": args.replan_every_s, "nlp_forecast_dt_s": args.nlp_forecast_dt_s, "budget_cycle_s": BUDGET_CYCLE_S, "budget_plan_s": BUDGET_PLAN_S,
-           "cycles": {}}
+           "replan_every_s": args.replan_every_s, "nlp_forecast_dt_s": args.nlp_forecast_dt_s,
+           "budget_cycle_s": BUDGET_CYCLE_S, "budget_plan_s": BUDGET_PLAN_S, "cycles": {}}
     for name in args.cycles:
         cycle = load_cycle(name)
         soc0, soe0, bench = start_state(hv, cycle, args.benchmark_soe_step_pct)

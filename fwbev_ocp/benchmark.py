@@ -211,8 +211,10 @@ class BatteryPath:
     heat_as_per_j: np.ndarray | float = 0.0
 
     @classmethod
-    def start(cls, vehicle, settings, n: int, soc0: float) -> "BatteryPath":
-        """Constant at the start SOC and the start temperature (the ambient unless given); no heat term yet."""
+    def start(cls, vehicle, cycle: DriveCycle, settings, soc0: float) -> "BatteryPath":
+        """Constant over the cycle's steps at the start SOC and the start temperature (the ambient unless given); no
+        heat term yet."""
+        n = cycle.steps(settings.dt_s)["v_mps"].size
         soc = np.full(n, soc0)
         thermal = vehicle.pack_thermal(settings.ambient_c, settings.start_temp_c)
         temp = None if thermal is None else np.full(n, thermal.start_c)
@@ -281,8 +283,7 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
             raise UserError(f"the cold-start boundary is the flywheel's (spin-up through clutch A); the "
                             f"{vehicle.architecture} vehicle has only the cyclic one")
         soe0 = cold_start_soe(vehicle, settings)
-    n = cycle.steps(settings.dt_s)["v_mps"].size
-    path = BatteryPath.start(vehicle, settings, n, soc0)
+    path = BatteryPath.start(vehicle, cycle, settings, soc0)
     sweep = []
     iterations = max(1, settings.soc_iterations)
     state = getattr(settings, "soc_model", "fixed-point") == "state"
@@ -359,8 +360,7 @@ def start_soe_sweep(vehicle, cycle: DriveCycle, path: BatteryPath, settings, swe
 def cyclic_start_soe(vehicle, cycle: DriveCycle, soc0: float, settings, sweep_step_pct: float = 0.5) -> float:
     """The start SOE the cyclic benchmark of ``cycle`` would choose (its start-SOE sweep alone, without the final
     solve): what a cold-start controller run aims its windows at."""
-    n = cycle.steps(settings.dt_s)["v_mps"].size
-    return start_soe_sweep(vehicle, cycle, BatteryPath.start(vehicle, settings, n, soc0), settings,
+    return start_soe_sweep(vehicle, cycle, BatteryPath.start(vehicle, cycle, settings, soc0), settings,
                            sweep_step_pct)[0]
 
 

@@ -134,8 +134,7 @@ def test_the_hybrid_dp_trades_charge_for_ageing_on_one_path():
     lam = 1000.0
     base = Settings(soe_step_pct=0.2, ambient_c=25.0)
     aged = Settings(soe_step_pct=0.2, ambient_c=25.0, ageing_weight=lam)
-    n = cycle.steps(0.1)["v_mps"].size
-    first = BatteryPath.start(hv, base, n, 0.9)
+    first = BatteryPath.start(hv, cycle, base, 0.9)
     sol0, prob0 = first.solve(hv, cycle, 0.5, base)
     trace0 = ARCHITECTURES["hv"].replay(prob0, sol0.x[:, 0], sol0.u, 0.9)
     path = first.following(hv, aged, trace0)          # w and h from the lambda-0 trace

@@ -14,7 +14,8 @@ A source turns a window ``[start_s, end_s]`` of the cycle being driven into the 
 
 A micro-trip longer than a forecast's reach (:data:`FORECAST_REACH_S`; GPS trips only) is planned in windows of at
 most that: each forecast is made for the rest of the micro-trip from what the car knows about it and cut at the
-window's end (:func:`microtrip_end`), so that a window never knows the distance it will have covered by its end.
+window's end (:func:`microtrip_end`), so that a window never knows the distance it will have covered by its end
+(the same for a window of a numeric horizon that ends inside a micro-trip).
 
 The ``none`` baseline has no preview: :mod:`.rule`.
 

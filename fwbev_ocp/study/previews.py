@@ -2,9 +2,9 @@
 
 ``studies.mpc`` and ``studies.forward`` take ``--preview exact|route|learned|none|all`` (``all``: the four, in the
 order none, route, learned, exact), ``--replan-threshold-kph``, ``--replan-every-s`` and ``--nlp-forecast-dt-s``
-(the NLP planner's step on a forecast, :data:`FORECAST_NLP_DT_S`; its iterations :data:`FORECAST_NLP_MAX_ITER`). A run is named by its
-planner and source: ``nlp`` / ``dp`` for ``exact`` (the names of the studies before previews), ``nlp_route``,
-``dp_learned``, ... and ``rule`` for ``none`` (one run whatever the planner: the rule plans nothing).
+(the NLP planner's step on a forecast, :data:`FORECAST_NLP_DT_S`; its iterations :data:`FORECAST_NLP_MAX_ITER`). A
+run is named by its planner and source: ``nlp`` / ``dp`` for ``exact`` (the names of the studies before previews),
+``nlp_route``, ``dp_learned``, ... and ``rule`` for ``none`` (one run whatever the planner: the rule plans nothing).
 
 ``learned`` forecasts with the Markov chain of :mod:`fwbev_ocp.forecast.markov` fitted on the CMAP trips
 (:func:`fwbev_ocp.roads.fleet.load_fleet` of :func:`fwbev_ocp.paths.trips_dir`): for a cycle that is one of the
@@ -34,8 +34,9 @@ DEFAULT_THRESHOLD_KPH = 10.0
 #: the NLP planner's step [s] on the route and learned previews (1 s on the exact preview, NLPSettings.dt_s). A
 #: forecast makes the planner re-plan 47-129 times a cycle (10 km/h threshold); at 1 s each NLP re-plan costs about
 #: 50-80 ms and LA92 takes 6-9.5 s of planning, over the controller's 5 s per cycle; at 2 s the windows have half the
-#: steps and the planning takes 1.2-3.6 s per cycle (slowest plan 0.33 s) at about 1 point of the benchmark more on
-#: average over the three cycles and both forecasts (docs/previews.md, "Planner speed"). The DP planner stays at 1 s.
+#: steps and the planning is 1.7-2.6 x cheaper (at most 3.7 s per cycle on a quiet machine, 5.4 s on US06 route in a
+#: slower run; slowest plan 0.33 s) at about 1 point of the benchmark more on average over the three cycles and both
+#: forecasts (docs/previews.md, "Planner speed"). The DP planner stays at 1 s.
 FORECAST_NLP_DT_S = 2.0
 #: the NLP's Ipopt iterations on a forecast, beyond which the plan is its DP seed's (``n_seed_plans``): a re-plan on
 #: a forecast that conflicts with the measured state (a low SOE to bring back by the trip's end) can take hundreds
@@ -64,7 +65,7 @@ def every_option():
 
 def forecast_dt_option():
     return option(FORECAST_NLP_DT_S, "route and learned previews: the NLP planner's step [s] (default "
-                  f"{FORECAST_NLP_DT_S:g}: within the 5 s per-cycle budget; 1, the exact preview's, plans about 1 "
+                  f"{FORECAST_NLP_DT_S:g}: 1.7-2.6 x less planning than 1, the exact preview's, which plans about 1 "
                   "point better on average and takes up to 9.5 s per cycle)", lo=1.0, hi=5.0)
 
 
