@@ -23,7 +23,8 @@ from fwbev_ocp.powertrain.hybrid import ENGAGED
 from fwbev_ocp.roads.fleet import load_fleet
 from fwbev_ocp.errors import UserError
 from fwbev_ocp.study.mpc import MPCSettings
-from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, FORECAST_NLP_MAX_ITER, Sources, nlp_settings
+from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, FORECAST_NLP_FEEDBACK_TAU_S, FORECAST_NLP_MAX_ITER, \
+    FORECAST_NLP_REACH_S, Sources, nlp_settings
 from fwbev_ocp.vehicles.hv import HV
 from helpers import run_cli
 
@@ -71,6 +72,31 @@ def test_route_replan_inside_a_microtrip_covers_the_rest_from_the_measured_speed
     assert part.distance_km == pytest.approx(rest.distance_km, rel=1e-9)
     assert part.speed_kph[0] == pytest.approx(rest.speed_kph[0])
     assert part.speed_kph[-1] == 0.0
+
+
+def test_route_replan_just_before_a_stop_at_the_nlp_forecast_step():
+    """At the NLP's 2 s step a re-plan 2.4 m before the stop at 3 m/s cannot cover the rest exactly (the first
+    half step alone covers 3 m): the profile stops at once, with a note (it raised before, ending the run)."""
+    t = np.arange(0.0, 61.0)
+    v = np.interp(t, [0.0, 10.0, 50.0, 56.0, 57.0, 59.0, 60.0], [0.0, 36.0, 36.0, 10.8, 1.08, 1.08, 0.0])
+    cycle = DriveCycle("creep", t, v)
+    part = RouteSource().window(cycle, 56.0, 60.0, FORECAST_NLP_DT_S, 3.0, 0.0)
+    rest = cycle.slice(56.0, 60.0)
+    assert part.speed_kph[0] == pytest.approx(3.0 * 3.6) and part.speed_kph[-1] == 0.0
+    assert np.all(part.speed_kph[1:] == 0.0) and part.notes
+    assert abs(part.distance_km - rest.distance_km) * 1e3 <= 3.0 * FORECAST_NLP_DT_S / 2
+
+
+def test_a_replan_at_the_end_of_a_cut_window_is_forecast_to_the_windows_end():
+    """A re-plan 3 s before the end of a window cut from a long micro-trip, at the NLP's 2 s step: the forecast of
+    the micro-trip's rest is on its own grid (about 2 s, ending at the stop), and its cut must end at the window's
+    end (cut at a sample it ended 1.99 s in, shorter than the planner's step, which ended the run)."""
+    cycle = _motorway()
+    w = windows(cycle, "microtrip", FORECAST_NLP_DT_S, FORECAST_NLP_REACH_S)[0]
+    for start in (w.end_s - 3.0, w.end_s - 5.0, w.start_s):
+        part = RouteSource().window(cycle, start, w.end_s, FORECAST_NLP_DT_S, 30.0, 0.0)
+        assert part.duration_s == pytest.approx(w.end_s - start, abs=1e-9)
+        assert np.diff(part.time_s).max() <= FORECAST_NLP_DT_S * 1.5
 
 
 # ------------------------------------------------------------------ learned: the split
@@ -165,9 +191,25 @@ def test_the_nlp_step_is_the_forecasts_only_on_a_forecast(ece):
     on_forecast = nlp_settings(s, RouteSource())
     assert on_forecast.dt_s == FORECAST_NLP_DT_S == s.nlp_forecast_dt_s
     assert on_forecast.max_iter == FORECAST_NLP_MAX_ITER < NLPSettings().max_iter
+    assert on_forecast.reach_s == FORECAST_NLP_REACH_S and NLPSettings().reach_s is None
+    assert on_forecast.feedback_tau_s == FORECAST_NLP_FEEDBACK_TAU_S == np.inf and NLPSettings().feedback_tau_s == 2.0
     assert nlp_settings(replace(s, nlp_forecast_dt_s=3.0), RouteSource()).dt_s == 3.0
     with pytest.raises(UserError, match="nlp-forecast-dt-s 1.05"):
         MPCSettings(cycles=("ece15",), nlp_forecast_dt_s=1.05)
+
+
+def test_a_plan_without_feedback_commands_its_planned_torque_whatever_the_soe():
+    """With tau = inf (a plan on a forecast) the EM torque is the planned one at any measured SOE; with the exact
+    preview's 2 s an SOE below the plan raises it (the EM charges the flywheel towards the planned path)."""
+    from fwbev_ocp.control.plan import TrajectoryPlan
+    t_em, absorb, soe = np.array([50.0, 60.0]), np.array([0.5, 0.5]), np.array([0.5, 0.5, 0.5])
+    for tau, raised in [(np.inf, False), (2.0, True)]:
+        plan = TrajectoryPlan(0.0, 1.0, 0.0, t_em, absorb, soe, 1e6, tau)
+        for measured in (0.2, 0.5, 0.8):
+            cmd = plan.command(1.0, measured, 100.0)
+            assert (cmd.t_em_nm > 60.0) == (raised and measured < 0.5), (tau, measured)
+            if not raised:
+                assert cmd.t_em_nm == 60.0 and cmd.absorb == 0.5
 
 
 @pytest.mark.parametrize("source", ["route", "none"])
@@ -294,6 +336,32 @@ def test_long_microtrips_are_planned_in_windows_of_the_forecasts_reach(hv):
     assert [w.last for w in ws] == [False, False, True]
     assert windows(cycle, "microtrip", 1.0) == windows(cycle, "microtrip", 1.0, None)
     assert len(windows(cycle, "microtrip", 1.0)) == 1
+
+
+class _Planner:
+    """What the re-planner asks of a planner before it plans: its step, its reach and the setup."""
+
+    def __init__(self, dt_s, reach_s):
+        self.dt_s, self.reach_s = dt_s, reach_s
+
+    def prepare(self, previews, shorter=False):
+        pass
+
+
+def test_a_window_is_at_most_the_sources_reach_and_the_planners(hv):
+    """A window is at most the source's reach and the planner's: the NLP on a forecast plans windows of at most
+    FORECAST_NLP_REACH_S, the DP planner the source's; the exact preview has none (whole micro-trips)."""
+    from fwbev_ocp.control.sources import FORECAST_REACH_S
+    cycle = _motorway()
+    nlp_reach = NLPPlanner(hv, nlp_settings(MPCSettings(cycles=("ece15",)), RouteSource())).reach_s
+    assert nlp_reach == FORECAST_NLP_REACH_S < FORECAST_REACH_S and DPPlanner.reach_s is None
+    for reach, source, longest in [(nlp_reach, RouteSource(), FORECAST_NLP_REACH_S), (None, RouteSource(),
+                                   FORECAST_REACH_S), (nlp_reach, None, FORECAST_NLP_REACH_S), (None, None, np.inf)]:
+        ws = Replanner(hv, cycle, _Planner(2.0, reach), 0.5, "microtrip", 0.7, 1.3, source=source).windows
+        assert ws[0].start_s == 0.0 and ws[-1].end_s == cycle.duration_s and ws[-1].last
+        assert all(a.end_s == b.start_s for a, b in zip(ws, ws[1:]))
+        assert max(w.end_s - w.start_s for w in ws) <= longest                  # one micro-trip in equal windows
+        assert len(ws) == (1 if longest == np.inf else int(np.ceil(cycle.duration_s / longest)))
 
 
 def test_the_forecasts_reach_cuts_no_standard_cycle(cycles_dir):

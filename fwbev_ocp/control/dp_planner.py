@@ -31,6 +31,7 @@ class DPPlannerSettings:
 
 class DPPlanner:
     name = "dp"
+    reach_s = None          # plans as far as the source reaches
 
     def __init__(self, vehicle, settings: DPPlannerSettings = DPPlannerSettings()):
         self.vehicle, self.s = vehicle, settings

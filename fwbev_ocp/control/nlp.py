@@ -71,7 +71,7 @@ class NLPSettings:
     speed_eps_rad_s: float = 2.0
     max_iter: int = 500
     tol: float = 1e-6
-    feedback_tau_s: float = 2.0
+    feedback_tau_s: float = 2.0      # the plan's SOE feedback (:class:`.plan.TrajectoryPlan`; inf: none)
     linear_solver: str = "mumps"
     expand: bool | None = None       # expand the NLP to SX: None = up to EXPAND_MAX_STEPS steps
     hessian: str = "exact"
@@ -79,6 +79,7 @@ class NLPSettings:
     seed_soe_step_pct: float = 2.0
     engagement: str = "gate"         # clutch A: "gate" (logistic, planner step > plant step) or "exact"
     complementarity_eps: float = 1e-4
+    reach_s: float | None = None     # the longest window planned [s] (None: the source's reach; see Replanner)
 
     @classmethod
     def at_plant_step(cls, dt_s: float) -> "NLPSettings":
@@ -100,7 +101,7 @@ class NLPPlanner:
     def __init__(self, vehicle, settings: NLPSettings = NLPSettings(), exact_sizes: bool = False):
         self.vehicle, self.s, self.exact_sizes = vehicle, settings, exact_sizes
         self.form = form_for(vehicle)
-        self.dt_s = settings.dt_s
+        self.dt_s, self.reach_s = settings.dt_s, settings.reach_s
         if settings.seed not in ("dp", "safe"):
             raise ValueError(f"NLPSettings.seed {settings.seed!r}: 'dp' or 'safe'")
         if settings.engagement not in ("gate", "exact"):
@@ -229,8 +230,11 @@ class _Problem:
         self._n_ineq = self.step.size1_out("ineq") * n
         pars = ca.vertcat(ca.vec(p), below, above, target)
         expand = s.expand if s.expand is not None else n <= EXPAND_MAX_STEPS
-        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": s.max_iter, "ipopt.tol": s.tol,
-                "ipopt.acceptable_tol": 1e-4, "ipopt.linear_solver": s.linear_solver, "ipopt.sb": "yes",
+        # calc_lam_p off: the parameters' multipliers are not used, and on route forecasts their gradient can be NaN
+        # (CasADi then warns "Failed to calculate multipliers" after a converged solve)
+        opts = {"ipopt.print_level": 0, "print_time": False, "calc_lam_p": False, "ipopt.max_iter": s.max_iter,
+                "ipopt.tol": s.tol, "ipopt.acceptable_tol": 1e-4, "ipopt.linear_solver": s.linear_solver,
+                "ipopt.sb": "yes",
                 "ipopt.mu_strategy": "adaptive", "expand": expand,
                 "ipopt.hessian_approximation": s.hessian}
         self.solver = solver_for((planner.step_key, n, repr(sorted(opts.items()))),

@@ -10,7 +10,9 @@ the exact model rejects it, takes the nearest feasible control.
 - :class:`TrajectoryPlan` (NLP): the planned EM torque of the current step plus a proportional correction on the
   SOE error, ``dT = (SOE_plan(t) - SOE) E_cap / (tau omega_drs)``: an SOE shortfall is made up by the EM within
   about ``tau`` seconds (default 2 s), so that model mismatch between the 1 s plan and the 0.1 s plant does not
-  accumulate.
+  accumulate. ``tau = inf``: no correction, the planned torques alone (a plan on a forecast: its SOE path is the
+  forecast's, and tracking it where the car drives otherwise charges the flywheel from the EM; re-plans from
+  the measured state close the loop, :data:`fwbev_ocp.study.previews.FORECAST_NLP_FEEDBACK_TAU_S`).
 - :class:`PolicyPlan` (DP): the grid policy u*(step, SOE) read by nearest neighbour in time and SOE (6.3); it is
   a feedback law by construction.
 - :class:`BufferPlan` (NLP, battery + ultracapacitor): the buffer's planned bus power with SOE feedback.

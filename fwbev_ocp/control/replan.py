@@ -38,6 +38,12 @@ from .sources import ExactSource
 MIN_REPLAN_S = 3.0
 
 
+def shorter(a_s: float | None, b_s: float | None) -> float | None:
+    """The shorter of two reaches, None being unlimited: a window is at most the source's reach and the planner's
+    (:attr:`.nlp.NLPSettings.reach_s` on a forecast)."""
+    return b_s if a_s is None else a_s if b_s is None else min(a_s, b_s)
+
+
 @dataclass(frozen=True)
 class Triggers:
     """When a non-exact preview is re-planned inside a window (None: never)."""
@@ -57,7 +63,7 @@ class Replanner:
         self.value_above, self.value_below = value_above, value_below
         self.cycle, self.source = cycle, source or ExactSource()
         self.triggers = triggers if self.source.replans else Triggers()
-        self.windows = windows(cycle, horizon, planner.dt_s, self.source.reach_s)
+        self.windows = windows(cycle, horizon, planner.dt_s, shorter(self.source.reach_s, planner.reach_s))
         t0 = time.perf_counter()
         self._soc_plan = self.form.planning_soc(cycle, planner.dt_s, soc0)
         self.previews = [self._preview(w, float(cycle.speed_mps[min(int(round(w.start_s / planner.dt_s)),

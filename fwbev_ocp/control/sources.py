@@ -28,7 +28,7 @@ only what the EM cannot (:class:`.plan.ReservePlan`); the exact preview has no r
 from __future__ import annotations
 
 from ..cycles import DriveCycle, split
-from ..forecast import markov, route
+from ..forecast import markov, route, shape
 
 #: the preview sources of the predictive controller, and the rule without preview
 SOURCES = ("exact", "route", "learned", "none")
@@ -75,7 +75,7 @@ class RouteSource:
     def window(self, cycle, start_s, end_s, dt_s, v_mps=0.0, a_mps2=0.0) -> DriveCycle:
         stop_s = microtrip_end(cycle, start_s, end_s)
         whole = route.route_window(cycle, start_s, stop_s, self.rates, dt_s).cycle
-        return whole if stop_s == end_s else whole.slice(0.0, end_s - start_s)
+        return whole if stop_s == end_s else shape.cut(whole, end_s - start_s, dt_s)
 
 
 class LearnedSource:

@@ -218,9 +218,15 @@ def profile(seg: Segment, rates: Rates = TYPICAL, dt_s: float = 1.0, name: str =
     t_break = np.concatenate([[0.0], np.cumsum(durations)])
     keep = np.concatenate([[True], np.diff(t_break) > 0])
     v = np.interp(t, t_break[keep], np.asarray(speeds)[keep])
-    v = scale_to_distance(t, v, seg.distance_m)
+    notes = ()
+    try:
+        v = scale_to_distance(t, v, seg.distance_m)
+    except ValueError:      # a re-plan a metre or two before the stop: nearer than the grid's first step covers
+        v[1:-1] = 0.0
+        notes = (f"the stop {seg.distance_m:g} m ahead is nearer than one {t[1] - t[0]:g} s step at the measured "
+                 "speed covers exactly; the profile stops at once",)
     v[v < 1e-9] = 0.0                                   # the stops exactly at standstill (interpolation round-off)
-    return RouteProfile(DriveCycle(name, t, v * 3.6), case, vc, r.accel_mps2 / rates.accel_mps2,
+    return RouteProfile(DriveCycle(name, t, v * 3.6, None, "", notes), case, vc, r.accel_mps2 / rates.accel_mps2,
                         dwell)
 
 

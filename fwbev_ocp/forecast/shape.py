@@ -27,6 +27,15 @@ def grid(duration_s: float, dt_s: float) -> np.ndarray:
     return np.linspace(0.0, duration_s, n + 1)
 
 
+def cut(cycle: DriveCycle, duration_s: float, dt_s: float) -> DriveCycle:
+    """The first ``duration_s`` of a forecast, interpolated on the grid of about ``dt_s`` that ends exactly there
+    (the forecast's own grid need not: a cut at a sample would end short, shorter than a step near the end)."""
+    t = grid(duration_s, dt_s)
+    name = f"{cycle.name}[0:{duration_s:g}]"
+    return DriveCycle(name, t, np.interp(t, cycle.time_s - cycle.time_s[0], cycle.speed_kph), None, cycle.source,
+                      cycle.notes)
+
+
 def scale_to_distance(time_s: np.ndarray, speed_mps: np.ndarray, distance_m: float) -> np.ndarray:
     """The speeds with every sample but the first and the last multiplied by one factor so that the
     piecewise-linear trace covers ``distance_m`` exactly (the ends are the measured or required speeds).

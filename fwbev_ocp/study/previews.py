@@ -20,6 +20,8 @@ for one Wh of battery energy, a first-order credit) and the savings are given bo
 
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from ..control.replan import Triggers
@@ -44,6 +46,19 @@ FORECAST_NLP_DT_S = 2.0
 #: benchmark); on the three cycles at 2 s the cap changes nothing but 3 plans of LA92 learned (same energy to 0.01
 #: Wh/km). A converging plan takes 10-31 (docs/previews.md "Planner speed")
 FORECAST_NLP_MAX_ITER = 60
+#: the longest window the NLP plans on a forecast [s] (the sources reach 1200 s, :data:`.sources.FORECAST_REACH_S`,
+#: which the DP planner keeps): a 1200 s window at 2 s is 600 steps, padded to 1024, and its re-plans took up to
+#: 2.1 s on the GPS trips (21 trips had a plan over 1 s); at 600 s the fleet's slowest plan took 0.93 s, for 0.14 %
+#: more energy (docs/previews.md, "Over the GPS fleet"). The evaluation cycles' micro-trips are at most 365 s
+#: (US06); HWFET's and the Artemis Motorways' are cut
+FORECAST_NLP_REACH_S = 600.0
+#: the NLP plan's SOE feedback on a forecast: none (``NLPSettings.feedback_tau_s``; 2 s with the exact preview).
+#: The planned SOE path is the forecast's (a braking the car may not make, a launch it makes later); tracking it
+#: charged the flywheel from the EM wherever the car drove otherwise: over the GPS trips the NLP on the route
+#: forecast used 8.4 % more energy than the DP planner on it (+56 % above the benchmark on one trip, 4108468_1-trip014;
+#: +4.7 % without the feedback); on the three cycles without it the credited gap is 0.9 points lower on average
+#: (docs/previews.md, "The plan's SOE feedback")
+FORECAST_NLP_FEEDBACK_TAU_S = math.inf
 
 
 def preview_option():
@@ -71,12 +86,14 @@ def forecast_dt_option():
 
 def nlp_settings(settings, source):
     """The NLP planner's settings for a run on ``source`` (None: the exact preview or the rule): the defaults, or on
-    a forecast the step ``settings.nlp_forecast_dt_s`` and :data:`FORECAST_NLP_MAX_ITER` iterations."""
+    a forecast the step ``settings.nlp_forecast_dt_s``, :data:`FORECAST_NLP_MAX_ITER` iterations and windows of at most
+    :data:`FORECAST_NLP_REACH_S`, no SOE feedback (:data:`FORECAST_NLP_FEEDBACK_TAU_S`)."""
     from ..control.nlp import NLPSettings
 
     if source is None or not source.replans:
         return NLPSettings()
-    return NLPSettings(dt_s=settings.nlp_forecast_dt_s, max_iter=FORECAST_NLP_MAX_ITER)
+    return NLPSettings(dt_s=settings.nlp_forecast_dt_s, max_iter=FORECAST_NLP_MAX_ITER, reach_s=FORECAST_NLP_REACH_S,
+                       feedback_tau_s=FORECAST_NLP_FEEDBACK_TAU_S)
 
 
 def check_forecast_dt(settings) -> None:
