@@ -234,8 +234,7 @@ class _Problem:
         # (CasADi then warns "Failed to calculate multipliers" after a converged solve)
         opts = {"ipopt.print_level": 0, "print_time": False, "calc_lam_p": False, "ipopt.max_iter": s.max_iter,
                 "ipopt.tol": s.tol, "ipopt.acceptable_tol": 1e-4, "ipopt.linear_solver": s.linear_solver,
-                "ipopt.sb": "yes",
-                "ipopt.mu_strategy": "adaptive", "expand": expand,
+                "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive", "expand": expand,
                 "ipopt.hessian_approximation": s.hessian}
         self.solver = solver_for((planner.step_key, n, repr(sorted(opts.items()))),
                                  lambda: ca.nlpsol("hv_plan", "ipopt", {"x": x, "p": pars, "f": cost, "g": g}, opts))

@@ -31,9 +31,10 @@ def cut(cycle: DriveCycle, duration_s: float, dt_s: float) -> DriveCycle:
     """The first ``duration_s`` of a forecast, interpolated on the grid of about ``dt_s`` that ends exactly there
     (the forecast's own grid need not: a cut at a sample would end short, shorter than a step near the end)."""
     t = grid(duration_s, dt_s)
-    name = f"{cycle.name}[0:{duration_s:g}]"
-    return DriveCycle(name, t, np.interp(t, cycle.time_s - cycle.time_s[0], cycle.speed_kph), None, cycle.source,
-                      cycle.notes)
+    t_own = cycle.time_s - cycle.time_s[0]
+    grade = None if cycle.grade_pct is None else np.interp(t, t_own, cycle.grade_pct)
+    return DriveCycle(f"{cycle.name}[0:{duration_s:g}]", t, np.interp(t, t_own, cycle.speed_kph), grade,
+                      cycle.source, cycle.notes)
 
 
 def scale_to_distance(time_s: np.ndarray, speed_mps: np.ndarray, distance_m: float) -> np.ndarray:

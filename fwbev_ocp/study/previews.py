@@ -48,8 +48,8 @@ FORECAST_NLP_DT_S = 2.0
 FORECAST_NLP_MAX_ITER = 60
 #: the longest window the NLP plans on a forecast [s] (the sources reach 1200 s, :data:`.sources.FORECAST_REACH_S`,
 #: which the DP planner keeps): a 1200 s window at 2 s is 600 steps, padded to 1024, and its re-plans took up to
-#: 2.1 s on the GPS trips (21 trips had a plan over 1 s); at 600 s the fleet's slowest plan took 0.93 s, for 0.14 %
-#: more energy (docs/previews.md, "Over the GPS fleet"). The evaluation cycles' micro-trips are at most 365 s
+#: 2.1 s on the GPS trips (21 trips had a plan over 1 s); at 600 s no plan of the fleet took over 1.0 s (two workers
+#: sharing the two cores), for 0.14 % more energy (docs/previews.md, "Over the GPS fleet"). The evaluation cycles' micro-trips are at most 365 s
 #: (US06); HWFET's and the Artemis Motorways' are cut
 FORECAST_NLP_REACH_S = 600.0
 #: the NLP plan's SOE feedback on a forecast: none (``NLPSettings.feedback_tau_s``; 2 s with the exact preview).
