@@ -350,7 +350,8 @@ class _Planner:
 
 def test_a_window_is_at_most_the_sources_reach_and_the_planners(hv):
     """A window is at most the source's reach and the planner's: the NLP on a forecast plans windows of at most
-    FORECAST_NLP_REACH_S, the DP planner the source's; the exact preview has none (whole micro-trips)."""
+    FORECAST_NLP_REACH_S, the DP planner the source's; the exact preview has no reach of its own (whole
+    micro-trips, unless the planner has one: the studies give the NLP none with the exact preview)."""
     from fwbev_ocp.control.sources import FORECAST_REACH_S
     cycle = _motorway()
     nlp_reach = NLPPlanner(hv, nlp_settings(MPCSettings(cycles=("ece15",)), RouteSource())).reach_s

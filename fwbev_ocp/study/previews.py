@@ -49,15 +49,15 @@ FORECAST_NLP_MAX_ITER = 60
 #: the longest window the NLP plans on a forecast [s] (the sources reach 1200 s, :data:`.sources.FORECAST_REACH_S`,
 #: which the DP planner keeps): a 1200 s window at 2 s is 600 steps, padded to 1024, and its re-plans took up to
 #: 2.1 s on the GPS trips (21 trips had a plan over 1 s); at 600 s no plan of the fleet took over 1.0 s (two workers
-#: sharing the two cores), for 0.14 % more energy (docs/previews.md, "Over the GPS fleet"). The evaluation cycles' micro-trips are at most 365 s
-#: (US06); HWFET's and the Artemis Motorways' are cut
+#: sharing the two cores), for 0.14 % more energy (docs/previews.md, "Over the GPS fleet"). The evaluation cycles'
+#: micro-trips are at most 365 s (US06); HWFET's and the Artemis Motorways' are cut
 FORECAST_NLP_REACH_S = 600.0
 #: the NLP plan's SOE feedback on a forecast: none (``NLPSettings.feedback_tau_s``; 2 s with the exact preview).
 #: The planned SOE path is the forecast's (a braking the car may not make, a launch it makes later); tracking it
 #: charged the flywheel from the EM wherever the car drove otherwise: over the GPS trips the NLP on the route
 #: forecast used 8.4 % more energy than the DP planner on it (+56 % above the benchmark on one trip, 4108468_1-trip014;
 #: +4.7 % without the feedback); on the three cycles without it the credited gap is 0.9 points lower on average
-#: (docs/previews.md, "The plan's SOE feedback")
+#: (docs/previews.md, "The plan's SOE feedback on a forecast")
 FORECAST_NLP_FEEDBACK_TAU_S = math.inf
 
 
