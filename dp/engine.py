@@ -120,12 +120,13 @@ class DP:
         self.dtype = np.float32 if store == "float32" else np.float64
         self.big = None if big is None else float(big)
         self.parallel = self.n_states >= PARALLEL_MIN_STATES if parallel is None else bool(parallel)
+        # the kernels' argument types, read once (numba's typeof of a record array costs about 1 ms a call)
+        self._argtypes = repr((nb.typeof(self.data), nb.typeof(self.params), self.dtype))
         self._kernels()                     # checks the transition; compiles nothing yet
         self._values, self._geo = _grid_arrays(self.grids)
 
     def _kernels(self, levelset: bool = False):
-        argtypes = repr((nb.typeof(self.data), nb.typeof(self.params), self.dtype))
-        return kernels.load(self.transition, self.ndim, self.parallel, levelset, argtypes)
+        return kernels.load(self.transition, self.ndim, self.parallel, levelset, self._argtypes)
 
     @property
     def n_stages(self) -> int:

@@ -24,7 +24,8 @@ from fwbev_ocp.roads.fleet import load_fleet
 from fwbev_ocp.errors import UserError
 from fwbev_ocp.study.mpc import MPCSettings
 from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, FORECAST_NLP_FEEDBACK_TAU_S, FORECAST_NLP_MAX_ITER, \
-    FORECAST_NLP_REACH_S, Sources, nlp_settings
+    FORECAST_NLP_REACH_S, FORECAST_NLP_REPLAN_WAIT_S, FORECAST_NLP_REPLAN_WAIT_SHARE, Sources, \
+    nlp_settings
 from fwbev_ocp.vehicles.hv import HV
 from helpers import run_cli
 
@@ -185,7 +186,7 @@ def test_no_source_violates_a_plant_limit_backward(source, planner, hv, ece, fle
         assert replans and np.allclose(replans, np.round(replans))
 
 
-def test_the_nlp_step_is_the_forecasts_only_on_a_forecast(ece):
+def test_the_nlp_step_is_the_forecasts_only_on_a_forecast(hv, ece):
     s = MPCSettings(cycles=("ece15",))
     assert nlp_settings(s, None) == NLPSettings() and NLPSettings().dt_s == 1.0
     on_forecast = nlp_settings(s, RouteSource())
@@ -193,6 +194,13 @@ def test_the_nlp_step_is_the_forecasts_only_on_a_forecast(ece):
     assert on_forecast.max_iter == FORECAST_NLP_MAX_ITER < NLPSettings().max_iter
     assert on_forecast.reach_s == FORECAST_NLP_REACH_S and NLPSettings().reach_s is None
     assert on_forecast.feedback_tau_s == FORECAST_NLP_FEEDBACK_TAU_S == np.inf and NLPSettings().feedback_tau_s == 2.0
+    assert (on_forecast.replan_wait_s, on_forecast.replan_wait_share) == (FORECAST_NLP_REPLAN_WAIT_S,
+                                                                          FORECAST_NLP_REPLAN_WAIT_SHARE)
+    assert FORECAST_NLP_REPLAN_WAIT_S > 0.0 and FORECAST_NLP_REPLAN_WAIT_SHARE > 0.0
+    for planner in (NLPSettings(), DPPlanner):            # no wait with the exact preview, nor for the DP planner
+        assert planner.replan_wait_s == planner.replan_wait_share == 0.0
+    nlp = NLPPlanner(hv, on_forecast)
+    assert (nlp.replan_wait_s, nlp.replan_wait_share) == (FORECAST_NLP_REPLAN_WAIT_S, FORECAST_NLP_REPLAN_WAIT_SHARE)
     assert nlp_settings(replace(s, nlp_forecast_dt_s=3.0), RouteSource()).dt_s == 3.0
     with pytest.raises(UserError, match="nlp-forecast-dt-s 1.05"):
         MPCSettings(cycles=("ece15",), nlp_forecast_dt_s=1.05)
@@ -246,6 +254,22 @@ def test_departure_trigger_compares_with_the_preview(hv, ece):
     assert rp.due(t, v_pv + 0.5) is None
     assert rp.due(t, v_pv + 1.5) == "departure"
     assert rp.due(t + 0.5, v_pv + 1.5) is None                # only at whole planner steps
+
+
+def test_a_departure_waits_the_planners_time_and_share_of_the_window(hv, ece):
+    """A planner with a re-plan wait (the NLP on a forecast) re-plans a departure no sooner than its wait or its
+    share of the plan's window after the plan, whichever is longer; without one, one planner step after it."""
+    for wait_s, share in ((0.0, 0.0), (12.0, 0.0), (0.0, 0.5), (4.0, 0.5)):
+        planner = DPPlanner(hv)
+        planner.replan_wait_s, planner.replan_wait_share = wait_s, share
+        rp = Replanner(hv, ece, planner, SOE0, "microtrip", 1.0, 1.5, SOC0, RouteSource(), Triggers(1.0))
+        rp.replan(SOE0, SOC0, 0.0, 0.0, 0.0, "window")
+        pv = rp._current
+        wait = max(planner.dt_s, wait_s, share * (pv.window.end_s - pv.window.start_s))
+        assert wait >= (10.0 if wait_s or share else 1.0)
+        for t in (np.ceil(wait) - 1.0, np.ceil(wait)):
+            v_pv = float(np.interp(t - pv.window.start_s, pv.cycle.time_s, pv.cycle.speed_mps))
+            assert rp.due(t, v_pv + 1.5) == ("departure" if t >= wait else None), (wait_s, share, t)
 
 
 # ------------------------------------------------------------------ the studies end to end
@@ -340,6 +364,8 @@ def test_long_microtrips_are_planned_in_windows_of_the_forecasts_reach(hv):
 
 class _Planner:
     """What the re-planner asks of a planner before it plans: its step, its reach and the setup."""
+
+    replan_wait_s = replan_wait_share = 0.0
 
     def __init__(self, dt_s, reach_s):
         self.dt_s, self.reach_s = dt_s, reach_s

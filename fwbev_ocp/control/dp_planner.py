@@ -32,6 +32,7 @@ class DPPlannerSettings:
 class DPPlanner:
     name = "dp"
     reach_s = None          # plans as far as the source reaches
+    replan_wait_s = replan_wait_share = 0.0     # may re-plan at every step of a window
 
     def __init__(self, vehicle, settings: DPPlannerSettings = DPPlannerSettings()):
         self.vehicle, self.s = vehicle, settings

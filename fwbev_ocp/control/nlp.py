@@ -80,6 +80,8 @@ class NLPSettings:
     engagement: str = "gate"         # clutch A: "gate" (logistic, planner step > plant step) or "exact"
     complementarity_eps: float = 1e-4
     reach_s: float | None = None     # the longest window planned [s] (None: the source's reach; see Replanner)
+    replan_wait_s: float = 0.0       # a re-plan inside a window comes at least this long after the plan [s] (and dt_s)
+    replan_wait_share: float = 0.0   # ... and at least this share of the plan's window after it
 
     @classmethod
     def at_plant_step(cls, dt_s: float) -> "NLPSettings":
@@ -102,6 +104,7 @@ class NLPPlanner:
         self.vehicle, self.s, self.exact_sizes = vehicle, settings, exact_sizes
         self.form = form_for(vehicle)
         self.dt_s, self.reach_s = settings.dt_s, settings.reach_s
+        self.replan_wait_s, self.replan_wait_share = settings.replan_wait_s, settings.replan_wait_share
         if settings.seed not in ("dp", "safe"):
             raise ValueError(f"NLPSettings.seed {settings.seed!r}: 'dp' or 'safe'")
         if settings.engagement not in ("gate", "exact"):

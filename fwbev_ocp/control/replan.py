@@ -82,7 +82,8 @@ class Replanner:
 
     def due(self, t_s: float, v_mps: float | None = None) -> str | None:
         """What calls for a plan at ``t_s`` with the measured speed ``v_mps``: ``"window"`` (the next window starts
-        at or before ``t_s``), ``"periodic"`` or ``"departure"`` (see the module docstring), or None."""
+        at or before ``t_s``), ``"periodic"`` (``every_s`` since the last plan) or ``"departure"`` (the speed off the
+        preview by more than ``threshold_mps``, once the planner's wait is over, :meth:`_wait`), or None."""
         if self._next < len(self.windows) and t_s >= self.windows[self._next].start_s - 1e-9:
             return "window"
         cur, trig, dt = self._current, self.triggers, self.planner.dt_s
@@ -93,11 +94,17 @@ class Replanner:
         since = t_s - cur.window.start_s
         if trig.every_s is not None and since >= trig.every_s - 1e-9:
             return "periodic"
-        if trig.threshold_mps is not None and since >= dt - 1e-9:
+        if trig.threshold_mps is not None and since >= self._wait(cur.window) - 1e-9:
             v_preview = float(np.interp(since, cur.cycle.time_s, cur.cycle.speed_mps))
             if abs(v_mps - v_preview) > trig.threshold_mps:
                 return "departure"
         return None
+
+    def _wait(self, w: Window) -> float:
+        """How long after the plan of window ``w`` a departure may re-plan it: a planner step, or the planner's
+        ``replan_wait_s`` or ``replan_wait_share`` of the window if longer (the NLP on a forecast)."""
+        p = self.planner
+        return max(p.dt_s, p.replan_wait_s, p.replan_wait_share * (w.end_s - w.start_s))
 
     def terminal(self, pv: Preview, soc: float, last: bool) -> Terminal:
         if last and self.parked:                # the trip ends parked: what is left is lost (worth nothing)

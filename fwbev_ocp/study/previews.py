@@ -59,6 +59,15 @@ FORECAST_NLP_REACH_S = 600.0
 #: +4.7 % without the feedback); on the three cycles without it the credited gap is 0.9 points lower on average
 #: (docs/previews.md, "The plan's SOE feedback on a forecast")
 FORECAST_NLP_FEEDBACK_TAU_S = math.inf
+#: how long the NLP on a forecast waits after a plan before a departure may re-plan it: 6 s, and 5 % of the plan's
+#: window if longer (``NLPSettings.replan_wait_s`` / ``replan_wait_share``; the DP planner and the exact preview: a
+#: planner step). A departure re-plan came every 5 s on some GPS trips, each costing about 0.1 s on a long window;
+#: the wait bounds the planning per second of driving on short windows (6 s) and on long ones (5 %: a plan's cost
+#: grows with its window). On the three cycles (bench_mpc, side by side) a quarter fewer plans and 1.2-3.1 x less
+#: planning on US06 and LA92 (at most 3.7 s per cycle), the gap -0.11 points on average (docs/previews.md, "Planner
+#: speed")
+FORECAST_NLP_REPLAN_WAIT_S = 6.0
+FORECAST_NLP_REPLAN_WAIT_SHARE = 0.05
 
 
 def preview_option():
@@ -87,13 +96,15 @@ def forecast_dt_option():
 def nlp_settings(settings, source):
     """The NLP planner's settings for a run on ``source`` (None: the exact preview or the rule): the defaults, or on
     a forecast the step ``settings.nlp_forecast_dt_s``, :data:`FORECAST_NLP_MAX_ITER` iterations and windows of at most
-    :data:`FORECAST_NLP_REACH_S`, no SOE feedback (:data:`FORECAST_NLP_FEEDBACK_TAU_S`)."""
+    :data:`FORECAST_NLP_REACH_S`, no SOE feedback (:data:`FORECAST_NLP_FEEDBACK_TAU_S`) and a wait before a departure
+    re-plan (:data:`FORECAST_NLP_REPLAN_WAIT_S`, :data:`FORECAST_NLP_REPLAN_WAIT_SHARE`)."""
     from ..control.nlp import NLPSettings
 
     if source is None or not source.replans:
         return NLPSettings()
     return NLPSettings(dt_s=settings.nlp_forecast_dt_s, max_iter=FORECAST_NLP_MAX_ITER, reach_s=FORECAST_NLP_REACH_S,
-                       feedback_tau_s=FORECAST_NLP_FEEDBACK_TAU_S)
+                       feedback_tau_s=FORECAST_NLP_FEEDBACK_TAU_S, replan_wait_s=FORECAST_NLP_REPLAN_WAIT_S,
+                       replan_wait_share=FORECAST_NLP_REPLAN_WAIT_SHARE)
 
 
 def check_forecast_dt(settings) -> None:
