@@ -120,7 +120,7 @@ class DP:
         self.dtype = np.float32 if store == "float32" else np.float64
         self.big = None if big is None else float(big)
         self.parallel = self.n_states >= PARALLEL_MIN_STATES if parallel is None else bool(parallel)
-        # the kernels' argument types, read once (numba's typeof of a record array costs about 1 ms a call)
+        # the kernels' argument types, read once (numba's typeof of data and params took 0.5 ms, at every kernel call)
         self._argtypes = repr((nb.typeof(self.data), nb.typeof(self.params), self.dtype))
         self._kernels()                     # checks the transition; compiles nothing yet
         self._values, self._geo = _grid_arrays(self.grids)

@@ -80,8 +80,8 @@ class NLPSettings:
     engagement: str = "gate"         # clutch A: "gate" (logistic, planner step > plant step) or "exact"
     complementarity_eps: float = 1e-4
     reach_s: float | None = None     # the longest window planned [s] (None: the source's reach; see Replanner)
-    replan_wait_s: float = 0.0       # a re-plan inside a window comes at least this long after the plan [s] (and dt_s)
-    replan_wait_share: float = 0.0   # ... and at least this share of the plan's window after it
+    replan_wait_s: float = 0.0       # a departure re-plan comes at least this long after the plan [s] (and dt_s)
+    replan_wait_share: float = 0.0   # ... and at least this share of the plan's window after it (Replanner._wait)
 
     @classmethod
     def at_plant_step(cls, dt_s: float) -> "NLPSettings":
