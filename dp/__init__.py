@@ -5,8 +5,9 @@ user-supplied numba transition ``transition(k, x, data, params, x_next, cost)`` 
 trajectory, the cost-to-go and the grid policy. See :mod:`dp.engine` and ``docs/dp.md``.
 """
 
+from .batch import solve_each
 from .controls import ControlGrids, unravel_control
 from .engine import DP, Infeasible, Solution
 from .grid import UniformGrid
 
-__all__ = ["DP", "ControlGrids", "Infeasible", "Solution", "UniformGrid", "unravel_control"]
+__all__ = ["DP", "ControlGrids", "Infeasible", "Solution", "UniformGrid", "solve_each", "unravel_control"]

@@ -275,7 +275,7 @@ def _fill_outside(jrow, prow, lrow, bk, grid):
             d -= 1
 
 
-@nb.njit(parallel=PARALLEL, cache=CACHE)
+@nb.njit(parallel=PARALLEL, cache=CACHE, nogil=True)
 def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, big, box, l_all, fin):
     """J_k and the policy on the grid for k = N-1..0 (J_N = ``j_terminal``; L_N exact from ``final``)."""
     n_stages = n_controls.size
@@ -347,7 +347,7 @@ def _apply(k, u, xn, c, xs, us, costs):
     costs[k] = c[u]
 
 
-@nb.njit(cache=CACHE)
+@nb.njit(cache=CACHE, nogil=True)
 def forward(xs, us, costs, n_controls, data, params, grid, j_all, l_all, big, fin):
     """Re-optimise every stage at the true (off-grid) state from ``xs[0]``; returns the failing stage or -1."""
     n_stages = n_controls.size
@@ -405,7 +405,7 @@ def _blend(wc, pc, sizes):
     return u
 
 
-@nb.njit(cache=CACHE)
+@nb.njit(cache=CACHE, nogil=True)
 def forward_policy(xs, us, costs, n_controls, data, params, grid, j_all, l_all, policy, big, fin, sizes,
                    nearest):
     """Apply the grid policy interpolated at the true state (per-input weighted mean of the cell's corners, or the
@@ -455,7 +455,7 @@ def forward_policy(xs, us, costs, n_controls, data, params, grid, j_all, l_all, 
     return -1
 
 
-@nb.njit(cache=CACHE)
+@nb.njit(cache=CACHE, nogil=True)
 def interpolate(row, pts, grid, big):
     """Row (a cost-to-go on the grid) at the points ``pts`` (m x ND): multilinear, inf outside the grid."""
     geo = _geometry(grid)
@@ -466,7 +466,7 @@ def interpolate(row, pts, grid, big):
     return out
 
 
-@nb.njit(cache=CACHE)
+@nb.njit(cache=CACHE, nogil=True)
 def cost_scale(n_controls, data, params, values, box, n_samples):
     """Sum over the stages of the largest finite |stage cost| at ``n_samples`` states spread over each stage's
     box (the scale of :attr:`dp.DP.big`'s default)."""

@@ -38,7 +38,7 @@ import numpy as np
 
 from typing import Callable
 
-from dp import DP, Infeasible, UniformGrid
+from dp import DP, Infeasible, UniformGrid, solve_each
 from .cycles import DriveCycle
 from .errors import UserError
 from .plants import hybrid_replay, ultracap_replay
@@ -339,17 +339,25 @@ SWEEP_SOES = tuple(float(s) for s in np.round(np.arange(0.0, 1.0001, 0.1), 3))
 
 def start_soe_sweep(vehicle, cycle: DriveCycle, path: BatteryPath, settings, sweep_step_pct: float = 0.5):
     """The start-SOE sweep of the cyclic benchmark: a solve at each of :data:`SWEEP_SOES` on the ``sweep_step_pct``
-    grid (one problem, along ``path``, serves them all); the start SOE is the one of least charge. Returns (start
-    SOE, one row per start SOE, {start SOE: (solution, problem)} of the feasible ones); raises :class:`UserError` if
-    none is feasible."""
+    grid (one problem, along ``path``, serves them all; the solves share the cores, :func:`dp.solve_each`); the
+    start SOE is the one of least charge. Returns (start SOE, one row per start SOE, {start SOE: (solution,
+    problem)} of the feasible ones); raises :class:`UserError` if none is feasible."""
     problem = path.build(vehicle, cycle, settings)
-    solved, sweep = {}, []
-    for s in SWEEP_SOES:
+
+    def solve(s: float):
         try:
-            solved[s] = path.solve(vehicle, cycle, s, settings, sweep_step_pct, problem)
-            sweep.append({"start_soe_pct": 100 * s, "charge_Ah": solved[s][0].stage_cost_sum / 3600, "feasible": True})
+            return path.solve(vehicle, cycle, s, settings, sweep_step_pct, problem)
         except Infeasible:
+            return None
+
+    n_states = _grid(sweep_step_pct, grid_lo(vehicle, settings)).n
+    solved, sweep = {}, []
+    for s, out in zip(SWEEP_SOES, solve_each(solve, SWEEP_SOES, n_states)):
+        if out is None:
             sweep.append({"start_soe_pct": 100 * s, "charge_Ah": float("nan"), "feasible": False})
+        else:
+            solved[s] = out
+            sweep.append({"start_soe_pct": 100 * s, "charge_Ah": out[0].stage_cost_sum / 3600, "feasible": True})
     feasible = [r for r in sweep if r["feasible"]]
     if not feasible:
         raise UserError(f"{cycle.name}: no start SOE from 0 to 100 % lets the {vehicle.architecture} vehicle "

@@ -3,7 +3,8 @@
 - the generated kernel module is what the generator writes from the symbolic model today (it cannot drift);
 - the DP kernel (control set + generated state and control parts + tabulated efficiency and charge) equals the
   symbolic step model control by control at 10^5 random (stage, state, control) points, infeasibility included;
-- the transition the DP engine runs and the one-control step used by replay and the closed loop are one;
+- the transition the DP engine runs and the one-control step used by replay and the closed loop are one; the
+  generator's folded copy for an open clutch A equals the general transition part;
 - the energy form of the ratio-rate rule used by the kernel is the ratio rule.
 """
 
@@ -25,6 +26,30 @@ def test_generated_kernel_module_is_current():
     for filename in generate.MODULES:
         assert (generate.HERE / filename).read_text() == generate.source(filename), \
             f"{filename} is stale: run python -m fwbev_ocp.powertrain.generate"
+
+
+def test_the_open_clutch_transition_is_the_general_one_with_the_clutch_open(problem):
+    """The generator's folded copy (clutch A open, no CVT torque) gives the general transition part's numbers bit for
+    bit at the DP's own states (state terms of random stages and SOEs, both sides of the rules)."""
+    from fwbev_ocp.powertrain._generated_hybrid import hybrid_transition, hybrid_transition_open
+
+    problem, _ = problem
+    rng = np.random.default_rng(17)
+    c = problem.constants[0]
+    const = [float(c[f]) for f in ("dt_s", "inertia_kgm2", "e_min_j", "e_cap_j", "decay_1_s", "windage_nm_s2",
+                                   "r_min", "r_max", "ratio_rate_per_s", "clutch_max_nm", "launch_flywheel")]
+    outcomes = set()
+    for k, soe in zip(rng.integers(0, problem.data.size, 2000), rng.uniform(-0.05, 1.05, 2000)):
+        d = problem.data[k]
+        s = hybrid_dp.state_at(d, soe, c)
+        t_em, charge, eta_f, eta_r = rng.uniform(-50, 250), rng.choice([rng.uniform(-5, 40), math.inf]), 0.93, 0.91
+        head = [*s, float(d["omega_drs_rad_s"]), float(d["t_drs_nm"])]
+        general = hybrid_transition(*head, float(hybrid.OPEN), t_em, 0.0, charge, eta_f, eta_r, *const)
+        folded = hybrid_transition_open(*head, t_em, charge, eta_f, eta_r, *const)
+        assert tuple(folded) == tuple(general) or (math.isnan(general.soe_next) and math.isnan(folded.soe_next)
+                                                   and general.cost_as == folded.cost_as)
+        outcomes.add(math.isfinite(general.cost_as))
+    assert outcomes == {True, False}
 
 
 @pytest.fixture(scope="module")

@@ -483,3 +483,45 @@ def hybrid_transition(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possibl
     w5 = (w5+w15)
     o1 = w5
     return hybrid_transition_outputs(o0, o1)
+
+hybrid_transition_open_outputs = namedtuple('hybrid_transition_open_outputs', ['soe_next', 'cost_as'])
+
+
+@nb.njit(cache=True, error_model='numpy', inline='never')
+def hybrid_transition_open(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, r_cvt, r_out, e_engage_next_j, e_rate_lo_j, e_rate_hi_j, in_window, omega_drs_rad_s, t_drs_nm, t_em_nm, charge_as, eta_forward, eta_reverse, dt_s, inertia_kgm2, e_min_j, e_cap_j, decay_1_s, windage_nm_s2, r_min, r_max, ratio_rate_per_s, clutch_max_nm, launch_flywheel):
+    w0 = e_j
+    w1 = p_fw_loss_w
+    w2 = dt_s
+    w1 = (w1*w2)
+    w0 = (w0-w1)
+    w1 = e_min_j
+    w0 = (w0-w1)
+    w1 = e_cap_j
+    w0 = (w0/w1)
+    o0 = w0
+    w0 = 1.0
+    w1 = 0.0
+    w2 = clutch_max_nm
+    w2 = (1.0 if w1 <= w2 else 0.0)
+    w2 = (1.0 if (w0 != 0.0 and w2 != 0.0) else 0.0)
+    w3 = omega_drs_rad_s
+    w3 = (1.0 if w3 <= w1 else 0.0)
+    w1 = t_drs_nm
+    w4 = t_em_nm
+    w4 = (w1-w4)
+    w5 = 1e-09
+    w6 = (-w1)
+    w1 = (w1 if w1 > w6 else w6)
+    w0 = (w0+w1)
+    w5 = (w5*w0)
+    w4 = (1.0 if w4 <= w5 else 0.0)
+    w3 = (1.0 if (w3 != 0.0 or w4 != 0.0) else 0.0)
+    w2 = (1.0 if (w2 != 0.0 and w3 != 0.0) else 0.0)
+    w3 = charge_as
+    w3 = (w3 if w2 != 0.0 else 0.0)
+    w2 = (0.0 if w2 != 0.0 else 1.0)
+    w4 = _inf
+    w2 = (w4 if w2 != 0.0 else 0.0)
+    w3 = (w3+w2)
+    o1 = w3
+    return hybrid_transition_open_outputs(o0, o1)

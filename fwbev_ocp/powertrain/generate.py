@@ -32,8 +32,20 @@ def _function(name: str, inputs: dict, outputs: dict) -> ca.Function:
     return ca.Function(name, list(inputs.values()), outs, list(inputs), list(outputs))
 
 
+def _fixed(f: ca.Function, name: str, **values: float) -> ca.Function:
+    """``f`` with the named inputs fixed to constants and left out of its inputs: CasADi folds the operations the
+    constants decide (a mode's tests and the other modes' branches); the rest of the expressions is ``f``'s own."""
+    names = [f.name_in(k) for k in range(f.n_in())]
+    inputs = [ca.SX.sym(n) for n in names]
+    fixed = [inputs[names.index(k)] for k in values]
+    outputs = ca.substitute(f.call(inputs), fixed, [ca.SX(float(v)) for v in values.values()])
+    kept = {n: x for n, x in zip(names, inputs) if n not in values}
+    return _function(name, kept, dict(zip([f.name_out(k) for k in range(f.n_out())], outputs)))
+
+
 def hybrid_functions() -> dict[str, ca.Function]:
-    """The hybrid's state part, control part and the control part's two outputs the DP needs."""
+    """The hybrid's state part, control part, the control part's two outputs the DP needs, and those with clutch A
+    open (no CVT torque: the DP's control 0 in most steps, the same expressions with the clutch's tests folded)."""
     from . import hybrid
 
     const_names = [f for f in hybrid.HybridConstants._fields if f not in ("eta_forward", "eta_reverse")]
@@ -48,10 +60,12 @@ def hybrid_functions() -> dict[str, ca.Function]:
     control = hybrid.control_terms(s, x["t_drs_nm"], w_drs, x["clutch_a"], x["t_em_nm"], x["t_cvt_nm"],
                                    x["charge_as"], x["eta_forward"], x["eta_reverse"], c)
     control_in = {**s, "omega_drs_rad_s": w_drs, **x, **c_sym}
+    transition = _function("hybrid_transition", control_in, {k: control[k] for k in ("soe_next", "cost_as")})
     return {"hybrid_state": _function("hybrid_state", state_in, state),
             "hybrid_control": _function("hybrid_control", control_in, control),
-            "hybrid_transition": _function("hybrid_transition", control_in,
-                                           {k: control[k] for k in ("soe_next", "cost_as")})}
+            "hybrid_transition": transition,
+            "hybrid_transition_open": _fixed(transition, "hybrid_transition_open", clutch_a=hybrid.OPEN,
+                                             t_cvt_nm=0.0)}
 
 
 def ultracap_functions() -> dict[str, ca.Function]:

@@ -1,7 +1,8 @@
 """The flywheel hybrid as a DP model function: its control set, the transition the engine runs, one-control steps.
 
 The physics is the step model of :mod:`.hybrid`, called through the numba code generated from it
-(:mod:`._generated_hybrid`): :func:`state_at` once per (stage, state), the control part once per control. What this
+(:mod:`._generated_hybrid`): :func:`state_at` once per (stage, state), the control part once per control (an open
+clutch A's through the generator's copy with the clutch's tests folded, :func:`_next_decision`). What this
 module adds is the DP's discretisation of the decisions (chapter 5.4; thesis eqs 141-142):
 
 - standstill: one control (clutch A open);
@@ -33,7 +34,7 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
-from ._generated_hybrid import hybrid_control, hybrid_state, hybrid_transition
+from ._generated_hybrid import hybrid_control, hybrid_state, hybrid_transition, hybrid_transition_open
 from .hybrid import ENGAGED, MODE_MOTORING, MODE_STANDSTILL, OPEN, SLIP, SPINUP
 
 INF = np.inf
@@ -152,6 +153,21 @@ def _next(s, q, clutch_a, t_em, t_cvt, charge, eta_f, eta_r):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="never")
+def _next_decision(s, q, dec, charge, eta_f, eta_r):
+    """(next SOE, cost) of decision ``dec`` (:func:`_next`); with clutch A open through the generated transition
+    part with the clutch's tests folded (the same expressions, a fifth of the operations)."""
+    if dec.clutch_a != OPEN:
+        out = _next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, charge, eta_f, eta_r)
+        return out.soe_next, out.cost_as
+    out = hybrid_transition_open(s.e_j, s.omega_fw_rad_s, s.p_fw_loss_w, s.engageable, s.slip_possible, s.r_cvt,
+                                  s.r_out, s.e_engage_next_j, s.e_rate_lo_j, s.e_rate_hi_j, s.in_window,
+                                  q.omega_drs_rad_s, q.t_drs_nm, dec.t_em_nm, charge, eta_f, eta_r, q.dt_s,
+                                  q.inertia_kgm2, q.e_min_j, q.e_cap_j, q.decay_1_s, q.windage_nm_s2, q.r_min,
+                                  q.r_max, q.ratio_rate_per_s, q.clutch_max_nm, q.launch_flywheel)
+    return out.soe_next, out.cost_as
+
+
+@nb.njit(cache=True, error_model="numpy", inline="never")
 def blend(a, b, w):
     """a + w (b - a) for a charge (or a charge table's entry) between two SOC nodes; inf if either is; a at w = 0."""
     if w == 0.0:
@@ -184,8 +200,7 @@ def fill_controls(d, d_up, w, soe, c, x_next, cost):
         return
     dec = decision(d, 0, engageable, False, c)
     charge = blend(dec.charge_as, decision(d_up, 0, engageable, False, c).charge_as, w)
-    out = _next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, charge, eta_f, eta_r)
-    x_next[0, 0], cost[0] = out.soe_next, out.cost_as
+    x_next[0, 0], cost[0] = _next_decision(s, q, dec, charge, eta_f, eta_r)
     n = d.n_controls
     if not engageable:                                   # the model's answer for every engaged control, sooner
         for u in range(1, n):
