@@ -12,6 +12,11 @@ shared machine the load changes between runs), and whether the optimum is identi
 stage-cost sum within 1e-9). ``--startup``: time a
 fresh process's first small solve with an empty kernel cache and again with the cache the first one filled.
 
+``python benchmarks/bench_dp.py --parts --soe-step-pct 0.1 --repeats 6 [--cycle us06]``: on a grid small enough
+for the serial kernel (one core: CPU time is not shared with a second thread), the CPU time of the transition alone
+(every control of every state and stage, no engine) and of the whole solve, old kernel and engine against new,
+alternating; minima (the least disturbed runs) and medians, and the engine's own part (solve - transition).
+
 ``python benchmarks/bench_dp.py --whole [--cycles us06 la92 artemis_urban] [--convergence]
 [--out results/benchmarks/dp.json]``: wall time of each cycle's whole benchmark run (start-SOE sweep, SOC fixed
 point, final solve), peak resident memory, and with ``--convergence`` the energy at half the SOE step and at
@@ -38,6 +43,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 
 from dp import DP, UniformGrid
@@ -136,6 +142,69 @@ def compare_engines(args) -> dict:
     return out
 
 
+@nb.njit
+def _all_transitions_new(transition, n_controls, data, params, values, u_max):
+    x, xn, c, acc = np.empty(1), np.empty((u_max, 1)), np.empty(u_max), 0.0
+    for k in range(n_controls.size):
+        for i in range(values.size):
+            x[0] = values[i]
+            transition(k, x, data, params, xn, c)
+            acc += c[0]
+    return acc
+
+
+@nb.njit
+def _all_transitions_old(transition, n_controls, data, params, values, u_max):
+    xn, c, acc = np.empty(u_max), np.empty(u_max), 0.0
+    for k in range(n_controls.size):
+        for i in range(values.size):
+            transition(k, values[i], data[k], params, xn, c)
+            acc += c[0]
+    return acc
+
+
+def _cpu(fn, *args) -> float:
+    c0 = time.process_time()
+    fn(*args)
+    return time.process_time() - c0
+
+
+def parts(args) -> dict:
+    """CPU time of the transition alone and of the whole serial solve, old against new (see the module docstring)."""
+    hv = HV(load("hv"))
+    soe0 = args.soe0_pct / 100
+    p = problem(hv, args.cycle, args.cycles_dir, args.soe_step_pct, soe0)
+    prob, (data, params), grid = p[0], p[1], p[2]
+    u_max = int(prob.n_controls.max())
+    runs = {"transition_old": lambda: _all_transitions_old(legacy_kernel.transition, prob.n_controls, data, params,
+                                                           grid.values, u_max),
+            "transition_new": lambda: _all_transitions_new(prob.transition, prob.n_controls, prob.data,
+                                                           prob.constants, grid.values, u_max),
+            "solve_old": lambda: solve_old(p, soe0), "solve_new": lambda: solve_new(p, soe0)}
+    for fn in runs.values():                                  # compile
+        fn()
+    times = {k: [] for k in runs}
+    for r in range(args.repeats):
+        for name in (runs if r % 2 == 0 else reversed(list(runs))):
+            times[name].append(_cpu(runs[name]))
+    pairs = int(prob.n_controls.sum()) * grid.n
+    out = {"cycle": args.cycle, "soe_step_pct": args.soe_step_pct, "grid_points": grid.n,
+           "transition_pairs": pairs, "repeats": args.repeats, "cpu_s": times,
+           "min_s": {k: min(v) for k, v in times.items()},
+           "median_s": {k: statistics.median(v) for k, v in times.items()}}
+    m = out["min_s"]
+    out["transition_ns_per_pair"] = {w: 1e9 * m[f"transition_{w}"] / pairs for w in ("old", "new")}
+    out["engine_part_min_s"] = {w: m[f"solve_{w}"] - m[f"transition_{w}"] for w in ("old", "new")}
+    out["solve_min_ratio_new_over_old"] = m["solve_new"] / m["solve_old"]
+    print(f"{args.cycle} at {args.soe_step_pct} % ({grid.n} points, serial), CPU minima of {args.repeats}: transition "
+          f"alone old {m['transition_old']:.3f} s ({out['transition_ns_per_pair']['old']:.2f} ns a pair), new "
+          f"{m['transition_new']:.3f} s ({out['transition_ns_per_pair']['new']:.2f} ns); whole solve old "
+          f"{m['solve_old']:.3f} s, new {m['solve_new']:.3f} s (new/old {out['solve_min_ratio_new_over_old']:.3f}); "
+          f"the engine's part old {out['engine_part_min_s']['old']:.3f} s, new {out['engine_part_min_s']['new']:.3f} s",
+          flush=True)
+    return out
+
+
 def startup() -> dict:
     """A fresh process's first small solve: with an empty kernel cache, then with the cache it filled."""
     with tempfile.TemporaryDirectory() as cache:
@@ -230,6 +299,8 @@ def side_by_side(args) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--whole", action="store_true", help="time the whole DP benchmark per cycle instead")
+    ap.add_argument("--parts", action="store_true",
+                    help="CPU time of the transition alone and of the whole serial solve, old against new")
     ap.add_argument("--side-by-side", metavar="OLD_CHECKOUT", default=None,
                     help="the default benchmark study of OLD_CHECKOUT and of this checkout, started together")
     ap.add_argument("--cycle", default="us06")
@@ -246,6 +317,8 @@ def main() -> None:
     result = {"machine": platform.platform(), "cpus": os.cpu_count(), "load_average_start": os.getloadavg()}
     if args.side_by_side:
         result.update(side_by_side(args))
+    elif args.parts:
+        result["parts"] = parts(args)
     elif args.whole:
         result.update(whole_benchmark(args))
     else:
@@ -256,6 +329,7 @@ def main() -> None:
     result["peak_rss_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     print(f"peak memory {result['peak_rss_GiB']:.2f} GiB")
     out = args.out or ("results/benchmarks/dp_side_by_side.json" if args.side_by_side else
+                       "results/benchmarks/dp_parts.json" if args.parts else
                        "results/benchmarks/dp.json" if args.whole else "results/benchmarks/dp_engine.json")
     atomic_write_json(out, json.loads(json.dumps(result)))
     print(f"saved {out}")
