@@ -22,11 +22,13 @@ alternating; minima (the least disturbed runs) and medians, and the engine's own
 point, final solve), peak resident memory, and with ``--convergence`` the energy at half the SOE step and at
 half the time step (US06 only: about four times the base run each).
 
-``python benchmarks/bench_dp.py --side-by-side OLD_CHECKOUT [--out results/benchmarks/dp_side_by_side.json]``: the
-default ``python -m studies.benchmark`` (on ``--cycles``) of another checkout (e.g. a worktree of an older commit, run with this
-environment's Python and ``PYTHONPATH=OLD_CHECKOUT``) and of this one, started together so that both see the same
-load; wall time, CPU time and peak resident memory of each process, and whether the optimum is identical (every cycle's DP
-cost within 1e-9 relative, the same start SOE).
+``python benchmarks/bench_dp.py --side-by-side OLD_CHECKOUT [--alternate ROUNDS] [--out
+results/benchmarks/dp_side_by_side.json]``: the default ``python -m studies.benchmark`` (on ``--cycles``) of another
+checkout (e.g. a worktree of an older commit, run with this environment's Python and ``PYTHONPATH=OLD_CHECKOUT``;
+one that does not ship the cycles needs ``FWBEV_CYCLES``) and of this one, started together so that both see the
+same load, or with ``--alternate`` one after the other (old, new, old, new, ...: on a quiet machine); wall time, CPU
+time and peak resident memory of each process, medians and their ratio, and whether the optimum is identical (every
+cycle's DP cost within 1e-9 relative, the same start SOE).
 """
 
 from __future__ import annotations
@@ -249,50 +251,69 @@ def whole_benchmark(args) -> dict:
 
 def _study_run(checkout: Path, out: Path, cycles: list[str]) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(checkout))
-    return subprocess.Popen([sys.executable, "-m", "studies.benchmark", "--quiet", "--cycles", *cycles, "--out",
-                             str(out)], cwd=checkout, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return subprocess.Popen([sys.executable, "-m", "studies.benchmark", "--cycles", *cycles, "--out", str(out)],
+                            cwd=checkout, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _reaped(status, usage, t0: float) -> dict:
+    """Wall time since ``t0``, CPU time, peak memory and exit code of a finished study process."""
+    return {"wall_s": time.perf_counter() - t0, "cpu_s": usage.ru_utime + usage.ru_stime,
+            "peak_rss_GiB": usage.ru_maxrss / 2**20, "exit": os.waitstatus_to_exitcode(status)}
+
+
+def _print_run(name: str, run: dict) -> None:
+    print(f"{name}: {run['wall_s']:.1f} s ({run['cpu_s']:.1f} s CPU), peak {run['peak_rss_GiB']:.2f} GiB "
+          f"(exit {run['exit']})", flush=True)
+
+
+def _optimum(summaries: dict) -> dict:
+    """Every cycle's DP cost and start SOE of the old and the new study, and whether the optimum is identical."""
+    cycles = {}
+    for cycle, old in summaries["old"]["cycles"].items():
+        new = summaries["new"]["cycles"][cycle]
+        cycles[cycle] = {"dp_cost_As_old": old["hv"]["dp_cost_As"], "dp_cost_As_new": new["hv"]["dp_cost_As"],
+                         "cost_rel_diff": abs(new["hv"]["dp_cost_As"] / old["hv"]["dp_cost_As"] - 1),
+                         "start_soe_pct": [old["hv"]["start_soe_pct"], new["hv"]["start_soe_pct"]],
+                         "timing_s": [summaries["old"]["timing_s"][cycle], summaries["new"]["timing_s"][cycle]]}
+    same = all(c["cost_rel_diff"] <= 1e-9 and c["start_soe_pct"][0] == c["start_soe_pct"][1] for c in cycles.values())
+    return {"cycles": cycles, "identical_optimum": same}
 
 
 def side_by_side(args) -> dict:
-    """The default benchmark study of ``args.side_by_side`` (old) and of this checkout (new), at the same time."""
+    """The default benchmark study of ``args.side_by_side`` (old) and of this checkout (new): started together
+    (both see the same load: for a loaded machine), or with ``--alternate N`` one after the other, old, new, old,
+    new, ... N rounds (each has the whole machine: for a quiet one; the medians and the per-round ratios count)."""
     here = Path(__file__).resolve().parents[1]
-    runs = {"old": Path(args.side_by_side).resolve(), "new": here}
+    checkouts = {"old": Path(args.side_by_side).resolve(), "new": here}
+    commits = {k: subprocess.run(["git", "-C", str(v), "rev-parse", "--short", "HEAD"], capture_output=True,
+                                 text=True).stdout.strip() for k, v in checkouts.items()}
+    result = {"checkouts": {k: str(v) for k, v in checkouts.items()}, "commits": commits, "cycles_run": args.cycles,
+              "mode": f"alternating, {args.alternate} rounds" if args.alternate else "started together", "runs": []}
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        procs = {name: _study_run(path, Path(tmp) / name, args.cycles) for name, path in runs.items()}
-        commits = {k: subprocess.run(["git", "-C", str(v), "rev-parse", "--short", "HEAD"], capture_output=True,
-                                     text=True).stdout.strip() for k, v in runs.items()}
-        result = {"checkouts": {k: str(v) for k, v in runs.items()}, "commits": commits, "cycles_run": args.cycles,
-                  "wall_s": {}, "cpu_s": {}, "process_peak_rss_GiB": {}}
-        pending = {p.pid: name for name, p in procs.items()}
-        while pending:
-            pid, status, usage = os.wait4(-1, 0)
-            if pid not in pending:
-                continue
-            name = pending.pop(pid)
-            procs[name].returncode = os.waitstatus_to_exitcode(status)
-            result["wall_s"][name] = time.perf_counter() - t0
-            result["process_peak_rss_GiB"][name] = usage.ru_maxrss / 2**20
-            result["cpu_s"][name] = usage.ru_utime + usage.ru_stime
-            print(f"{name}: {result['wall_s'][name]:.1f} s ({result['cpu_s'][name]:.1f} s CPU), peak "
-                  f"{result['process_peak_rss_GiB'][name]:.2f} GiB "
-                  f"(exit {procs[name].returncode})", flush=True)
-        summaries = {name: json.loads((Path(tmp) / name / "summary.json").read_text()) for name in runs}
-    result["ratio_old_over_new"] = result["wall_s"]["old"] / result["wall_s"]["new"]
-    result["cpu_ratio_old_over_new"] = result["cpu_s"]["old"] / result["cpu_s"]["new"]
-    result["cycles"] = {}
-    for cycle, old in summaries["old"]["cycles"].items():
-        new = summaries["new"]["cycles"][cycle]
-        rel = abs(new["hv"]["dp_cost_As"] / old["hv"]["dp_cost_As"] - 1)
-        result["cycles"][cycle] = {"dp_cost_As_old": old["hv"]["dp_cost_As"], "dp_cost_As_new": new["hv"]["dp_cost_As"],
-                                   "cost_rel_diff": rel, "start_soe_pct": [old["hv"]["start_soe_pct"],
-                                                                           new["hv"]["start_soe_pct"]],
-                                   "timing_s": [summaries["old"]["timing_s"][cycle],
-                                                summaries["new"]["timing_s"][cycle]]}
-    result["identical_optimum"] = all(c["cost_rel_diff"] <= 1e-9 and c["start_soe_pct"][0] == c["start_soe_pct"][1]
-                                      for c in result["cycles"].values())
-    print(f"old / new wall time {result['ratio_old_over_new']:.2f}, CPU time {result['cpu_ratio_old_over_new']:.2f}; "
-          f"identical optimum: {result['identical_optimum']}")
+        if args.alternate:
+            for r in range(args.alternate):
+                for name in ("old", "new"):
+                    t0 = time.perf_counter()
+                    proc = _study_run(checkouts[name], Path(tmp) / name, args.cycles)
+                    _, status, usage = os.wait4(proc.pid, 0)
+                    result["runs"].append({"round": r + 1, "checkout": name, **_reaped(status, usage, t0)})
+                    _print_run(f"round {r + 1} {name}", result["runs"][-1])
+        else:
+            t0 = time.perf_counter()
+            pending = {_study_run(path, Path(tmp) / name, args.cycles).pid: name for name, path in checkouts.items()}
+            while pending:
+                pid, status, usage = os.wait4(-1, 0)
+                if pid in pending:
+                    result["runs"].append({"round": 1, "checkout": pending.pop(pid), **_reaped(status, usage, t0)})
+                    _print_run(result["runs"][-1]["checkout"], result["runs"][-1])
+        summaries = {name: json.loads((Path(tmp) / name / "summary.json").read_text()) for name in checkouts}
+    for key in ("wall_s", "cpu_s"):
+        med = {w: statistics.median(r[key] for r in result["runs"] if r["checkout"] == w) for w in checkouts}
+        result[f"median_{key}"] = med
+        result[f"{key.split('_')[0]}_ratio_old_over_new"] = med["old"] / med["new"]
+    result.update(_optimum(summaries))
+    print(f"old / new median wall time {result['wall_ratio_old_over_new']:.2f}, CPU time "
+          f"{result['cpu_ratio_old_over_new']:.2f}; identical optimum: {result['identical_optimum']}")
     return result
 
 
@@ -303,6 +324,8 @@ def main() -> None:
                     help="CPU time of the transition alone and of the whole serial solve, old against new")
     ap.add_argument("--side-by-side", metavar="OLD_CHECKOUT", default=None,
                     help="the default benchmark study of OLD_CHECKOUT and of this checkout, started together")
+    ap.add_argument("--alternate", type=int, default=0, metavar="ROUNDS",
+                    help="with --side-by-side: one after the other, old and new, ROUNDS times (a quiet machine)")
     ap.add_argument("--cycle", default="us06")
     ap.add_argument("--soe0-pct", type=float, default=50.0)
     ap.add_argument("--repeats", type=int, default=3)
