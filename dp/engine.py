@@ -68,7 +68,8 @@ class Solution:
     total_cost: float         # stage_cost_sum + terminal_cost
     j0: float                 # cost-to-go J_0(x0) of the backward pass (interpolated)
     cost_to_go: np.ndarray    # J_k on the grid, shape (K+1, *grid shape)
-    policy: np.ndarray        # argmin flat control on the grid, shape (K, *grid shape); -1 infeasible or pruned
+    policy: np.ndarray        # argmin flat control on the grid, shape (K, *grid shape); -1 infeasible or pruned;
+    #                           int16 (int32 for more than 32767 controls): a third of the final solve's memory
     big: float                # the interpolation's penalty for infeasible neighbours
     active: np.ndarray        # grid-index box evaluated per stage and dimension, shape (K, N, 2)
     level_set: np.ndarray | None = None   # L_k on the grid (level-set mode), shape (K+1, *grid shape)
@@ -118,10 +119,11 @@ class DP:
             raise ValueError(f"n_controls exceeds the {self.controls.n} controls of the control grids")
         self.data, self.params = data, params
         self.dtype = np.float32 if store == "float32" else np.float64
+        self.policy_dtype = np.int16 if self.n_controls.max() <= np.iinfo(np.int16).max else np.int32
         self.big = None if big is None else float(big)
         self.parallel = self.n_states >= PARALLEL_MIN_STATES if parallel is None else bool(parallel)
         # the kernels' argument types, read once (numba's typeof of data and params took 0.5 ms, at every kernel call)
-        self._argtypes = repr((nb.typeof(self.data), nb.typeof(self.params), self.dtype))
+        self._argtypes = repr((nb.typeof(self.data), nb.typeof(self.params), self.dtype, self.policy_dtype))
         self._kernels()                     # checks the transition; compiles nothing yet
         self._values, self._geo = _grid_arrays(self.grids)
 
@@ -199,7 +201,7 @@ class DP:
         final = self._final_set(final_set)
         k_n = self.n_stages
         j_all = np.empty((k_n + 1, self.n_states), dtype=self.dtype)
-        policy = np.empty((k_n, self.n_states), dtype=np.int32)
+        policy = np.empty((k_n, self.n_states), dtype=self.policy_dtype)
         l_all = np.empty((k_n + 1, self.n_states) if levelset else (1, 1), dtype=self.dtype)
         k = self._kernels(levelset)
         kernels.compiled_call(k.backward, self.n_controls, self.data, self.params, self._geo, self._values, jt, j_all,
