@@ -49,6 +49,7 @@ import numba as nb
 import numpy as np
 
 from dp import DP, UniformGrid
+from dp.unmanaged import unmanaged
 from fwbev_ocp.benchmark import DP_BIG, TERMINAL_PENALTY, run_benchmark, start_soc
 from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.io import atomic_write_json
@@ -145,8 +146,9 @@ def compare_engines(args) -> dict:
 
 
 @nb.njit
-def _all_transitions_new(transition, n_controls, data, params, values, u_max):
-    x, xn, c, acc = np.empty(1), np.empty((u_max, 1)), np.empty(u_max), 0.0
+def _all_transitions_new(transition, n_controls, data, params, values, x, xn, c):
+    # the buffers unmanaged, as the engine hands them (no reference counting per state: it is not the transition's)
+    x, xn, c, acc = unmanaged(x), unmanaged(xn), unmanaged(c), 0.0
     for k in range(n_controls.size):
         for i in range(values.size):
             x[0] = values[i]
@@ -156,11 +158,12 @@ def _all_transitions_new(transition, n_controls, data, params, values, u_max):
 
 
 @nb.njit
-def _all_transitions_old(transition, n_controls, data, params, values, u_max):
-    xn, c, acc = np.empty(u_max), np.empty(u_max), 0.0
+def _all_transitions_old(transition, n_controls, data, params, values, xn, c):
+    xn, c, acc = unmanaged(xn), unmanaged(c), 0.0
     for k in range(n_controls.size):
+        row = unmanaged(data[k])
         for i in range(values.size):
-            transition(k, values[i], data[k], params, xn, c)
+            transition(k, values[i], row, params, xn, c)
             acc += c[0]
     return acc
 
@@ -178,10 +181,11 @@ def parts(args) -> dict:
     p = problem(hv, args.cycle, args.cycles_dir, args.soe_step_pct, soe0)
     prob, (data, params), grid = p[0], p[1], p[2]
     u_max = int(prob.n_controls.max())
+    x, xn_old, xn_new, c = np.empty(1), np.empty(u_max), np.empty((u_max, 1)), np.empty(u_max)
     runs = {"transition_old": lambda: _all_transitions_old(legacy_kernel.transition, prob.n_controls, data, params,
-                                                           grid.values, u_max),
+                                                           grid.values, xn_old, c),
             "transition_new": lambda: _all_transitions_new(prob.transition, prob.n_controls, prob.data,
-                                                           prob.constants, grid.values, u_max),
+                                                           prob.constants, grid.values, x, xn_new, c),
             "solve_old": lambda: solve_old(p, soe0), "solve_new": lambda: solve_new(p, soe0)}
     for fn in runs.values():                                  # compile
         fn()

@@ -21,8 +21,9 @@ cost-to-go an infeasible neighbour inside the grid counts as ``big``; a cost-to-
 
 import numba as nb
 import numpy as np
-from numba.core import cgutils
 from numba.cpython.unsafe.tuple import tuple_setitem   # numba's own helper (used by its np.ndindex, etc.)
+
+from dp.unmanaged import unmanaged
 
 transition = None  # @transition
 ND = 1  # @ndim
@@ -35,19 +36,6 @@ ZERO_INDEX, ZERO_WEIGHT = (0,) * ND, (0.0,) * ND  # tuples are built from these 
 N_CHUNKS = 64 if PARALLEL else 1  # the states of a stage are split into chunks; scratch buffers once per chunk
 INF = np.inf
 SNAP = 1e-12                      # a weight this close to 0 or 1 snaps to the grid point (exact on-grid reads)
-
-
-@nb.extending.intrinsic
-def _unmanaged(typingctx, arr):
-    """A view of array ``arr`` that numba does not reference-count (its meminfo is null), for the scratch buffers
-    handed to the transition once per state: numba increfs and decrefs every array argument of a function it does
-    not inline (an atomic operation each: eight per state, a quarter of the kernel's time, and with the buffers of
-    all chunks being views of one array the two threads contended for its count). The buffer outlives every call."""
-    def codegen(context, builder, signature, args):
-        view = cgutils.create_struct_proxy(signature.return_type)(context, builder, value=args[0])
-        view.meminfo = cgutils.get_null_value(view.meminfo.type)
-        return view._getvalue()
-    return arr(arr), codegen
 
 
 @nb.njit(cache=CACHE, inline="never")
@@ -214,7 +202,7 @@ def _evaluate(k, pts, m, nu, data, params, j_next, l_next, grid, big, last, fin,
     L_k = min over the controls of L_{k+1}(x_next).
     """
     geo, final = _geometry(grid), _bounds(fin)
-    xn, c = _unmanaged(xn), _unmanaged(c)
+    xn, c = unmanaged(xn), unmanaged(c)     # the transition's buffers, not reference-counted per state
     for r in range(m):
         for d in range(ND):
             x[d] = pts[r, d]

@@ -7,13 +7,13 @@ serial/parallel and level-set flags filled in) into a cache directory and import
 stores their machine code beside it and a later process loads them instead of compiling.
 
 The cache directory is ``$DP_KERNEL_CACHE``, else ``$XDG_CACHE_HOME/dp-kernels``, else ``~/.cache/dp-kernels``
-(never the installed package); ``DP_KERNEL_CACHE=off`` disables the file cache. numba's own cache does not notice
-when a function the kernel calls changes in another file, so the module's name carries a hash of the template, the
-numba version and the source files of the transition and of every jitted function it calls by name (followed
-recursively): editing any of them makes a new module. Not followed: helpers reached as attributes of a module
-(``mod.helper(...)``) and global arrays (numba freezes globals at compile time in any case) - after changing
-those, delete the cache directory. A transition that cannot be imported by name (a closure, a function defined
-in a function or interactively) gets the same kernels compiled without the file cache.
+(never the installed package); ``DP_KERNEL_CACHE=off`` disables the file cache. numba's own cache does not notice when a
+function the kernel calls changes in another file, so the module's name carries a hash of the template and its helper
+module (``HELPERS``), the numba version and the source files of the transition and of every jitted function it calls by
+name (followed recursively): editing any of them makes a new module. Not followed: helpers reached as attributes of a
+module (``mod.helper(...)``) and global arrays (numba freezes globals at compile time in any case) - after changing
+those, delete the cache directory. A transition that cannot be imported by name (a closure, a function defined in a
+function or interactively) gets the same kernels compiled without the file cache.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 TEMPLATE = Path(__file__).with_name("_kernel_template.py")
+HELPERS = (Path(__file__).with_name("unmanaged.py"),)   # imported by the template: part of the fingerprint
 MARKERS = {"transition": "transition = None  # @transition", "ndim": "ND = 1  # @ndim",
            "parallel": "PARALLEL = True  # @parallel", "levelset": "LEVELSET = False  # @levelset",
            "cache": "CACHE = False  # @cache"}
@@ -171,6 +172,8 @@ def _source_files(fn, seen: dict) -> None:
 def _fingerprint(transition, text: str) -> str:
     h = hashlib.sha256(text.encode())
     h.update(nb.__version__.encode())
+    for helper in HELPERS:
+        h.update(helper.read_bytes())
     seen: dict = {}
     _source_files(transition, seen)
     for path in sorted(p for p in seen if isinstance(p, str)):

@@ -34,6 +34,20 @@ def test_linear_quadratic_matches_riccati():
     assert np.all(np.diff(np.abs(sol.x[:, 0])) <= 1e-12)                # the state decays monotonically
 
 
+def test_the_policy_holds_control_indices_beyond_int16():
+    # 40001 controls (u in [-1, 1] by 5e-5): the best control from x0 = -0.5 toward the terminal cost's minimum at
+    # 0.4 is about index 37980, past int16's range; the policy is int16 only where every index fits
+    grid = UniformGrid(-2.0, 2.0, 4001)
+    params = np.array([40001, -1.0, 5e-5, 0.0, 1.0])
+    wide = DP(grid, lq_transition, np.full(1, 40001), np.zeros((1, 1)), params)
+    sol = wide.solve(-0.5, 1000.0 * (grid.values - 0.4) ** 2)
+    i0 = int(np.argmin(np.abs(grid.values + 0.5)))
+    assert sol.policy.dtype == np.int32 and sol.policy[0, i0] == sol.u[0] > 32767
+    assert sol.u[0] * 5e-5 - 1.0 == pytest.approx(0.9 * 1000.0 / 1001.0, abs=1e-3)
+    narrow = DP(grid, lq_transition, np.full(1, 2001), np.zeros((1, 1)), np.array([2001, -1.0, 0.001, 0.0, 1.0]))
+    assert narrow.solve(-0.5, np.zeros(grid.n)).policy.dtype == np.int16
+
+
 @nb.njit
 def table_transition(k, x, data, params, x_next, cost):
     # controls move to grid point (i + u - 2); costs from the stage table data[k, i * 5 + u] (inf: forbidden)

@@ -124,6 +124,18 @@ def test_fingerprint_follows_the_transitions_helpers_in_other_files(tmp_path, mo
     assert kernels._import_name(fp_model.transition) == ("fp_model", "transition")
 
 
+def test_fingerprint_follows_the_templates_own_helpers(tmp_path, monkeypatch):
+    # the template imports dp.unmanaged: editing it must make a new kernel module, as editing the template does
+    helper = tmp_path / "unmanaged.py"
+    helper.write_text("# version 1\n")
+    monkeypatch.setattr(kernels, "HELPERS", (helper,))
+    before = kernels._fingerprint(steer, "template")
+    helper.write_text("# version 2\n")
+    assert kernels._fingerprint(steer, "template") != before
+    monkeypatch.undo()
+    assert [h.name for h in kernels.HELPERS] == ["unmanaged.py"] and kernels.HELPERS[0].exists()
+
+
 CACHE_RUN = """
 import json, sys, time
 t0 = time.perf_counter()
