@@ -69,7 +69,7 @@ class Solution:
     j0: float                 # cost-to-go J_0(x0) of the backward pass (interpolated)
     cost_to_go: np.ndarray    # J_k on the grid, shape (K+1, *grid shape)
     policy: np.ndarray        # argmin flat control on the grid, shape (K, *grid shape); -1 infeasible or pruned;
-    #                           int16 (int32 for more than 32767 controls): a third of the final solve's memory
+    #                           int16 (int32 for more than 32767 controls): half the bytes of int32
     big: float                # the interpolation's penalty for infeasible neighbours
     active: np.ndarray        # grid-index box evaluated per stage and dimension, shape (K, N, 2)
     level_set: np.ndarray | None = None   # L_k on the grid (level-set mode), shape (K+1, *grid shape)
