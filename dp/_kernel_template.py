@@ -23,6 +23,7 @@ import numba as nb
 import numpy as np
 from numba.cpython.unsafe.tuple import tuple_setitem   # numba's own helper (used by its np.ndindex, etc.)
 
+from dp.lookup import SNAP, WIDTH, best_1d   # SNAP: a weight this close to 0 or 1 snaps to the grid point
 from dp.unmanaged import unmanaged
 
 transition = None  # @transition
@@ -35,7 +36,7 @@ NC = 1 << ND                      # corners of a grid cell
 ZERO_INDEX, ZERO_WEIGHT = (0,) * ND, (0.0,) * ND  # tuples are built from these (they stay in registers)
 N_CHUNKS = 64 if PARALLEL else 1  # the states of a stage are split into chunks; scratch buffers once per chunk
 INF = np.inf
-SNAP = 1e-12                      # a weight this close to 0 or 1 snaps to the grid point (exact on-grid reads)
+SIMD = ND == 1 and not LEVELSET   # the loop over a state's controls as vector code (dp/lookup.py, the same result)
 
 
 @nb.njit(cache=CACHE, inline="never")
@@ -209,23 +210,26 @@ def _evaluate(k, pts, m, nu, data, params, j_next, l_next, grid, big, last, fin,
         transition(k, x, data, params, xn, c)
         best, best_u = INF, -1
         l_min, l_min_j = INF, INF
-        for u in range(nu):
-            cu = c[u]
-            if cu == INF:
-                continue
-            p = _point(xn, u)
-            inside, base, wb = _locate(p, geo)
-            if not inside:
-                continue
-            total = cu + _lerp(j_next, base, wb, geo, big)
-            if LEVELSET:
-                lev = _final_level(p, final, geo) if last else _level(l_next, base, wb, geo)
-                if lev < l_min or (lev == l_min and total < l_min_j):
-                    l_min, l_min_j = lev, total
-                if lev > 0.0:
+        if SIMD:
+            best, best_u = best_1d(j_next, xn, c, nu, geo[0][0], geo[1][0], geo[2][0], geo[4][0], geo[5][0], big)
+        else:
+            for u in range(nu):
+                cu = c[u]
+                if cu == INF:
                     continue
-            if total < best:
-                best, best_u = total, u
+                p = _point(xn, u)
+                inside, base, wb = _locate(p, geo)
+                if not inside:
+                    continue
+                total = cu + _lerp(j_next, base, wb, geo, big)
+                if LEVELSET:
+                    lev = _final_level(p, final, geo) if last else _level(l_next, base, wb, geo)
+                    if lev < l_min or (lev == l_min and total < l_min_j):
+                        l_min, l_min_j = lev, total
+                    if lev > 0.0:
+                        continue
+                if total < best:
+                    best, best_u = total, u
         if LEVELSET and best_u < 0:
             best = l_min_j
         elif not best < 0.5 * big:
@@ -286,7 +290,7 @@ def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, 
     stride = np.empty(ND, np.int64)
     for d in range(ND):
         stride[d] = int(grid[3, d])
-    u_max = max(1, n_controls.max())
+    u_max = _padded(n_controls.max())
     span = np.empty(ND, np.int64)
     chunk_max = 1
     for k in range(n_stages):
@@ -350,11 +354,17 @@ def _apply(k, u, xn, c, xs, us, costs):
     costs[k] = c[u]
 
 
+@nb.njit(cache=CACHE, inline="never")
+def _padded(nu):
+    """Room for nu controls in the transition's buffers: a multiple of WIDTH (dp/lookup.py reads whole vectors)."""
+    return max(1, (nu + WIDTH - 1) // WIDTH) * WIDTH
+
+
 @nb.njit(cache=CACHE, nogil=True)
 def forward(xs, us, costs, n_controls, data, params, grid, j_all, l_all, big, fin):
     """Re-optimise every stage at the true (off-grid) state from ``xs[0]``; returns the failing stage or -1."""
     n_stages = n_controls.size
-    u_max = max(1, n_controls.max())
+    u_max = _padded(n_controls.max())
     x = np.empty(ND)
     xn = np.empty((u_max, ND))
     c = np.empty(u_max)

@@ -32,7 +32,7 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 TEMPLATE = Path(__file__).with_name("_kernel_template.py")
-HELPERS = (Path(__file__).with_name("unmanaged.py"),)   # imported by the template: part of the fingerprint
+HELPERS = tuple(Path(__file__).with_name(f) for f in ("unmanaged.py", "lookup.py"))  # the template imports them
 MARKERS = {"transition": "transition = None  # @transition", "ndim": "ND = 1  # @ndim",
            "parallel": "PARALLEL = True  # @parallel", "levelset": "LEVELSET = False  # @levelset",
            "cache": "CACHE = False  # @cache"}

@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -125,7 +126,8 @@ def test_fingerprint_follows_the_transitions_helpers_in_other_files(tmp_path, mo
 
 
 def test_fingerprint_follows_the_templates_own_helpers(tmp_path, monkeypatch):
-    # the template imports dp.unmanaged: editing it must make a new kernel module, as editing the template does
+    # the template imports dp modules (dp.unmanaged, dp.lookup): editing one must make a new kernel module, as
+    # editing the template does
     helper = tmp_path / "unmanaged.py"
     helper.write_text("# version 1\n")
     monkeypatch.setattr(kernels, "HELPERS", (helper,))
@@ -133,7 +135,10 @@ def test_fingerprint_follows_the_templates_own_helpers(tmp_path, monkeypatch):
     helper.write_text("# version 2\n")
     assert kernels._fingerprint(steer, "template") != before
     monkeypatch.undo()
-    assert [h.name for h in kernels.HELPERS] == ["unmanaged.py"] and kernels.HELPERS[0].exists()
+    imported = re.findall(r"^from dp\.(\w+) import", kernels.TEMPLATE.read_text(), re.MULTILINE)
+    assert sorted(h.name for h in kernels.HELPERS) == sorted(f"{m}.py" for m in imported) == ["lookup.py",
+                                                                                              "unmanaged.py"]
+    assert all(h.exists() for h in kernels.HELPERS)
 
 
 CACHE_RUN = """

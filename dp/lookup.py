@@ -1,0 +1,151 @@
+"""``best_1d``: the best control of one state of a 1-D problem, eight controls at a time (SIMD).
+
+The engine's inner loop over a state's controls (locate each next state on the grid, interpolate the cost-to-go,
+keep the least total), written as LLVM vector code: numba's LLVM vectorises neither this argmin (a reduction that
+keeps an index) nor a loop that stores the totals beside gather loads from the cost-to-go. The lanes are eight
+consecutive controls; the two cost-to-go values of each lane's cell are read with gather loads. Every lane computes
+what the scalar loop of ``dp/_kernel_template.py`` computes (``_axis``, ``_lerp1``: the same operations in the same
+order, no fused multiply-add), and the least total is picked as the scalar loop picks it (the first control with
+the least total), so the result is the scalar loop's, bit for bit (``tests/test_dp_lookup.py``).
+
+Portable LLVM IR: on a machine without AVX-512, LLVM splits the vectors and the gathers into what the target has.
+The transition's buffers must hold a multiple of ``WIDTH`` controls (the lanes beyond ``nu`` are read, not used).
+"""
+
+import numba as nb
+from llvmlite import ir
+from numba.core import cgutils
+
+WIDTH = 8          # lanes: eight float64 fill one AVX-512 register
+SNAP = 1e-12       # a weight this close to 0 or 1 snaps to the grid point (exact on-grid reads; the template's too)
+
+_F64, _I64, _I32 = ir.DoubleType(), ir.IntType(64), ir.IntType(32)
+_VF, _VI, _VB = ir.VectorType(_F64, WIDTH), ir.VectorType(_I64, WIDTH), ir.VectorType(ir.IntType(1), WIDTH)
+INF = float("inf")
+
+
+def _vf(value):
+    return ir.Constant(_VF, [value] * WIDTH)
+
+
+def _vi(value):
+    return ir.Constant(_VI, [value] * WIDTH)
+
+
+def _splat(builder, value, vtype):
+    """A vector of ``value`` in every lane."""
+    vec = builder.insert_element(ir.Constant(vtype, ir.Undefined), value, ir.Constant(_I32, 0))
+    return builder.shuffle_vector(vec, ir.Constant(vtype, ir.Undefined), ir.Constant(ir.VectorType(_I32, WIDTH),
+                                                                                    [0] * WIDTH))
+
+
+def _gather(builder, base, index, mask):
+    """base[index] as float64 in the lanes of ``mask``, 0.0 elsewhere (the other lanes read nothing); ``base``
+    points to float64 or float32 values (float32 storage of the cost-to-go: widened exactly)."""
+    element = base.type.pointee
+    size = 8 if element == _F64 else 4
+    vtype = ir.VectorType(element, WIDTH)
+    addr = builder.add(_splat(builder, builder.ptrtoint(base, _I64), _VI), builder.mul(index, _vi(size)))
+    ptrs = builder.inttoptr(addr, ir.VectorType(element.as_pointer(), WIDTH))
+    name = f"llvm.masked.gather.v{WIDTH}{'f64' if size == 8 else 'f32'}.v{WIDTH}p0"
+    fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vtype, [ptrs.type, _I32, _VB, vtype]), name)
+    values = builder.call(fn, [ptrs, ir.Constant(_I32, size), mask, ir.Constant(vtype, [0.0] * WIDTH)])
+    return values if size == 8 else builder.fpext(values, _VF)
+
+
+def _min_big(builder, a, big):
+    """numba's ``min(a, big)``: big if big < a else a."""
+    return builder.select(builder.fcmp_ordered("<", big, a), big, a)
+
+
+def _cell(builder, s, top):
+    """The template's ``_axis`` after its inside test: (cell, weight, on a grid point) of grid coordinate s."""
+    i = builder.fptosi(s, _VI)     # truncation: the same cell as floor once clamped to 0 below (s > -1 or i -> 0)
+    i = builder.select(builder.icmp_signed(">=", i, top), builder.sub(top, _vi(1)), i)
+    i = builder.select(builder.icmp_signed("<", i, _vi(0)), _vi(0), i)
+    w = builder.fsub(s, builder.sitofp(i, _VF))
+    low = builder.fcmp_ordered("<", w, _vf(SNAP))
+    high = builder.and_(builder.not_(low), builder.fcmp_ordered(">", w, _vf(1.0 - SNAP)))
+    i = builder.select(high, builder.add(i, _vi(1)), i)
+    on_point = builder.or_(low, high)          # the scalar ``w == 0`` exactly (a weight of 0 is below SNAP)
+    return i, builder.select(on_point, _vf(0.0), w), on_point
+
+
+def _totals(builder, j, x, cost, grid):
+    """(valid, total) of eight controls: next state ``x``, stage cost ``cost`` (inf: skipped)."""
+    lo, inv_step, top, s_min, s_max, big = grid
+    s = builder.fmul(builder.fsub(x, lo), inv_step)
+    inside = builder.and_(builder.fcmp_ordered(">=", s, s_min), builder.fcmp_ordered("<=", s, s_max))
+    valid = builder.and_(inside, builder.not_(builder.fcmp_ordered("==", cost, _vf(INF))))
+    i, w, on_point = _cell(builder, builder.select(valid, s, _vf(0.0)), top)
+    a = _min_big(builder, _gather(builder, j, i, valid), big)
+    b = _min_big(builder, _gather(builder, j, builder.add(i, _vi(1)), builder.and_(valid, builder.not_(on_point))),
+                 big)
+    value = builder.select(on_point, a, builder.fadd(a, builder.fmul(w, builder.fsub(b, a))))
+    return valid, builder.fadd(cost, value)
+
+
+def _pick(builder, best, best_u):
+    """The least of the lanes' best totals and the first control that has it (-1 if none is finite)."""
+    lanes = [(builder.extract_element(best, ir.Constant(_I32, n)), builder.extract_element(best_u, ir.Constant(
+        _I32, n))) for n in range(WIDTH)]
+    m = lanes[0][0]
+    for v, _ in lanes[1:]:
+        m = builder.select(builder.fcmp_ordered("<", v, m), v, m)
+    u = ir.Constant(_I64, 1 << 62)
+    for v, vu in lanes:
+        u = builder.select(builder.and_(builder.fcmp_ordered("==", v, m), builder.icmp_signed("<", vu, u)), vu, u)
+    return m, builder.select(builder.fcmp_ordered("==", m, ir.Constant(_F64, INF)), ir.Constant(_I64, -1), u)
+
+
+def _data(context, builder, arrtype, value):
+    return cgutils.create_struct_proxy(arrtype)(context, builder, value=value).data
+
+
+def _loop(builder, j, xp, cp, nu, grid):
+    """The loop over the controls, eight a step: per lane the best total so far and its control."""
+    entry = builder.block
+    head, body, done = (builder.append_basic_block(f"best_1d.{n}") for n in ("head", "body", "done"))
+    builder.branch(head)
+    builder.position_at_end(head)
+    u, best, best_u, lanes = builder.phi(_I64), builder.phi(_VF), builder.phi(_VI), builder.phi(_VI)
+    for phi, start in ((u, ir.Constant(_I64, 0)), (best, _vf(INF)), (best_u, _vi(-1)),
+                       (lanes, ir.Constant(_VI, list(range(WIDTH))))):
+        phi.add_incoming(start, entry)
+    builder.cbranch(builder.icmp_signed("<", u, nu), body, done)
+    builder.position_at_end(body)
+    x = builder.load(builder.bitcast(builder.gep(xp, [u]), _VF.as_pointer()), align=8)
+    cost = builder.load(builder.bitcast(builder.gep(cp, [u]), _VF.as_pointer()), align=8)
+    cost = builder.select(builder.icmp_signed("<", lanes, _splat(builder, nu, _VI)), cost, _vf(INF))
+    valid, total = _totals(builder, j, x, cost, grid)
+    better = builder.and_(valid, builder.fcmp_ordered("<", total, best))
+    for phi, nxt in ((u, builder.add(u, ir.Constant(_I64, WIDTH))), (best, builder.select(better, total, best)),
+                     (best_u, builder.select(better, lanes, best_u)), (lanes, builder.add(lanes, _vi(WIDTH)))):
+        phi.add_incoming(nxt, body)
+    builder.branch(head)
+    builder.position_at_end(done)
+    return best, best_u
+
+
+@nb.extending.intrinsic
+def best_1d(typingctx, j, xn, c, nu, lo, inv_step, n, s_min, s_max, big):
+    """(least total, its control) over controls 0..nu-1 of one state: total = c[u] + J(xn[u, 0]), J (``j``,
+    float64 or float32) interpolated on the grid (lo, 1 / step, n points, extent s_min..s_max in grid steps), values above big
+    counting as big; controls with an infinite cost or a next state outside the grid are skipped; (inf, -1) if
+    none is left. ``xn`` is C-contiguous (controls x 1); ``xn`` and ``c`` hold a multiple of WIDTH controls."""
+    f64 = nb.types.float64
+    arrays_ok = all(isinstance(a, nb.types.Array) and a.layout == "C" for a in (j, xn, c))
+    if not (arrays_ok and j.dtype in (f64, nb.types.float32) and xn.dtype == c.dtype == f64 and j.ndim == 1
+            and xn.ndim == 2 and c.ndim == 1):
+        return None
+    sig = nb.types.Tuple((f64, nb.types.int64))(j, xn, c, nb.types.int64, f64, f64, nb.types.int64, f64, f64, f64)
+
+    def codegen(context, builder, signature, args):
+        j_a, xn_a, c_a, nu_v, lo_v, inv_v, n_v, smin_v, smax_v, big_v = args
+        top = builder.sub(n_v, ir.Constant(_I64, 1))
+        grid = [_splat(builder, v, _VF) for v in (lo_v, inv_v)] + [_splat(builder, top, _VI)] + [
+            _splat(builder, v, _VF) for v in (smin_v, smax_v, big_v)]
+        arrays = [_data(context, builder, t, v) for t, v in zip(signature.args[:3], (j_a, xn_a, c_a))]
+        best, best_u = _loop(builder, *arrays, nu_v, grid)
+        return context.make_tuple(builder, signature.return_type, _pick(builder, best, best_u))
+    return sig, codegen
