@@ -8,7 +8,8 @@ what the scalar loop of ``dp/_kernel_template.py`` computes (``_axis``, ``_lerp1
 order, no fused multiply-add), and the least total is picked as the scalar loop picks it (the first control with
 the least total), so the result is the scalar loop's, bit for bit (``tests/test_dp_lookup.py``).
 
-Portable LLVM IR: on a machine without AVX-512, LLVM splits the vectors and the gathers into what the target has.
+Portable LLVM IR: on a machine without AVX-512, LLVM splits the vectors and the gathers into what the target has
+(the tests pass bit for bit with ``NUMBA_CPU_NAME=x86-64`` and ``haswell``; the speed there is not measured).
 The transition's buffers must hold a multiple of ``WIDTH`` controls (the lanes beyond ``nu`` are read, not used).
 """
 
@@ -130,9 +131,10 @@ def _loop(builder, j, xp, cp, nu, grid):
 @nb.extending.intrinsic
 def best_1d(typingctx, j, xn, c, nu, lo, inv_step, n, s_min, s_max, big):
     """(least total, its control) over controls 0..nu-1 of one state: total = c[u] + J(xn[u, 0]), J (``j``,
-    float64 or float32) interpolated on the grid (lo, 1 / step, n points, extent s_min..s_max in grid steps), values above big
-    counting as big; controls with an infinite cost or a next state outside the grid are skipped; (inf, -1) if
-    none is left. ``xn`` is C-contiguous (controls x 1); ``xn`` and ``c`` hold a multiple of WIDTH controls."""
+    float64 or float32) interpolated on the grid (lo, 1 / step, n points, extent s_min..s_max in grid steps),
+    values above big counting as big; controls with an infinite cost or a next state outside the grid are skipped;
+    (inf, -1) if none is left. ``xn`` is C-contiguous (controls x 1); ``xn`` and ``c`` hold a multiple of WIDTH
+    controls."""
     f64 = nb.types.float64
     arrays_ok = all(isinstance(a, nb.types.Array) and a.layout == "C" for a in (j, xn, c))
     if not (arrays_ok and j.dtype in (f64, nb.types.float32) and xn.dtype == c.dtype == f64 and j.ndim == 1
