@@ -236,8 +236,8 @@ def whole_benchmark(args) -> dict:
         total += wall
         result["cycles"][name] = {"wall_s": wall, "energy_Wh": res.summary["cycle_energy_Wh"],
                                   "start_soe_pct": res.summary["start_soe_pct"]}
-        print(f"{name}: {wall:.1f} s, {res.summary['cycle_energy_Wh']:.2f} Wh, start SOE {res.summary['start_soe_pct']:.0f} %",
-              flush=True)
+        print(f"{name}: {wall:.1f} s, {res.summary['cycle_energy_Wh']:.2f} Wh, "
+              f"start SOE {res.summary['start_soe_pct']:.0f} %", flush=True)
         if args.convergence and name == "us06":
             soe0 = res.summary["start_soe_pct"] / 100
             for label, st in (("half_soe_step", Settings(dt_s=args.dt, soe_step_pct=args.soe_step_pct / 2)),

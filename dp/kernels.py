@@ -3,13 +3,13 @@
 numba cannot cache a kernel that closes over a user's function (``cache=False``: every process recompiles). So
 for a transition that can be imported by name (a module-level ``@njit`` function), the engine writes the module
 ``from <module> import <name> as transition`` + :mod:`dp._kernel_template` (with the number of states and the
-serial/parallel and level-set flags filled in) into a cache directory and imports it; its kernels are ``cache=True``, so numba
-stores their machine code beside it and a later process loads them instead of compiling.
+serial/parallel and level-set flags filled in) into a cache directory and imports it; its kernels are
+``cache=True``, so numba stores their machine code beside it and a later process loads them instead of compiling.
 
 The cache directory is ``$DP_KERNEL_CACHE``, else ``$XDG_CACHE_HOME/dp-kernels``, else ``~/.cache/dp-kernels``
 (never the installed package); ``DP_KERNEL_CACHE=off`` disables the file cache. numba's own cache does not notice when a
 function the kernel calls changes in another file, so the module's name carries a hash of the template and its helper
-module (``HELPERS``), the numba version and the source files of the transition and of every jitted function it calls by
+modules (``HELPERS``), the numba version and the source files of the transition and of every jitted function it calls by
 name (followed recursively): editing any of them makes a new module. Not followed: helpers reached as attributes of a
 module (``mod.helper(...)``) and global arrays (numba freezes globals at compile time in any case) - after changing
 those, delete the cache directory. A transition that cannot be imported by name (a closure, a function defined in a
@@ -186,7 +186,8 @@ def _variant(ndim: int, parallel: bool, levelset: bool) -> str:
     return f"{ndim}d_{'par' if parallel else 'ser'}{'_ls' if levelset else ''}"
 
 
-def _cached_module(transition, ndim: int, parallel: bool, levelset: bool, argtypes: str = "") -> types.ModuleType | None:
+def _cached_module(transition, ndim: int, parallel: bool, levelset: bool,
+                   argtypes: str = "") -> types.ModuleType | None:
     where = cache_dir()
     name = _import_name(transition)
     if where is None or name is None:
