@@ -203,6 +203,7 @@ def _evaluate(k, pts, m, nu, data, params, j_next, l_next, grid, big, last, fin,
     L_k = min over the controls of L_{k+1}(x_next).
     """
     geo, final = _geometry(grid), _bounds(fin)
+    lo, inv_step, shape, _, s_min, s_max = geo
     xn, c = unmanaged(xn), unmanaged(c)     # the transition's buffers, not reference-counted per state
     for r in range(m):
         for d in range(ND):
@@ -211,7 +212,7 @@ def _evaluate(k, pts, m, nu, data, params, j_next, l_next, grid, big, last, fin,
         best, best_u = INF, -1
         l_min, l_min_j = INF, INF
         if SIMD:
-            best, best_u = best_1d(j_next, xn, c, nu, geo[0][0], geo[1][0], geo[2][0], geo[4][0], geo[5][0], big)
+            best, best_u = best_1d(j_next, xn, c, nu, lo[0], inv_step[0], shape[0], s_min[0], s_max[0], big)
         else:
             for u in range(nu):
                 cu = c[u]

@@ -22,6 +22,7 @@ import hashlib
 import importlib.util
 import inspect
 import os
+import re
 import sys
 import tempfile
 import types
@@ -32,7 +33,9 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 TEMPLATE = Path(__file__).with_name("_kernel_template.py")
-HELPERS = tuple(Path(__file__).with_name(f) for f in ("unmanaged.py", "lookup.py"))  # the template imports them
+#: the dp modules the template imports (``from dp.<name> import``): part of the kernel fingerprint
+HELPERS = tuple(TEMPLATE.with_name(f"{m}.py") for m in re.findall(r"^from dp\.(\w+) import", TEMPLATE.read_text(),
+                                                                  re.MULTILINE))
 MARKERS = {"transition": "transition = None  # @transition", "ndim": "ND = 1  # @ndim",
            "parallel": "PARALLEL = True  # @parallel", "levelset": "LEVELSET = False  # @levelset",
            "cache": "CACHE = False  # @cache"}
