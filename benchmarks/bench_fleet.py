@@ -3,10 +3,11 @@
 ``python benchmarks/bench_fleet.py [--steps 0.2 0.1] [--reference 0.005] [--out results/bench_fleet.json]``: three kept
 trips of different kind (urban: the average speed under 25 km/h nearest to 10 minutes; mixed: the trip nearest to
 the fleet's median average speed and duration; highway: average speed over 80 km/h, the shortest of at least 10
-minutes whose first demand beyond the EM comes after 2 minutes), each with both boundaries, solved exactly as ``studies.fleet`` solves a trip (the benchmark study at
-dt 1 s, one SOC solve, the cyclic start SOE from the fleet's 2 % sweep) on the fleet's grid and on the reference grid;
-prints and saves the hybrid's trip energy on both, the difference in % of the trip energy, and the solve times
-side by side (medians are not taken: each solve runs once, the machine is shared; the ratio is what carries).
+minutes whose first demand beyond the EM comes after 2 minutes), each with both boundaries, solved exactly as
+``studies.fleet`` solves a trip (the benchmark study at dt 1 s, one SOC solve, the cyclic start SOE from the fleet's 2 %
+sweep) on the fleet's grid and on the reference grid; prints and saves the hybrid's trip energy on both, the difference
+in % of the trip energy, and the solve times side by side (medians are not taken: each solve runs once, the machine is
+shared; the ratio is what carries).
 """
 
 from __future__ import annotations

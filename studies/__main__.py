@@ -32,7 +32,8 @@ def shipped_sweep(arg: str) -> str:
 def usage() -> str:
     sweeps = ", ".join(sorted(p.stem for p in SWEEPS_DIR.glob("*.yaml")))
     return (f"usage: fwbev COMMAND [args]   (fwbev COMMAND --help for its options)\n"
-            f"studies: {', '.join(studies())}\ntools: {', '.join(TOOLS)}\nshipped sweeps (fwbev sweep NAME): {sweeps}\n")
+            f"studies: {', '.join(studies())}\ntools: {', '.join(TOOLS)}\n"
+            f"shipped sweeps (fwbev sweep NAME): {sweeps}\n")
 
 
 def main(argv: list[str] | None = None) -> None:

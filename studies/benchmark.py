@@ -4,10 +4,10 @@
 [--transmission oc3|ic3] [--launch em|flywheel] [--start-soe-pct X|sweep] [--out DIR]``
 
 Writes ``summary.json`` (``summary["cycles"][cycle]["bev"|"hv"][key]``, ``["hv_vs_bev_energy_pct"]``,
-``["hv_minus_bev_energy_Wh"]``, ``summary["timing_s"][cycle]``, ``summary["settings"]``), ``table20.csv``, ``trajectory_<cycle>.csv`` and
-Figs. 77 (start-SOE sweep), 79 (speed and SOE), 80 (driveshaft and EM torque), 81 (energy economy) as PNG;
-with ``--compare-launch`` Fig. 78 and ``summary["explorations"]["launch"]``, with ``--compare-transmissions``
-``summary["explorations"]["transmissions"]`` (charge in Ah per transmission).
+``["hv_minus_bev_energy_Wh"]``, ``summary["timing_s"][cycle]``, ``summary["settings"]``), ``table20.csv``,
+``trajectory_<cycle>.csv`` and Figs. 77 (start-SOE sweep), 79 (speed and SOE), 80 (driveshaft and EM torque), 81 (energy
+economy) as PNG; with ``--compare-launch`` Fig. 78 and ``summary["explorations"]["launch"]``, with
+``--compare-transmissions`` ``summary["explorations"]["transmissions"]`` (charge in Ah per transmission).
 """
 
 from __future__ import annotations

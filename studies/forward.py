@@ -10,8 +10,8 @@ slip, two-RC battery, 10 ms). Writes ``summary.json`` (``summary["cycles"][cycle
 with the benchmark's keys plus ``delta_fw_soe_pct, n_fallbacks`` and, forward, ``tracking_rms_kph,
 tracking_max_kph, sim_time_s``; ``summary["cycles"][cycle]["energy_diff_pct"]`` = 100 (E_fwd - E_bwd) / E_bwd
 per km), ``table23.csv``, ``audit_<cycle>.csv`` (forward energy audit),
-``trajectory_<cycle>.csv`` (one block of rows per run: ``run`` = backward, forward), Figs. 87-88 (SOE and EM torque, forward vs
-backward) as PNG.
+``trajectory_<cycle>.csv`` (one block of rows per run: ``run`` = backward, forward), Figs. 87-88 (SOE and EM torque,
+forward vs backward) as PNG.
 
 ``--preview exact|route|learned|none|all`` (issue 21, docs/previews.md): the planner's preview or the rule without
 preview; runs ``backward_<source>``/``forward_<source>`` besides the exact ``backward``/``forward``, with

@@ -12,8 +12,9 @@ interrupted); SIGINT or SIGTERM ends every worker at once and keeps every finish
 continues it (also taking the finished cases of a complete ``<out>``). Writes ``cases/<id>.json`` (one per
 case, atomically, as each finishes), ``results.csv`` (tidy: case, axes, metric, cycle, value), ``cases.csv`` (one
 row per case), ``summary.json`` (``n_cases, n_ok, n_failed, n_run, n_resumed, run_time_s``, the axes, the metrics
-and every case's id, axes, status, error and metrics) and ``plot_<metric>__<axis>.png`` and ``report.html``. Exit status 0 when at
-least one case succeeded (failed cases are listed in the results), 1 when every case failed, 2 on a bad sweep file.
+and every case's id, axes, status, error and metrics) and ``plot_<metric>__<axis>.png`` and ``report.html``. Exit status
+0 when at least one case succeeded (failed cases are listed in the results), 1 when every case failed, 2 on a bad sweep
+file.
 """
 
 from __future__ import annotations

@@ -2,9 +2,9 @@
 
 ``python -m studies.transmission [--design FILE] [--out DIR]``
 
-Writes ``summary.json`` (``gear_ratios`` with ``table11``..``table14``, ``dual_mode``, ``table19_max_variator_power_kW``,
-``table19_max_variator_torque_Nm``, ``sizing``), ``curves.csv`` (P_v/P_i and efficiency against r for the
-eight configurations of Table 19, both directions) and Figs. 58, 61, 65, 71, 72, 73, 91.
+Writes ``summary.json`` (``gear_ratios`` with ``table11``..``table14``, ``dual_mode``,
+``table19_max_variator_power_kW``, ``table19_max_variator_torque_Nm``, ``sizing``), ``curves.csv`` (P_v/P_i and
+efficiency against r for the eight configurations of Table 19, both directions) and Figs. 58, 61, 65, 71, 72, 73, 91.
 """
 
 from __future__ import annotations

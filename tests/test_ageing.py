@@ -137,7 +137,8 @@ def test_trace_fade_from_an_aged_state():
     fresh, later = k.trace_fade(AGEING, drive), k.trace_fade(AGEING, drive, aged["final_state"])
     assert later["q_start"] == pytest.approx(aged["q"][-1]) and 0 < later["fade"] < 0.05 * fresh["fade"]
     assert later["r_end"] > later["r_start"] > 1
-    assert k.rescaled(drive, 0.9).dod == pytest.approx(drive.dod / 0.9) and k.rescaled(drive, 0.9).efc == pytest.approx(drive.efc, rel=1e-12)
+    assert (k.rescaled(drive, 0.9).dod == pytest.approx(drive.dod / 0.9)
+            and k.rescaled(drive, 0.9).efc == pytest.approx(drive.efc, rel=1e-12))
 
 
 def test_stressors_act_in_the_physical_direction():

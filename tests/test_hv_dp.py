@@ -153,7 +153,8 @@ def test_benchmark_cli_outputs(tmp_path):
               "fig80_driveshaft_and_em_torque.png", "fig81_energy_economy.png"):
         assert (out / f).exists(), f
     header = (out / "trajectory_ece15.csv").read_text().splitlines()[0]
-    assert header == "time_s,speed_kph,t_drs_nm,t_em_nm,t_cvt_nm,r_cvt,soe_pct,soc_pct,i_bat_a,pack_temp_c,mode,clutch_a"
+    assert header == ("time_s,speed_kph,t_drs_nm,t_em_nm,t_cvt_nm,r_cvt,soe_pct,soc_pct,i_bat_a,pack_temp_c,mode,"
+                      "clutch_a")
     bad = run_cli("studies.benchmark", "--soe-step-pct", "0", "--out", str(out))
     assert bad.returncode == 2 and "--soe-step-pct" in bad.stderr
 

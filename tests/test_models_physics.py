@@ -54,7 +54,8 @@ def test_windage_adds_eq_9():
     w = 25000 * RPM
     geometry = fw["drag_coeff_side"] * fw["area_side_m2"] + fw["drag_coeff_rim"] * fw["area_rim_m2"]
     extra = fw["gas_density_kg_m3"] * w**2 * fw["rotor_radius_m"] ** 3 * geometry
-    assert float(flywheel.loss_torque_nm(fw, w)) == pytest.approx(float(flywheel.loss_torque_nm(HV["flywheel"], w)) + extra)
+    assert float(flywheel.loss_torque_nm(fw, w)) == pytest.approx(
+        float(flywheel.loss_torque_nm(HV["flywheel"], w)) + extra)
 
 
 # ------------------------------------------------------------------ vehicle (eqs 134-136)

@@ -69,7 +69,8 @@ def test_package_data_globs_cover_every_data_file():
     data folders must match one of its patterns."""
     globs = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
     data_files = [p for root in ("cycles", "fwbev_ocp/data", "fwbev_ocp/params/data", "studies/sweeps")
-                  for p in (REPO / root).rglob("*") if p.is_file() and p.suffix != ".py" and "__pycache__" not in p.parts]
+                  for p in (REPO / root).rglob("*")
+                  if p.is_file() and p.suffix != ".py" and "__pycache__" not in p.parts]
     assert len(data_files) > 90
     for path in data_files:
         rel = path.relative_to(REPO)

@@ -55,13 +55,18 @@ def base_text():
 
 
 @pytest.mark.parametrize("edit, pattern", [
-    (("kerb_mass_kg: {value: 1445", "kerb_mass_kgg: {value: 1445"), r"set\.yaml:\d+: unknown key vehicle\.kerb_mass_kgg"),
-    (("kerb_mass_kg: {value: 1445", "kerb_mass_kg: {value: heavy"), r"set\.yaml:\d+: vehicle\.kerb_mass_kg has the wrong type.*allowed: a number in \[300, 5000\]"),
-    (("kerb_mass_kg: {value: 1445", "kerb_mass_kg: {value: 1.445"), r"set\.yaml:\d+: vehicle\.kerb_mass_kg = 1\.445 is outside the allowed range; allowed: a number in \[300, 5000\]"),
+    (("kerb_mass_kg: {value: 1445", "kerb_mass_kgg: {value: 1445"),
+     r"set\.yaml:\d+: unknown key vehicle\.kerb_mass_kgg"),
+    (("kerb_mass_kg: {value: 1445", "kerb_mass_kg: {value: heavy"),
+     r"set\.yaml:\d+: vehicle\.kerb_mass_kg has the wrong type.*allowed: a number in \[300, 5000\]"),
+    (("kerb_mass_kg: {value: 1445", "kerb_mass_kg: {value: 1.445"),
+     r"set\.yaml:\d+: vehicle\.kerb_mass_kg = 1\.445 is outside the allowed range; allowed: a number in \[300, 5000\]"),
     (("n_series: {value: 98", "n_series: {value: 98.5"), r"battery\.n_series has the wrong type.*integer"),
-    (("  ratio: {value: 7.93, source: \"thesis 3.4 (single-speed transmission)\"}\n", ""), r"set\.yaml: missing value final_drive\.ratio; allowed: a number in \[1, 30\]"),
+    (("  ratio: {value: 7.93, source: \"thesis 3.4 (single-speed transmission)\"}\n", ""),
+     r"set\.yaml: missing value final_drive\.ratio; allowed: a number in \[1, 30\]"),
     (("source: \"thesis Table 4\"}", "source: \"my guess\"}"), r"vehicle\.kerb_mass_kg needs a source"),
-    (("loss_model: {value: parametric", "loss_model: {value: lookup"), r"electric_machine\.loss_model = 'lookup' is not allowed; allowed: one of parametric, map"),
+    (("loss_model: {value: parametric", "loss_model: {value: lookup"),
+     r"electric_machine\.loss_model = 'lookup' is not allowed; allowed: one of parametric, map"),
     (("ocv_v: {value: [3.35, ", "ocv_v: {value: ["), r"battery\.ocv_v has 12 values but battery\.soc_points has 13"),
     (("regen:", "regen_x:"), r"unknown section 'regen_x'"),
 ])
@@ -116,7 +121,8 @@ def test_cli_show_prints_sources_and_exits_2_on_bad_input():
 
 
 def test_a_key_given_twice_is_an_error_naming_both_lines(tmp_path):
-    text = base_text().replace("  driver_mass_kg:", "  kerb_mass_kg: {value: 1500, source: \"thesis x\"}\n  driver_mass_kg:", 1)
+    text = base_text().replace("  driver_mass_kg:",
+                               "  kerb_mass_kg: {value: 1500, source: \"thesis x\"}\n  driver_mass_kg:", 1)
     lines = text.splitlines()
     first = next(i for i, ln in enumerate(lines, 1) if ln.startswith("  kerb_mass_kg:"))
     with pytest.raises(UserError, match=rf"set\.yaml:{first + 1}: key 'kerb_mass_kg' given twice \(lines {first} and "

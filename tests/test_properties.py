@@ -289,7 +289,8 @@ def test_any_set_value_loads_valid_or_fails_in_one_line(sets):
     loads_or_fails_in_one_line(lambda: load("hv", sets=texts), assert_valid_params)
 
 
-@pytest.mark.parametrize("key, text, value", [("flywheel.inertia_kgm2", "3e-1", 0.3), ("cvt.pump_power_w", "1e3", 1000.0),
+@pytest.mark.parametrize("key, text, value", [("flywheel.inertia_kgm2", "3e-1", 0.3),
+                                             ("cvt.pump_power_w", "1e3", 1000.0),
                                              ("cvt.pump_power_w", "1.5E+1", 15.0), ("flywheel.inertia_kgm2", ".5", 0.5),
                                              ("battery.n_series", "1e2", 100)])
 def test_numbers_are_read_as_written(tmp_path, key, text, value):

@@ -126,7 +126,8 @@ def test_shipped_trips_are_the_fastsim_files_byte_for_byte():
     expected = dict(line.split()[::-1] for line in (trips / "SHA256SUMS-cmap.txt").read_text().splitlines())
     found = {}
     for path in sorted((trips / "cmap").glob("*/*.csv.gz")):
-        found[f"cmap/{path.parent.name}/{path.name[:-3]}"] = hashlib.sha256(gzip.decompress(path.read_bytes())).hexdigest()
+        found[f"cmap/{path.parent.name}/{path.name[:-3]}"] = hashlib.sha256(
+            gzip.decompress(path.read_bytes())).hexdigest()
     assert found == expected and len(found) == 70
 
 

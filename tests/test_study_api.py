@@ -29,7 +29,8 @@ def test_import_is_cheap_and_exports_the_studies():
     import sys
 
     code = ("import sys, fwbev_ocp; heavy = [m for m in ('casadi', 'numba', 'matplotlib', 'fwbev_ocp.study.benchmark')"
-            " if m in sys.modules]; print(heavy); fwbev_ocp.Benchmark; print('fwbev_ocp.study.benchmark' in sys.modules)")
+            " if m in sys.modules]; print(heavy); fwbev_ocp.Benchmark;"
+            " print('fwbev_ocp.study.benchmark' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
     assert out[0] == "[]" and out[1] == "True"
     assert fwbev_ocp.Benchmark is Benchmark

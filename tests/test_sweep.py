@@ -41,7 +41,8 @@ def _error(path) -> str:
 
 
 @pytest.mark.parametrize("body, line, words", [
-    ("study: benchmrk\naxes: [{option: launch, values: [em]}]\nmetrics: [timing_s.ece15]\n", 1, ["benchmrk", "allowed"]),
+    ("study: benchmrk\naxes: [{option: launch, values: [em]}]\nmetrics: [timing_s.ece15]\n",
+     1, ["benchmrk", "allowed"]),
     (BASE + "axes:\n  - param: battery.resistanse_scale\n    values: [1.0]\nmetrics:\n  - timing_s.{cycle}\n",
      8, ["resistanse_scale", "unknown key"]),
     (BASE + "axes:\n  - param: battery.resistance_scale\n    values: [1.0, 50]\nmetrics:\n  - timing_s.{cycle}\n",
@@ -217,7 +218,8 @@ def test_sweep_cli_contract(tmp_path):
     rows = (out / "results.csv").read_text().splitlines()
     assert rows[0] == "case,id,status,launch,metric,cycle,value" and len(rows) == 2
     assert list(out.glob("plot_*.png"))
-    bad = _write(tmp_path, BASE + "axes:\n  - option: launch\n    values: [em, rocket]\nmetrics:\n  - timing_s.{cycle}\n",
+    bad = _write(tmp_path,
+                 BASE + "axes:\n  - option: launch\n    values: [em, rocket]\nmetrics:\n  - timing_s.{cycle}\n",
                  "bad.yaml")
     r = run_cli("studies.sweep", str(bad), "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "bad.yaml:8" in r.stderr and "rocket" in r.stderr and "Traceback" not in r.stderr

@@ -1,8 +1,9 @@
 """The thesis's predictive planner (6.3): the DP engine on one window at a coarse SOE grid and 1 s stages.
 
 The window's stages come from the same step model as the benchmark (the architecture's DP problem at ``dt_s``,
-battery charge tables at the measured SOC: :meth:`.forms.HybridForm.dp_problem`); the terminal cost on the grid is the window's :class:`~.plan.Terminal`. The answer
-is the grid policy u*(step, SOE), applied by nearest neighbour (:class:`~.plan.PolicyPlan`).
+battery charge tables at the measured SOC: :meth:`.forms.HybridForm.dp_problem`); the terminal cost on the grid is the
+window's :class:`~.plan.Terminal`. The answer is the grid policy u*(step, SOE), applied by nearest neighbour
+(:class:`~.plan.PolicyPlan`).
 
 From a flywheel below its window (a cold start, SOE < 0) the grid reaches down to the flywheel at rest, as the
 benchmark's does (:func:`~fwbev_ocp.benchmark.grid_lo`): the step model's spin-up mode is then part of the plan.

@@ -2,9 +2,9 @@
 
 A command is asked for with the time, the measured SOE and driveshaft speed and, by name, the current demand
 (the hybrid's driveshaft torque, the buffer vehicle's bus power) and speed, which only the rule without preview
-(:mod:`.rule`) reads. A command is ``(t_em_nm, absorb)``: the EM torque while motoring (``inf``: the EM supplies all it can, the
-flywheel only what the EM cannot) and the share of the braking demand the flywheel absorbs (the rest goes to the
-friction brakes). The plant (:mod:`.closed_loop`) rounds the command to the benchmark's control set and, where
+(:mod:`.rule`) reads. A command is ``(t_em_nm, absorb)``: the EM torque while motoring (``inf``: the EM supplies all it
+can, the flywheel only what the EM cannot) and the share of the braking demand the flywheel absorbs (the rest goes to
+the friction brakes). The plant (:mod:`.closed_loop`) rounds the command to the benchmark's control set and, where
 the exact model rejects it, takes the nearest feasible control.
 
 - :class:`TrajectoryPlan` (NLP): the planned EM torque of the current step plus a proportional correction on the

@@ -9,10 +9,10 @@ End value of a window that does not end the cycle (the thesis leaves the end fre
 energy left is worth its battery-charge equivalent, ``lambda = E_cap eta_CVT / (eta_EM V_OC)`` As per unit SOE
 (a unit of SOE, delivered through the CVT at its mean forward efficiency, saves the EM's mechanical work at the
 window's mean EM efficiency, drawn at the open-circuit voltage; for the buffer vehicle a unit of SOE through the
-converter at its efficiency, at the open-circuit voltage: each form's ``value_per_soe``), valued ``value_above`` lambda above the cycle's
-start SOE and ``value_below`` lambda below it. Below the start SOE a shortfall costs more than a surplus earns:
-the controller drifts back towards the start SOE, which it needs for the next launch it cannot see (with a free
-end, US06's second micro-trip ends with the flywheel too empty for the last acceleration). The last window
+converter at its efficiency, at the open-circuit voltage: each form's ``value_per_soe``), valued ``value_above`` lambda
+above the cycle's start SOE and ``value_below`` lambda below it. Below the start SOE a shortfall costs more than a
+surplus earns: the controller drifts back towards the start SOE, which it needs for the next launch it cannot see (with
+a free end, US06's second micro-trip ends with the flywheel too empty for the last acceleration). The last window
 enforces eq 138 (the benchmark's stiff penalty), or, for a trip that ends parked (``parked``, the cold-start
 boundary), leaves the end free: the energy left is worth nothing, so the plan discharges what pays into the drive.
 

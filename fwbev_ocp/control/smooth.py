@@ -34,9 +34,10 @@ class SmoothEfficiency:
     """Smooth fit of one direction of a CVT efficiency curve eta(r) over [r_min, r_max].
 
     The exact curve is sampled at ``n`` points; a break is a jump (|delta eta| ten times that four samples either side)
-    or a slope kink (|delta^2 eta| twenty times that four samples either side); between breaks a polynomial of ``degree``
-    in the scaled ratio is least-squares fitted; the pieces are joined by logistic steps of width ``width_r``.
-    ``max_error`` is the largest deviation from the exact samples, away from the breaks' blend zones included.
+    or a slope kink (|delta^2 eta| twenty times that four samples either side); between breaks a polynomial of
+    ``degree`` in the scaled ratio is least-squares fitted; the pieces are joined by logistic steps of width
+    ``width_r``. ``max_error`` is the largest deviation from the exact samples, away from the breaks' blend zones
+    included.
     """
 
     def __init__(self, cvt, direction: str, n: int = 4001, degree: int = 5, width_r: float = 1e-3):

@@ -5,9 +5,10 @@
 A grid over ``k`` (room for this share of the kinetic energy), ``soe_high`` (the target at standstill), ``tau_s``
 (the time to deliver the surplus) and ``charge`` (topping up below the target); each point drives every tuning
 cycle in the closed loop (0.1 s backward plant) from SOE ``soe_high`` (the rule's own standstill target) at SOC
-0.9; a point that leaves the flywheel empty where the EM needs its help (the cycle cannot be followed) is out. The score of a point is the mean over the cycles of its battery energy per km with the flywheel's SOE change
-credited at par (:func:`fwbev_ocp.study.previews.soe_corrected`'s rule, written out here) relative to the best
-point on that cycle. Prints and saves JSON: every point's energies and the best point (copied by hand into
+0.9; a point that leaves the flywheel empty where the EM needs its help (the cycle cannot be followed) is out. The score
+of a point is the mean over the cycles of its battery energy per km with the flywheel's SOE change credited at par
+(:func:`fwbev_ocp.study.previews.soe_corrected`'s rule, written out here) relative to the best point on that cycle.
+Prints and saves JSON: every point's energies and the best point (copied by hand into
 :data:`.rule.TUNED`, whose comment names the cycles).
 """
 

@@ -63,7 +63,8 @@ def _write_both(target: Path, csv_text: str, manifest_path: Path, manifest_text:
                 atomic_write(target, lambda fh: fh.write(old), mode="wb")
             raise
     except OSError as exc:
-        raise UserError(f"cannot write {exc.filename or target} ({exc.strerror or exc}); nothing was imported") from None
+        raise UserError(f"cannot write {exc.filename or target} ({exc.strerror or exc}); "
+                        "nothing was imported") from None
 
 
 def _import(args) -> None:
@@ -107,7 +108,8 @@ def main() -> None:
     ap = ArgumentParser(prog="python -m fwbev_ocp.cycles", description="Drive cycles: list, inspect, import.")
     common = ArgumentParser(add_help=False)
     common.add_argument("--cycles-dir", default=None,
-                        help="cycle directory searched first (default: $FWBEV_CYCLES; then the shipped standard cycles)")
+                        help="cycle directory searched first (default: $FWBEV_CYCLES; then the shipped standard "
+                             "cycles)")
     common.add_argument("--json", action="store_true", help="print JSON")
     sub = ap.add_subparsers(dest="command", required=True)
     sub.add_parser("list", parents=[common], help="cycles that can be loaded by name")

@@ -63,7 +63,9 @@ def main(argv: list[str] | None = None) -> None:
     sub = ap.add_subparsers(dest="command", required=True)
     for name in ("rates", "evaluate"):
         p = sub.add_parser(name)
-        p.add_argument("--trips", default=None, help="CMAP trip directory (default the trips shipped in fwbev_ocp/data/trips/cmap, or $FWBEV_SHARED/trips/cmap when set)")
+        p.add_argument("--trips", default=None,
+                       help="CMAP trip directory (default the trips shipped in fwbev_ocp/data/trips/cmap, or "
+                            "$FWBEV_SHARED/trips/cmap when set)")
         p.add_argument("--out", default=None, help="also write the JSON to this file")
         if name == "evaluate":
             p.add_argument("--cycles", nargs="+", default=["us06", "la92", "artemis_urban"])

@@ -1,7 +1,7 @@
 """Fit the parametric EM loss model to efficiency maps: ``python -m fwbev_ocp.models.em_fit``.
 
-Non-negative least squares on the loss terms (constant, |T|, T^2, omega, omega^2, omega^3, |T| omega) over the valid cells
-of the motor x inverter maps, weighted so that the residual is in efficiency points
+Non-negative least squares on the loss terms (constant, |T|, T^2, omega, omega^2, omega^3, |T| omega) over the valid
+cells of the motor x inverter maps, weighted so that the residual is in efficiency points
 (d eta / d P_loss = -P_mech / (P_mech + P_loss)^2). Prints the coefficients as parameter-file lines and the fit
 residuals. The shipped ``bev``/``hv`` coefficients come from this command on the 2012 Leaf maps shipped in
 ``fwbev_ocp/data/components`` (``$FWBEV_SHARED/components`` when ``FWBEV_SHARED`` is set).
@@ -41,7 +41,8 @@ def fit(motor_csv, inverter_csv=None, min_efficiency_pct: float = 50.0) -> dict:
     eta_fit = p_mech / (p_mech + a @ coef)
     resid = 100 * (eta_fit - eta)
     return {"coefficients": dict(zip(TERMS, (float(c) for c in coef))), "n_points": int(ok.sum()),
-            "rms_error_pct_points": float(np.sqrt(np.mean(resid**2))), "max_error_pct_points": float(np.abs(resid).max()),
+            "rms_error_pct_points": float(np.sqrt(np.mean(resid**2))),
+            "max_error_pct_points": float(np.abs(resid).max()),
             "ref_max_torque_nm": float(torque.max())}
 
 

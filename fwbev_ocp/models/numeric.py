@@ -111,7 +111,8 @@ def numpy_source(f: ca.Function, name: str | None = None, ops: dict | None = Non
         res = f.instruction_output(k)
         if op == op_const:
             value = float(f.instruction_constant(k))
-            text = repr(value) if np.isfinite(value) else ("_inf" if value > 0 else "(-_inf)") if value == value else "_nan"
+            text = (repr(value) if np.isfinite(value)
+                    else ("_inf" if value > 0 else "(-_inf)") if value == value else "_nan")
             lines.append(f"    w{res[0]} = {text}")
         elif op == op_input:
             lines.append(f"    w{res[0]} = {args[ins[0]]}")

@@ -35,7 +35,8 @@ def main() -> None:
     print(f"# files: {', '.join(p.files)}")
     width = max(len(k) for k, _, _ in p.rows())
     for key, value, source in p.rows():
-        text = json.dumps(value) if isinstance(value, (list, bool)) else (f"{value:g}" if isinstance(value, float) else str(value))
+        text = (json.dumps(value) if isinstance(value, (list, bool))
+                else (f"{value:g}" if isinstance(value, float) else str(value)))
         print(f"{key:<{width}}  {text:<24}  {source}")
     print("# derived")
     for key, value in extra.items():

@@ -141,14 +141,16 @@ def _merge(raw: dict, data: dict, path: Path, default_source: str | None, sectio
     for section, entries in data.items():
         where = _where(path, data, section)
         if section not in sections:
-            raise UserError(f"{where}: unknown section {section!r}; allowed: {', '.join(list(TOP_KEYS) + list(sections))}")
+            raise UserError(f"{where}: unknown section {section!r}; "
+                            f"allowed: {', '.join(list(TOP_KEYS) + list(sections))}")
         if not isinstance(entries, dict):
             raise UserError(f"{where}: section {section!r} must be a mapping of keys")
         target = raw.setdefault(section, {})
         for key, entry in entries.items():
             kwhere = _where(path, entries, key)
             if key not in sections[section]:
-                raise UserError(f"{kwhere}: unknown key {section}.{_shown(key)}; allowed: {', '.join(sections[section])}")
+                raise UserError(f"{kwhere}: unknown key {section}.{_shown(key)}; "
+                                f"allowed: {', '.join(sections[section])}")
             if isinstance(entry, dict):
                 extra = set(entry) - {"value", "source"}
                 if extra or "value" not in entry:

@@ -36,7 +36,8 @@ class Field:
             return "a string"
         lo = "-inf" if self.lo is None else f"{self.lo:g}"
         hi = "inf" if self.hi is None else f"{self.hi:g}"
-        what = "numbers each in" if self.kind == "floats" else ("an integer in" if self.kind == "int" else "a number in")
+        what = ("numbers each in" if self.kind == "floats"
+                else ("an integer in" if self.kind == "int" else "a number in"))
         return f"{what} [{lo}, {hi}]"
 
 

@@ -1,8 +1,8 @@
 """The hybrid's DP problem on a drive cycle: named stage data, the control-only tables, reachable SOE bounds.
 
 :func:`build` turns a cycle (its :class:`~.hybrid.Stages`) and a SOC trajectory into a :class:`HybridProblem`:
-the stage data the kernel reads by name (records of :func:`~.hybrid.stage_dtype`: demand, speeds, EM envelope, the battery
-charge of every decision's EM torque at the step's SOC), the step's constants and the control counts. The charge
+the stage data the kernel reads by name (records of :func:`~.hybrid.stage_dtype`: demand, speeds, EM envelope, the
+battery charge of every decision's EM torque at the step's SOC), the step's constants and the control counts. The charge
 tables are the DynaProg-style control-only part of the model, evaluated with the same
 :func:`~.hybrid.electric_terms` as the symbolic step model.
 """

@@ -63,7 +63,8 @@ def trip_metrics(trip: Trip, road_load, mass_kg: float) -> tuple[dict, np.ndarra
         "notes": "; ".join(trip.notes),
     }
     out["peak_to_avg_power"] = out["peak_power_kW"] / out["avg_power_kW"] if out["avg_power_kW"] > 0 else float("nan")
-    events = np.rec.fromarrays([event_wh.reshape(-1), trip.time_s[starts].astype(float), trip.time_s[ends].astype(float)],
+    events = np.rec.fromarrays([event_wh.reshape(-1), trip.time_s[starts].astype(float),
+                                trip.time_s[ends].astype(float)],
                                names=("energy_Wh", "start_s", "end_s"))
     return out, events
 

@@ -51,7 +51,8 @@ STAT_COLUMNS = ("distance_km", "duration_s", "avg_speed_kph", "max_speed_kph", "
 
 @dataclass(frozen=True)
 class FleetSettings(StudySettings):
-    trips: str | None = option(None, "trip directory (default the CMAP trips shipped in fwbev_ocp/data/trips/cmap, or $FWBEV_SHARED/trips/cmap when set)", kind=str, path=True)
+    trips: str | None = option(None, "trip directory (default the CMAP trips shipped in fwbev_ocp/data/trips/cmap, or "
+                               "$FWBEV_SHARED/trips/cmap when set)", kind=str, path=True)
     format: str = option("cmap", "trip file format", kind=str, choices=("cmap", "generic"))
     min_trip_km: float = option(1.0, "shortest trip kept [km] (default 1)", lo=0.0, hi=1e6)
     boundary: str = option("both", "trip boundary of the hybrid's DP: cyclic (eq 138), cold-start (spin-up from "
@@ -420,7 +421,8 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
         ok, sfx = _ok(table, "cold-start")
         fig, ax = plt.subplots(figsize=(7, 4))
         if len(ok):
-            ax.scatter(ok["distance_km"], ok[f"hv_spinup_energy_Wh{sfx}"], s=10, label="spin-up energy at the driveshaft")
+            ax.scatter(ok["distance_km"], ok[f"hv_spinup_energy_Wh{sfx}"], s=10,
+                       label="spin-up energy at the driveshaft")
             ax.scatter(ok["distance_km"], ok[f"hv_spinup_slip_Wh{sfx}"], s=10, label="of which clutch slip")
             ax.scatter(ok["distance_km"], ok[f"hv_parked_loss_Wh{sfx}"], s=10, marker="x",
                        label="parked loss at the end")

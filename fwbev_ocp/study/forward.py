@@ -166,7 +166,8 @@ class Forward(Study):
                 row.update({"energy_diff_pct": r[diff_key(src)],
                             "backward_gap_to_benchmark_pct": bwd_r["gap_to_benchmark_pct"],
                             "forward_gap_to_benchmark_pct": fwd_r["gap_to_benchmark_pct"],
-                            "tracking_rms_kph": fwd_r["tracking_rms_kph"], "tracking_max_kph": fwd_r["tracking_max_kph"],
+                            "tracking_rms_kph": fwd_r["tracking_rms_kph"],
+                            "tracking_max_kph": fwd_r["tracking_max_kph"],
                             "forward_n_fallbacks": fwd_r["n_fallbacks"], "forward_n_replans": fwd_r["n_replans"],
                             "forward_n_unfit_steps": fwd_r["n_unfit_steps"],
                             "forward_rms_current_A": fwd_r["rms_current_A"],
@@ -181,7 +182,8 @@ class Forward(Study):
                 key_of=lambda p, src: key("forward", src), bench_of=lambda r: r["benchmark_energy_Wh_per_km"])
         for name, audit in audits.items():
             tables[f"audit_{safe_name(name)}"] = pd.DataFrame([{"term": k, "value": v} for k, v in audit.items()])
-        lines = [f"{row['cycle']} ({row['preview']}): backward {shown(row['backward_energy_Wh_per_km'], '.2f', 'Wh/km')}, forward "
+        lines = [f"{row['cycle']} ({row['preview']}): "
+                 f"backward {shown(row['backward_energy_Wh_per_km'], '.2f', 'Wh/km')}, forward "
                  f"{shown(row['forward_energy_Wh_per_km'], '.2f', 'Wh/km')} "
                  f"({shown(row['energy_diff_pct'], '+.2f', '%')}), "
                  f"SOE delta {row['backward_delta_fw_soe_pct']:+.2f} / {row['forward_delta_fw_soe_pct']:+.2f} %, "

@@ -13,9 +13,9 @@ cycle), on all of them.
 
 Value of information (:func:`value_table`): per cycle and planner, each source's energy per km and its gap to the
 benchmark, and the energy saved by each step up (none -> route -> learned -> exact) in Wh/km and as a share of
-the lowest source's energy (the rule's, with all four). A run that ends with more (less) flywheel energy than it started with has been credited too
-little (too much): ``energy_soe_corrected_Wh_per_km`` adds the stored-energy change at par (one Wh of SOE change
-for one Wh of battery energy, a first-order credit) and the savings are given both ways.
+the lowest source's energy (the rule's, with all four). A run that ends with more (less) flywheel energy than it started
+with has been credited too little (too much): ``energy_soe_corrected_Wh_per_km`` adds the stored-energy change at par
+(one Wh of SOE change for one Wh of battery energy, a first-order credit) and the savings are given both ways.
 """
 
 from __future__ import annotations

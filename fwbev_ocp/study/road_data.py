@@ -31,7 +31,8 @@ log = logging.getLogger("fwbev_ocp.study")
 class RoadDataSettings(StudySettings):
     cycles_dir: str | None = option(None, "standard-cycle directory (not used by this study; accepted as by every "
                                     "study)", kind=str, path=True)
-    trips: str | None = option(None, "trip directory (default the CMAP trips shipped in fwbev_ocp/data/trips/cmap, or $FWBEV_SHARED/trips/cmap when set)", kind=str, path=True)
+    trips: str | None = option(None, "trip directory (default the CMAP trips shipped in fwbev_ocp/data/trips/cmap, or "
+                               "$FWBEV_SHARED/trips/cmap when set)", kind=str, path=True)
     format: str = option("cmap", "trip file format", kind=str, choices=("cmap", "generic"))
     min_trip_km: float = option(1.0, "shortest trip kept [km] (default 1)", lo=0.0, hi=1e6)
 

@@ -278,7 +278,8 @@ def _points(axes: list[Axis], combine: str, samples: int, seed: int, w: _Where) 
     if combine == "zip":
         n = {len(a.values) for a in axes}
         if len(n) > 1:
-            raise w.error(("combine",), f"zip needs axes of equal length, got {', '.join(str(len(a.values)) for a in axes)}")
+            raise w.error(("combine",),
+                          f"zip needs axes of equal length, got {', '.join(str(len(a.values)) for a in axes)}")
         return [list(p) for p in zip(*(a.values for a in axes))]
     # Latin hypercube: each axis cut into ``samples`` strata, one point per stratum, strata paired at random
     rng = np.random.default_rng(seed)

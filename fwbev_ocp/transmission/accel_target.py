@@ -31,8 +31,9 @@ def full_load_run(bev, em_scale: float = 1.0, dt_s: float = 0.01, v_target_kph: 
                   t_max_s: float = 120.0) -> dict:
     """Full-load run on the EM envelope scaled by ``em_scale``, until ``v_target_kph`` or ``t_max_s``.
 
-    ``bev`` is a :class:`~fwbev_ocp.vehicles.bev.BEV` (road load, EM, final drive, equivalent mass). Returns ``v_mps`` (from standstill to the first step at or above
-    the target), ``a_mps2`` per step, ``t_target_s`` (interpolated; ``inf`` if not reached) and ``dt_s``.
+    ``bev`` is a :class:`~fwbev_ocp.vehicles.bev.BEV` (road load, EM, final drive, equivalent mass). Returns ``v_mps``
+    (from standstill to the first step at or above the target), ``a_mps2`` per step, ``t_target_s`` (interpolated;
+    ``inf`` if not reached) and ``dt_s``.
     """
     road, em = bev.road_load.scalar, bev.em.scalar
     r, m_eq = bev.wheel_radius_m, bev.m_equivalent_kg

@@ -11,9 +11,9 @@ peak wheel power over the same efficiency.
 :func:`flywheel_launch`: the same profile driven by the flywheel alone through a PSCVT, from full speed: each
 10 ms step takes the driveshaft power through the CVT at r = omega_drs / omega_FW (the clutch slips at r_min
 below the engagement speed), with the loss torque of eq 123, and records the variator power (P_v/P_i with
-losses in the forward direction times the CVT input power) and the variator torque in the type-2 position of eq 122 (the variator on
-the shaft that turns at the IC layout's input speed: T_v = P_v / omega_in, the flywheel for IC designs and the
-driveshaft for OC designs; for a single-regime design this is eq 122 exactly, and eq 121 (type 1, behind G_v)
+losses in the forward direction times the CVT input power) and the variator torque in the type-2 position of eq 122 (the
+variator on the shaft that turns at the IC layout's input speed: T_v = P_v / omega_in, the flywheel for IC designs and
+the driveshaft for OC designs; for a single-regime design this is eq 122 exactly, and eq 121 (type 1, behind G_v)
 gives T_v / G_v).
 """
 

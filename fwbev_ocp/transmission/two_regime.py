@@ -83,7 +83,8 @@ class TwoRegimeNegativePSCVT(LayoutDesign):
         v = (r / g["G_star"] - big_r * g["G_m"]) / (g["G_v"] * (1 - big_r))
         eg, ep, ev = e.fixed_gear, e.pgs, e.variator
         if into_ic_side:   # Table 17, stage 2
-            eta_rec = r * eg * ep / (g["G_star"] * big_r) / (g["G_m"] / eg + (1 - big_r) * ep * v * g["G_v"] * ev * eg / big_r)
+            eta_rec = (r * eg * ep / (g["G_star"] * big_r)
+                       / (g["G_m"] / eg + (1 - big_r) * ep * v * g["G_v"] * ev * eg / big_r))
         else:              # Table 18, stage 2, in the IC layout's ratios
             eta_rec = eg * ep * g["G_star"] / r * ((1 - big_r) * g["G_v"] * v / (ep * eg * ev) + big_r * eg * g["G_m"])
         direct = ev * eg
