@@ -436,39 +436,36 @@ def start_soe_figure(results: dict, sweeps: dict, arch: str = "hv"):
 
 def torque_figure(traces: dict):
     """Fig. 80: driveshaft demand, EM and CVT (flywheel) torque at the driveshaft; the legend above the panels."""
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(len(traces), 1, figsize=(9, 2.8 * len(traces) + 0.6), squeeze=False)
-    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
-        ax.plot(tr["t_s"], tr["t_drs_nm"], "k", lw=0.9, label="driveshaft demand")
-        ax.plot(tr["t_s"], tr["t_em_nm"], "tab:blue", lw=0.6, label="EM")
-        ax.plot(tr["t_s"], tr["t_cvt_nm"], "tab:red", lw=0.6, label="CVT output (flywheel)")
-        ax.axhline(0, color="0.7", lw=0.5)
-        ax.set_ylabel("torque [Nm]")
-        ax.set_title(name, fontsize=9)
-    axes[-1, 0].set_xlabel("time [s]")
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.suptitle("Fig. 80: driveshaft, EM and CVT torque")
-    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, bbox_to_anchor=(0.5, 0.955), frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
-    return fig
+    lines = [("driveshaft demand", lambda tr: tr["t_drs_nm"], "k", 0.9),
+             ("EM", lambda tr: tr["t_em_nm"], "tab:blue", 0.6),
+             ("CVT output (flywheel)", lambda tr: tr["t_cvt_nm"], "tab:red", 0.6)]
+    return trace_panels(traces, lines, "torque [Nm]", "Fig. 80: driveshaft, EM and CVT torque")
 
 
 def bus_power_figure(traces: dict):
     """The buffer vehicle's counterpart of Fig. 80: the DC bus's demand and the battery's and the bank's shares."""
+    lines = [("DC bus demand", lambda tr: (tr["p_bat_w"] + tr["p_uc_bus_w"]) / 1e3, "k", 0.9),
+             ("battery", lambda tr: tr["p_bat_w"] / 1e3, "tab:blue", 0.6),
+             ("ultracapacitor (bus side)", lambda tr: tr["p_uc_bus_w"] / 1e3, "tab:red", 0.6)]
+    return trace_panels(traces, lines, "power [kW]",
+                        "DC bus power: battery and ultracapacitor shares (the buffer vehicle's Fig. 80)")
+
+
+def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
+    """One panel per cycle (``traces``: name -> trajectory), the same ``lines`` (label, value of a trajectory,
+    colour, line width) in each over time, a zero line; one legend above the panels."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(traces), 1, figsize=(9, 2.8 * len(traces) + 0.6), squeeze=False)
     for ax, (name, tr) in zip(axes[:, 0], traces.items()):
-        ax.plot(tr["t_s"], (tr["p_bat_w"] + tr["p_uc_bus_w"]) / 1e3, "k", lw=0.9, label="DC bus demand")
-        ax.plot(tr["t_s"], tr["p_bat_w"] / 1e3, "tab:blue", lw=0.6, label="battery")
-        ax.plot(tr["t_s"], tr["p_uc_bus_w"] / 1e3, "tab:red", lw=0.6, label="ultracapacitor (bus side)")
+        for label, value, colour, width in lines:
+            ax.plot(tr["t_s"], value(tr), color=colour, lw=width, label=label)
         ax.axhline(0, color="0.7", lw=0.5)
-        ax.set_ylabel("power [kW]")
+        ax.set_ylabel(ylabel)
         ax.set_title(name, fontsize=9)
     axes[-1, 0].set_xlabel("time [s]")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.suptitle("DC bus power: battery and ultracapacitor shares (the buffer vehicle's Fig. 80)")
+    fig.suptitle(title)
     fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, bbox_to_anchor=(0.5, 0.955), frameon=False)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig
