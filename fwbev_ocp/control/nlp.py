@@ -112,9 +112,8 @@ class NLPPlanner:
         self.step = self.form.step_function(settings)
         self.step_key = self.step.serialize()       # the step model's whole graph: equal models, equal keys
         self.problems: dict[int, _Problem] = {}
-        self.seeder = DPPlanner(vehicle, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct)) \
-            if settings.seed == "dp" else None
-        self.spinup = self.seeder or DPPlanner(vehicle, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct))
+        self.spinup = DPPlanner(vehicle, DPPlannerSettings(settings.dt_s, settings.seed_soe_step_pct))
+        self.seeder = self.spinup if settings.seed == "dp" else None
 
     def prepare(self, previews, shorter: bool = False) -> None:
         """Build the solvers the run's windows need (the setup, before the run starts); ``shorter``: also those of
