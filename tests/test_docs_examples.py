@@ -42,5 +42,10 @@ def test_example_runs(path, line, code, tmp_path, monkeypatch):
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     monkeypatch.chdir(tmp_path)
-    exec(compile(code, f"{path.relative_to(REPO)}:{line}", "exec"), {"__name__": "__docs__"})
+    try:
+        exec(compile(code, f"{path.relative_to(REPO)}:{line}", "exec"), {"__name__": "__docs__"})
+    finally:
+        plt.close("all")             # an example's figures (result.plot()) stay open otherwise
