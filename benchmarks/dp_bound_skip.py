@@ -6,7 +6,8 @@ for every ``stride``-th state of each stage's pruned box with more than eight co
 of eight (the vector loop's, ``dp/lookup.py``) and bounds a block's totals from below by its least stage cost plus
 the least cost-to-go over the grid cells its next states touch (an interpolated value is never below the lesser of
 its two nodes). A block whose bound is above the best total found so far cannot hold the optimum, nor a tie with
-it, and could be skipped without changing the result. Prints and saves the share of the pairs so skipped:
+it, and could be skipped without changing the result (the best totals are the engine's own, from
+``dp.lookup.best_1d``). Prints and saves the share of the pairs so skipped:
 
 - ``in_order``: the blocks in control order, the best so far from the blocks before (what a kernel could do);
 - ``oracle``: against the state's true least total (no order could skip more with this bound);
@@ -28,45 +29,38 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench_dp import problem  # noqa: E402
 from dp import DP  # noqa: E402
+from dp.engine import _grid_arrays  # noqa: E402
+from dp.lookup import WIDTH, best_1d  # noqa: E402
 from fwbev_ocp.benchmark import DP_BIG  # noqa: E402
 from fwbev_ocp.params import load  # noqa: E402
 from fwbev_ocp.vehicles.hv import HV  # noqa: E402
 
-WIDTH = 8       # controls per block, the vector loop's
 BUCKET = 16     # cells per bucket of the cheap bound
 
 
 @nb.njit(cache=False)
-def _total(c, xn, lo, inv, n, jn):
-    """c + J(xn) interpolated as the engine does; inf outside the grid or for an infeasible control."""
-    s = (xn - lo) * inv
-    if c == np.inf or s < 0.0 or s > n - 1:
-        return np.inf, -1.0
-    j = min(int(s), n - 2)
-    w = s - j
-    return c + jn[j] * (1.0 - w) + jn[j + 1] * w, s
-
-
-@nb.njit(cache=False)
-def _block_bound(c, s, b0, b1, jn, jb, n):
-    """(range bound, bucket bound) of the block's controls b0..b1-1 (inf when none is finite)."""
+def _block_bound(xn, c, b0, b1, jc, jb, lo, inv, n):
+    """(range bound, bucket bound) of controls b0..b1-1: their least finite stage cost plus the least cost-to-go
+    (``jc``: clamped at big, as the engine reads it; ``jb`` its bucket minima) over the cells of their next states;
+    inf when none is finite. The controls counted are a superset of those the engine reads."""
     cmin, smin, smax = np.inf, np.inf, -np.inf
     for u in range(b0, b1):
-        if s[u] >= 0.0:
-            cmin, smin, smax = min(cmin, c[u]), min(smin, s[u]), max(smax, s[u])
+        s = (xn[u, 0] - lo) * inv
+        if c[u] < np.inf and -1.0 < s < n:
+            cmin, smin, smax = min(cmin, c[u]), min(smin, s), max(smax, s)
     if cmin == np.inf:
         return np.inf, np.inf
-    ilo, ihi = int(smin), min(int(smax) + 1, n - 1)
-    return cmin + jn[ilo:ihi + 1].min(), cmin + jb[ilo // BUCKET:ihi // BUCKET + 1].min()
+    ilo, ihi = max(int(smin), 0), min(int(smax) + 1, n - 1)
+    return cmin + jc[ilo:ihi + 1].min(), cmin + jb[ilo // BUCKET:ihi // BUCKET + 1].min()
 
 
 @nb.njit(cache=False)
-def measure(transition, n_controls, data, params, values, box, cost_to_go, lo, inv, stride):
-    """(states, pairs, skipped in order, skipped against the oracle, skipped in order with the bucket bound)."""
-    n = values.size
-    u_max = n_controls.max()
-    x, xn, c = np.empty(1), np.empty((u_max, 1)), np.empty(u_max)
-    tot, s = np.empty(u_max), np.empty(u_max)
+def measure(transition, n_controls, data, params, values, box, cost_to_go, geo, big, stride):
+    """(states, pairs, skipped in order, skipped against the oracle, skipped in order with the bucket bound); the
+    best totals are the engine's own (dp.lookup.best_1d over the controls so far)."""
+    lo, inv, n, s_min, s_max = geo[0, 0], geo[1, 0], values.size, geo[4, 0], geo[5, 0]
+    slots = -(-n_controls.max() // WIDTH) * WIDTH       # best_1d reads whole vectors
+    x, xn, c = np.empty(1), np.empty((slots, 1)), np.empty(slots)
     jb = np.empty((n + BUCKET - 1) // BUCKET)
     out = np.zeros(5, np.int64)
     for k in range(n_controls.size):
@@ -74,24 +68,23 @@ def measure(transition, n_controls, data, params, values, box, cost_to_go, lo, i
         if nu <= WIDTH:
             continue
         jn = cost_to_go[k + 1]
+        jc = np.minimum(jn, big)
         for m in range(jb.size):
-            jb[m] = jn[m * BUCKET:min((m + 1) * BUCKET + 1, n)].min()
+            jb[m] = jc[m * BUCKET:min((m + 1) * BUCKET + 1, n)].min()
         for i in range(box[k, 0, 0], box[k, 0, 1] + 1, stride):
             x[0] = values[i]
             transition(k, x, data, params, xn, c)
-            for u in range(nu):
-                tot[u], s[u] = _total(c[u], xn[u, 0], lo, inv, n, jn)
-            best_all = tot[:nu].min()
+            best_all = best_1d(jn, xn, c, nu, lo, inv, n, s_min, s_max, big)[0]
             best = np.inf
             out[0] += 1
             for b0 in range(0, nu, WIDTH):
                 b1 = min(b0 + WIDTH, nu)
-                bound, bucket = _block_bound(c, s, b0, b1, jn, jb, n)
+                bound, bucket = _block_bound(xn, c, b0, b1, jc, jb, lo, inv, n)
                 out[1] += b1 - b0
                 out[2] += (b1 - b0) * (bound > best)
                 out[3] += (b1 - b0) * (bound > best_all)
                 out[4] += (b1 - b0) * (bucket > best)
-                best = min(best, tot[b0:b1].min())
+                best = best_1d(jn, xn, c, b1, lo, inv, n, s_min, s_max, big)[0]
     return out
 
 
@@ -105,9 +98,9 @@ def main() -> None:
     prob, _, grid, j_terminal, bounds, store = problem(HV(load("hv")), args.cycle, None, args.soe_step_pct, 0.2)
     sol = DP(grid, prob.transition, prob.n_controls, prob.data, prob.constants, store, big=DP_BIG).solve(
         0.2, j_terminal, bounds)
-    inv = (grid.n - 1) / (grid.hi - grid.lo)
+    _, geo = _grid_arrays((grid,))           # the kernels' own grid geometry (lo, 1 / step, ..., extent)
     r = measure(prob.transition, prob.n_controls, prob.data, prob.constants, grid.values, sol.active,
-                sol.cost_to_go.astype(np.float64), grid.lo, inv, args.stride)
+                sol.cost_to_go.astype(np.float64), geo, sol.big, args.stride)
     states, pairs = int(r[0]), int(r[1])
     res = {"cycle": args.cycle, "soe_step_pct": args.soe_step_pct, "stride": args.stride, "states": states,
            "pairs": pairs, "skipped_share": {"in_order": r[2] / pairs, "oracle": r[3] / pairs,
