@@ -34,7 +34,7 @@ def test_the_docs_have_runnable_examples():
 def test_a_fragment_marker_is_read(tmp_path):
     probe = tmp_path / "probe.md"
     probe.write_text(f"x\n{FRAGMENT}\n```python\nf(\n```\n\n```python\n1\n```\n")
-    assert [(line, c, f) for line, c, f in blocks(probe)] == [(3, "f(\n", True), (7, "1\n", False)]
+    assert list(blocks(probe)) == [(3, "f(\n", True), (7, "1\n", False)]
 
 
 @pytest.mark.parametrize("path, line, code", RUNS)
