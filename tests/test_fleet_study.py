@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fwbev_ocp.study.fleet import Fleet, fleet_totals
+from fwbev_ocp.study.fleet import Fleet, _vs_bev, fleet_totals
 
 REPO = Path(__file__).resolve().parents[1]
 #: the three shortest kept trips (170-185 s) and a coarse grid: the runner, not the optimum, is under test
@@ -160,3 +160,9 @@ def test_the_predictive_controller_over_the_fleet(trips_dir, tmp_path):
                   resume=True, **COARSE).run(workdir=tmp_path)
     assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "cases").glob("*.json")} == stamps
     assert again.summary["fleet_controller"] == result.summary["fleet_controller"]
+
+
+def test_the_printed_saving_carries_its_sign_in_words():
+    assert _vs_bev(3.2) == "uses 3.20 % less energy than the BEV"
+    assert _vs_bev(-2.416) == "uses 2.42 % more energy than the BEV"
+    assert _vs_bev(None) == "energy against the BEV n/a"

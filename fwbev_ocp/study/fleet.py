@@ -228,16 +228,16 @@ class Fleet(Study):
         if runs:
             summary["fleet_controller"] = controller_totals(table, s.boundaries(), runs)
             summary["fleet_controller_within_one_charge"] = controller_totals(within, s.boundaries(), runs)
-        lines = [f"{b}: {t['n_ok']} of {t['n_trips']} trips, {t['distance_km']:.0f} km, hybrid saves "
-                 f"{_fmt(t['saving_pct'], '+.2f')} % (wins on {_fmt(t['share_trips_hv_wins_pct'], '.0f')} % of "
+        lines = [f"{b}: {t['n_ok']} of {t['n_trips']} trips, {t['distance_km']:.0f} km, the hybrid "
+                 f"{_vs_bev(t['saving_pct'])} (wins on {_fmt(t['share_trips_hv_wins_pct'], '.0f')} % of "
                  f"trips, {_fmt(t['share_km_hv_wins_pct'], '.0f')} % of km)" for b, t in totals.items()]
         if summary["n_beyond_one_charge"]:
             lines.append(f"{summary['n_beyond_one_charge']} trips need more than one charge (the BEV draws over "
                          f"{summary['usable_energy_Wh'] / 1e3:.1f} kWh, its SOC leaves the battery model's range); "
-                         "without them: " + ", ".join(f"{b} {_fmt(t['saving_pct'], '+.2f')} %" for b, t in
+                         "without them: " + ", ".join(f"{b} {_vs_bev(t['saving_pct'])}" for b, t in
                                                        summary["fleet_within_one_charge"].items()))
         for b, per_run in summary.get("fleet_controller", {}).items():
-            lines += [f"{b} controller {run}: {t['n_ok']} trips, saves {_fmt(t['saving_pct'], '+.2f')} % vs BEV, "
+            lines += [f"{b} controller {run}: {t['n_ok']} trips, {_vs_bev(t['saving_pct'])}, "
                       f"{_fmt(t.get('gap_to_benchmark_pct'), '+.2f')} % vs its benchmark" for run, t in per_run.items()]
 
         def draw() -> dict:
@@ -265,6 +265,13 @@ def beyond_one_charge(table: pd.DataFrame, usable_wh: float) -> pd.Series:
 
 def _fmt(x, spec: str) -> str:
     return "n/a" if x is None else format(x, spec)
+
+
+def _vs_bev(saving_pct: float | None) -> str:
+    """A saving in words that carry its sign: "uses 2.20 % less energy than the BEV" or "... more ..."."""
+    if saving_pct is None:
+        return "energy against the BEV n/a"
+    return f"uses {abs(saving_pct):.2f} % {'less' if saving_pct >= 0 else 'more'} energy than the BEV"
 
 
 def trips_table(trips, cases, results, boundaries) -> pd.DataFrame:
