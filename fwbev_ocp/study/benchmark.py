@@ -456,7 +456,8 @@ def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
     colour, line width) in each over time, a zero line; one legend above the panels."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(traces), 1, figsize=(9, 2.8 * len(traces) + 0.6), squeeze=False)
+    height_in = 2.8 * len(traces) + 0.6        # 0.6 in above the panels for the title and the legend
+    fig, axes = plt.subplots(len(traces), 1, figsize=(9, height_in), squeeze=False)
     for ax, (name, tr) in zip(axes[:, 0], traces.items()):
         for label, value, colour, width in lines:
             ax.plot(tr["t_s"], value(tr), color=colour, lw=width, label=label)
@@ -464,10 +465,11 @@ def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
         ax.set_ylabel(ylabel)
         ax.set_title(name, fontsize=9)
     axes[-1, 0].set_xlabel("time [s]")
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.6 / height_in))     # before the title and legend, which it would move
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.suptitle(title)
-    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, bbox_to_anchor=(0.5, 0.955), frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.suptitle(title, y=1 - 0.08 / height_in, va="top")
+    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 1 - 0.32 / height_in))
     return fig
 
 
