@@ -33,6 +33,46 @@ from .battery_run import StorageStepper, ThermalStepper
 from .driver import CycleReference, PIDriver
 
 
+#: the trace's per-step fields, in the order they are recorded
+KEYS = ("t_s", "v_mps", "v_ref_mps", "a_mps2", "grade_pct", "p_whl_w", "p_road_w", "p_friction_w", "t_em_nm",
+        "omega_em_rad_s", "p_em_mech_w", "p_em_w", "p_em_loss_w", "p_gear_loss_w", "p_bat_w", "i_bat_a", "v_bat_v",
+        "p_bat_loss_w", "p_chem_w", "soc", "feasible", "regen_active", "em_limited", "power_limited",
+        "accel_pedal", "brake_pedal", "temp_c")
+
+
+def em_request(bev: BEV, f_cmd: float, v: float, t_max: float, soc: float, grade: float) -> tuple:
+    """Steps 2-3 of the module docstring: the wheel-force command as (EM torque, friction force, regenerating,
+    EM-limited), before the battery's limit."""
+    r, fd = bev.wheel_radius_m, bev.final_drive
+    if f_cmd >= 0:
+        t_em = driveshaft_torque_nm(f_cmd * r, fd)
+        return (t_max, 0.0, False, True) if t_em > t_max else (t_em, 0.0, False, False)
+    if v <= 0:
+        return 0.0, 0.0, False, False
+    demand = -f_cmd
+    if v > bev.regen_min_speed_mps and soc < bev.regen_max_soc:
+        a_est = -demand / bev.m_equivalent_kg
+        f_regen_max = min(-wheel_torque_nm(-t_max, fd) / r, bev.front_brake_limit.scalar(a_est, grade).f_front_max_n)
+        f_regen = min(demand, f_regen_max)
+        return driveshaft_torque_nm(-f_regen * r, fd), demand - f_regen, True, False
+    return 0.0, demand, False, False
+
+
+def battery_limited(bev: BEV, battery: StorageStepper, t_em: float, omega: float, e, dt_s: float, temp: float):
+    """Step 4 with the battery management's limit: (EM torque, EM evaluation, battery power, battery step, power-
+    limited); above the battery's maximum power the EM torque falls to what it can supply."""
+    em, p_aux = bev.em.scalar, bev.p_aux_w
+    p_em, p_em_loss = drawn_power_w(bev.machine.params, t_em, omega, e.p_em_w, e.p_loss_w)
+    out = battery.evaluate(p_em + p_aux, dt_s, temp)
+    if p_em + p_aux <= out.p_max_w:
+        return t_em, p_em, p_em_loss, p_em + p_aux, out, False
+    p_bat = out.p_max_w * (1 - 1e-9)
+    t_em = float(em_torque_for_power(lambda t: em(float(t), omega).p_em_w, p_bat - p_aux, t_em))
+    e = em(t_em, omega)
+    p_bat = e.p_em_w + p_aux
+    return t_em, e.p_em_w, e.p_loss_w, p_bat, battery.evaluate(p_bat, dt_s, temp), True
+
+
 def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: float = 0.9,
                      battery_model: str = "two_rc", driver: PIDriver | None = None,
                      full_load: bool = False, t_end_s: float | None = None,
@@ -42,21 +82,12 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
     resistance step by step (``temp_c`` in the trace either way)."""
     driver = driver or PIDriver.for_mass(bev.m_equivalent_kg)
     reference = CycleReference(cycle)
-    t_end = cycle.duration_s if t_end_s is None else t_end_s
-    n = int(round(t_end / dt_s))
-    r, fd = bev.wheel_radius_m, bev.final_drive
-    m_eq = bev.m_equivalent_kg
-    road, brake_lim, em = bev.road_load.scalar, bev.front_brake_limit.scalar, bev.em.scalar
-    t_top, em_params = bev.machine.max_speed_rad_s, bev.machine.params
+    n = int(round((cycle.duration_s if t_end_s is None else t_end_s) / dt_s))
+    r, fd, m_eq = bev.wheel_radius_m, bev.final_drive, bev.m_equivalent_kg
+    road, em, t_top = bev.road_load.scalar, bev.em.scalar, bev.machine.max_speed_rad_s
     battery = StorageStepper(bev.storage(battery_model), soc0)
     heat = ThermalStepper(thermal, battery.storage.pack.ref_temp_c)
-    p_aux = bev.p_aux_w
-    regen_v, regen_soc = bev.regen_min_speed_mps, bev.regen_max_soc
-    keys = ("t_s", "v_mps", "v_ref_mps", "a_mps2", "grade_pct", "p_whl_w", "p_road_w", "p_friction_w", "t_em_nm",
-            "omega_em_rad_s", "p_em_mech_w", "p_em_w", "p_em_loss_w", "p_gear_loss_w", "p_bat_w", "i_bat_a",
-            "v_bat_v", "p_bat_loss_w", "p_chem_w", "soc", "feasible", "regen_active", "em_limited",
-            "power_limited", "accel_pedal", "brake_pedal", "temp_c")
-    rec = {k: [0.0] * n for k in keys}
+    rec = {k: [0.0] * n for k in KEYS}
     v = 0.0 if full_load else float(cycle.speed_mps[0])      # the vehicle starts at the cycle's first speed
     for k in range(n):
         t = k * dt_s
@@ -67,35 +98,10 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
         f_road = road(v, 0.0, grade).f_whl_n            # aero + rolling + grade at the actual speed
         error = v_ref - v
         f_cmd = math.inf if full_load else driver.command_n(road(v_ref, slope, grade).f_whl_n, error)
-        t_em, f_friction, regen, limited, power_limited = 0.0, 0.0, False, False, False
-        soc = battery.soc
-        if f_cmd >= 0:
-            t_em = driveshaft_torque_nm(f_cmd * r, fd)
-            if t_em > t_max:
-                t_em, limited = t_max, True
-        elif v > 0:
-            demand = -f_cmd
-            if v > regen_v and soc < regen_soc:
-                a_est = -demand / m_eq
-                f_regen_max = min(-wheel_torque_nm(-t_max, fd) / r, brake_lim(a_est, grade).f_front_max_n)
-                f_regen = min(demand, f_regen_max)
-                t_em, regen = driveshaft_torque_nm(-f_regen * r, fd), True
-                f_friction = demand - f_regen
-            else:
-                f_friction = demand
+        soc, temp = battery.soc, heat.temp_c
+        t_em, f_friction, regen, limited = em_request(bev, f_cmd, v, t_max, soc, grade)
         e = em(t_em, omega) if t_em != 0.0 else em0
-        p_em, p_em_loss = drawn_power_w(em_params, t_em, omega, e.p_em_w, e.p_loss_w)
-        p_bat = p_em + p_aux
-        temp = heat.temp_c
-        out = battery.evaluate(p_bat, dt_s, temp)
-        if p_bat > out.p_max_w:
-            p_bat = out.p_max_w * (1 - 1e-9)
-            t_em = float(em_torque_for_power(lambda t: em(float(t), omega).p_em_w, p_bat - p_aux, t_em))
-            e = em(t_em, omega)
-            p_em, p_em_loss = e.p_em_w, e.p_loss_w
-            p_bat = p_em + p_aux
-            out = battery.evaluate(p_bat, dt_s, temp)
-            power_limited = True
+        t_em, p_em, p_em_loss, p_bat, out, power_limited = battery_limited(bev, battery, t_em, omega, e, dt_s, temp)
         # wheel force delivered by the powertrain (the inverse of eqs 135-136)
         f_em = wheel_torque_nm(t_em, fd) / r
         f_wheel = f_em - f_friction
@@ -104,27 +110,35 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
             a, f_friction = 0.0, 0.0
             f_wheel = f_road if f_em <= f_road else f_wheel
         driver.integrate(error, dt_s, saturated=limited or power_limited)
-        values = (t, v, v_ref, a, grade, f_wheel * v, f_road * v, -f_friction * v, t_em, omega, t_em * omega, p_em,
-                  p_em_loss, abs(t_em * omega - f_em * v), p_bat)
-        for key, val in zip(keys[:15], values):
-            rec[key][k] = val
-        for key, val in zip(keys[15:], (out.i_bat_a, out.v_bat_v, out.p_loss_w, out.p_chem_w, soc, out.feasible,
-                                        regen, limited, power_limited,
-                                        min(1.0, max(0.0, t_em / t_max)) if t_max > 0 else 0.0,
-                                        f_friction / (m_eq * 9.81), temp)):
-            rec[key][k] = val
+        row = {"t_s": t, "v_mps": v, "v_ref_mps": v_ref, "a_mps2": a, "grade_pct": grade, "p_whl_w": f_wheel * v,
+               "p_road_w": f_road * v, "p_friction_w": -f_friction * v, "t_em_nm": t_em, "omega_em_rad_s": omega,
+               "p_em_mech_w": t_em * omega, "p_em_w": p_em, "p_em_loss_w": p_em_loss,
+               "p_gear_loss_w": abs(t_em * omega - f_em * v), "p_bat_w": p_bat, "i_bat_a": out.i_bat_a,
+               "v_bat_v": out.v_bat_v, "p_bat_loss_w": out.p_loss_w, "p_chem_w": out.p_chem_w, "soc": soc,
+               "feasible": out.feasible, "regen_active": regen, "em_limited": limited,
+               "power_limited": power_limited,
+               "accel_pedal": min(1.0, max(0.0, t_em / t_max)) if t_max > 0 else 0.0,
+               "brake_pedal": f_friction / (m_eq * 9.81), "temp_c": temp}
+        for key in KEYS:
+            rec[key][k] = row[key]
         battery.commit(out)
         heat.advance(out.p_loss_w, dt_s)
         v = max(0.0, v + a * dt_s)
+    return finished_trace(rec, bev, battery, heat, v, dt_s)
+
+
+def finished_trace(rec: dict, bev: BEV, battery: StorageStepper, heat: ThermalStepper, v: float, dt_s: float) -> dict:
+    """The recorded steps as arrays, with the step, the auxiliary load and the end state."""
     trace = {k: np.asarray(val, dtype=float) for k, val in rec.items()}
     for key in ("regen_active", "em_limited", "power_limited"):
         trace[key] = trace[key].astype(bool)
+    n = trace["t_s"].size
     trace["dt_s"] = np.full(n, dt_s)
-    trace["p_aux_w"] = np.full(n, p_aux)
+    trace["p_aux_w"] = np.full(n, bev.p_aux_w)
     trace["soc_end"] = np.array(battery.soc)
     trace["temp_end_c"] = np.array(heat.temp_c)
     trace["v_end_mps"] = np.array(v)
-    ke = 0.5 * m_eq * np.append(trace["v_mps"], v) ** 2
+    ke = 0.5 * bev.m_equivalent_kg * np.append(trace["v_mps"], v) ** 2
     trace["kinetic_Wh"] = np.array((ke[-1] - ke[0]) / 3600.0)
     return trace
 
