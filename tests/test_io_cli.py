@@ -5,6 +5,7 @@ import pytest
 from fwbev_ocp.cli import run
 from fwbev_ocp.errors import UserError
 from fwbev_ocp.io import atomic_write, atomic_write_json
+from helpers import REPO, run_cli
 
 
 def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
@@ -35,3 +36,12 @@ def test_exit_status(capsys, exc, status):
         assert err == "error: bad key x\n"
     if status == 1:
         assert "Traceback" in err
+
+
+@pytest.mark.parametrize("argv", [("studies.road_data",), ("studies.fleet", "--limit", "1"),
+                                  ("studies.sweep", str(REPO / "studies" / "sweeps" / "battery_ambient.yaml"))])
+def test_out_naming_the_current_folder_is_one_line_and_exit_2(tmp_path, argv):
+    for out in (".", "./"):
+        r = run_cli(*argv, "--out", out, cwd=tmp_path)
+        assert r.returncode == 2 and r.stderr.startswith("error: ") and r.stderr.count("\n") == 1, r.stderr
+        assert "name a folder of its own" in r.stderr and list(tmp_path.iterdir()) == []

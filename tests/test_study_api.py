@@ -130,6 +130,9 @@ def test_output_folder_refuses_what_it_must_not_replace(tmp_path):
         OutputFolder(foreign).check()
     with pytest.raises(UserError, match="is not a folder"):
         OutputFolder(f / "sub").check()
+    for own in (".", "", "/", "..", "./", "a/.."):
+        with pytest.raises(UserError, match="name a folder of its own"):
+            OutputFolder(own).check()
     busy = OutputFolder(tmp_path / "busy")
     busy.staging.mkdir()
     atomic_write_json(busy.staging / "run.json", {"status": "running", "pid": os.getppid()})

@@ -30,7 +30,7 @@ from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
 from .boundary import boundary_option, check_boundary, parked_from_option, parked_min_option, plant_settings
-from .options import StudySettings, allow_shortfall_option, option
+from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 from .trajectory import trajectory_frame
 
 TABLE20_ROWS = ["start_soc_pct", "start_soe_pct", "motoring_energy_Wh", "cycle_energy_Wh", "battery_losses_Wh",
@@ -56,7 +56,7 @@ BEV_UNITS_PER_STEP = 20.0             # a backward BEV step costs about as much 
 class BenchmarkSettings(StudySettings):
     cycles: tuple = option(("us06", "la92", "artemis_urban"), "cycles: names or CSV files", kind=cycle_ref,
                            nargs="+", path=True)
-    cycles_dir: str | None = option(None, "standard-cycle directory (default $FWBEV_CYCLES)", kind=str, path=True)
+    cycles_dir: str | None = cycles_dir_option()
     dt_s: float = option(0.1, "time step [s] (default 0.1)", flag="--dt", lo=0.01, hi=1.0)
     soe_step_pct: float | None = option(None, "SOE grid step [%] (default 0.005 for the hybrid, 0.05 for the "
                                         "ultracapacitor vehicle)", lo=0.001, hi=10.0)

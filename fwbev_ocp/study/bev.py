@@ -15,7 +15,7 @@ import pandas as pd
 from ..models.battery import STORAGE_MODELS
 from ..sweep.metrics import ANY, CYCLE
 from .base import Result, Study, cycle_ref, load_cycles
-from .options import StudySettings, allow_shortfall_option, option
+from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 
 THESIS_CYCLES = ("nedc", "ftp72", "ja1015", "hwfet", "us06", "la92", "artemis_urban")
 #: a battery that limits nothing (0.1 mOhm, no current limit): the 0-100 km/h time the EM alone allows
@@ -32,7 +32,7 @@ UNITS_BACKWARD, UNITS_FORWARD = 3.0, 20.0
 class BEVSettings(StudySettings):
     cycles: tuple = option(THESIS_CYCLES, "cycles (default: the thesis's seven)", kind=cycle_ref, nargs="+",
                            path=True)
-    cycles_dir: str | None = option(None, "standard-cycle directory (default $FWBEV_CYCLES)", kind=str, path=True)
+    cycles_dir: str | None = cycles_dir_option()
     model: str = option("both", "model", kind=str, choices=("backward", "forward", "both"))
     soc_start: float = option(0.9, "start SOC, 0..1 (default 0.9)", lo=0.01, hi=1.0)
     backward_battery: str = option("rint", "battery model of the backward model", kind=str,

@@ -34,7 +34,7 @@ from .base import Result, Study, cycle_ref, load_cycles, safe_name
 from .benchmark import warn_grid
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
 from .boundary import boundary_option, controller_start, parked_from_option, parked_min_option, plant_settings
-from .options import StudySettings, allow_shortfall_option, option
+from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 from .previews import ORDER, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
     preview_option, reserve_option, sources, start_soe, threshold_option, triggers, value_figure, value_table
 
@@ -49,7 +49,7 @@ class ForwardSettings(StudySettings):
     planner: str = option("nlp", "planner", kind=str, choices=("nlp", "dp"))
     cycles: tuple = option(("us06", "la92", "artemis_urban"), "cycles: names or CSV files", kind=cycle_ref,
                            nargs="+", path=True)
-    cycles_dir: str | None = option(None, "standard-cycle directory (default $FWBEV_CYCLES)", kind=str, path=True)
+    cycles_dir: str | None = cycles_dir_option()
     dt_s: float = option(0.01, "forward time step [s] (default 0.01, the thesis's)", lo=0.001, hi=0.1)
     battery: str = option("two_rc", "battery model of the forward plant (default two_rc; rint isolates the "
                           "dynamics)", kind=str, choices=tuple(sorted(STORAGE_MODELS)))

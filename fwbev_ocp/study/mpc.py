@@ -31,7 +31,7 @@ from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
 from .boundary import boundary_option, check_boundary, controller_start, parked_from_option, parked_min_option, \
     plant_settings
-from .options import StudySettings, option
+from .options import StudySettings, cycles_dir_option, option
 from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
     preview_option, reserve_option, run_name, sources, start_soe, threshold_option, triggers, value_figure, value_table
 from .trajectory import trajectory_frame
@@ -60,7 +60,7 @@ class MPCSettings(StudySettings):
     planner: str = option("both", "planner", kind=str, choices=("nlp", "dp", "both"))
     cycles: tuple = option(("us06", "la92", "artemis_urban"), "cycles: names or CSV files", kind=cycle_ref,
                            nargs="+", path=True)
-    cycles_dir: str | None = option(None, "standard-cycle directory (default $FWBEV_CYCLES)", kind=str, path=True)
+    cycles_dir: str | None = cycles_dir_option()
     soe_step_pct: float = option(0.7, "DP planner SOE grid step [%] (default 0.7)", lo=0.05, hi=10.0)
     benchmark_soe_step_pct: float = option(0.05, "SOE step of the DP benchmark solved for comparison [%] (default "
                                            "0.05; 0.005 as in studies.benchmark takes about 2 minutes for the "

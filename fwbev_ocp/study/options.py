@@ -39,6 +39,12 @@ def option(default, help: str = "", **spec) -> Any:
     return field(default=default, metadata={"option": Spec(help=help, **spec)})
 
 
+def cycles_dir_option() -> Any:
+    """The option of every study that reads standard cycles by name (:mod:`fwbev_ocp.cycles.registry`)."""
+    return option(None, "a directory of cycles searched before the shipped cycles/ (default: $FWBEV_CYCLES, if "
+                  "set)", kind=str, path=True)
+
+
 def allow_shortfall_option() -> Any:
     """The option of every study that drives a cycle: accept a cycle the vehicle cannot follow
     (:mod:`fwbev_ocp.plants.following`)."""

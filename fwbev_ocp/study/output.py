@@ -54,6 +54,8 @@ class OutputFolder:
     def __init__(self, out: str | os.PathLike, option: str = "--out"):
         self.out = Path(out)
         self.option = option
+        if self.out.name in ("", ".", ".."):       # ".", "/", "": no sibling folder to stage in
+            raise UserError(f"{option} {out}: name a folder of its own (not '.', '..' or '/')")
         self.staging = self.out.with_name(self.out.name + ".incomplete")
         self.record: dict = {}
         self.t0 = time.time()
@@ -61,8 +63,6 @@ class OutputFolder:
     # ---------------------------------------------------------------- before computing
     def check(self) -> "OutputFolder":
         out, opt = self.out, self.option
-        if out.name in ("", ".", ".."):
-            raise UserError(f"{opt} {out}: name a folder of its own (not '.' or '..')")
         if out.exists() and not out.is_dir():
             raise UserError(f"{opt} {out}: exists and is not a folder")
         try:
