@@ -46,6 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         for line in result.lines:
             print(line)
+        print(f"wrote {folder.out} (report.html, summary.json, trips.csv, figures)")
     return 0 if any(t["n_ok"] for t in result.summary["fleet"].values()) else 1
 
 

@@ -166,3 +166,12 @@ def test_the_printed_saving_carries_its_sign_in_words():
     assert _vs_bev(3.2) == "uses 3.20 % less energy than the BEV"
     assert _vs_bev(-2.416) == "uses 2.42 % more energy than the BEV"
     assert _vs_bev(None) == "energy against the BEV n/a"
+
+
+def test_the_trips_not_finished_are_named_in_the_printed_lines():
+    from fwbev_ocp.study.fleet import failed_lines
+    failed = [{"trip": f"t{i}", "boundary": "cold-start", "error": f"error: t{i}: too slow {i}"} for i in range(7)]
+    lines = failed_lines(failed)
+    assert lines[0] == "not finished: t0 (cold-start): too slow 0"
+    assert len(lines) == 6 and lines[-1].startswith("... and 2 more")
+    assert failed_lines([]) == []

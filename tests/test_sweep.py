@@ -165,6 +165,21 @@ def test_sweep_runs_cases_records_failures_and_matches_a_direct_run(local_run):
     assert files == sorted(f"{c.case_id}.json" for c in sweep.cases)
 
 
+def test_plots_mark_the_failed_cases_and_write_units(local_run):
+    from fwbev_ocp.sweep.report import plots, tidy_rows, words
+
+    _, _, sweep, _, results = local_run
+    figs = plots(sweep, tidy_rows(sweep, results))
+    ax = figs["plot_cycles_cycle_hv_energy_Wh_per_km__torque"].axes[0]
+    marks = [ln for ln in ax.get_lines() if ln.get_label() == "case failed (results.csv)"]
+    assert len(marks) == 1 and list(marks[0].get_xdata()) == [1.5]       # the two cases of 1.5 Nm failed
+    against_r = figs["plot_cycles_cycle_hv_energy_Wh_per_km__r_scale"].axes[0]
+    assert [list(ln.get_xdata()) for ln in against_r.get_lines() if ln.get_label().startswith("case failed")] \
+        == [[0.5, 2.0]]                                                  # one failed case at each r_scale
+    assert words("ambient_c") == "ambient [°C]" and words("break_even_cost_eur") == "break even cost [EUR]"
+    assert words("energy_eur_per_km") == "energy [EUR/km]"
+
+
 def test_resume_skips_finished_cases_and_reruns_failed_ones(local_run):
     d, _, sweep, _, _ = local_run
     stats = run_sweep(sweep, d / "out", "local", workers=2, resume=True)

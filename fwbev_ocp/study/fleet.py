@@ -236,6 +236,7 @@ class Fleet(Study):
                          f"{summary['usable_energy_Wh'] / 1e3:.1f} kWh, its SOC leaves the battery model's range); "
                          "without them: " + ", ".join(f"{b} {_vs_bev(t['saving_pct'])}" for b, t in
                                                        summary["fleet_within_one_charge"].items()))
+        lines += failed_lines(summary["failed"])
         for b, per_run in summary.get("fleet_controller", {}).items():
             lines += [f"{b} controller {run}: {t['n_ok']} trips, {_vs_bev(t['saving_pct'])}, "
                       f"{_fmt(t.get('gap_to_benchmark_pct'), '+.2f')} % vs its benchmark" for run, t in per_run.items()]
@@ -265,6 +266,26 @@ def beyond_one_charge(table: pd.DataFrame, usable_wh: float) -> pd.Series:
 
 def _fmt(x, spec: str) -> str:
     return "n/a" if x is None else format(x, spec)
+
+
+def plain_log_x(ax) -> None:
+    """A log x axis labelled in plain numbers (10, 20, 50 km; 22.4 km on a narrow range), not powers of ten."""
+    from matplotlib.ticker import FuncFormatter, LogFormatter
+
+    ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    ax.xaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(1, 0.4)))
+
+
+def failed_lines(failed: list, shown: int = 5) -> list:
+    """The trips that did not finish, a line each (the first ``shown``, then how many more)."""
+    def reason(f: dict) -> str:
+        return f["error"].removeprefix("error: ").removeprefix(f"{f['trip']}: ")
+
+    lines = [f"not finished: {f['trip']} ({f['boundary']}): {reason(f)}" for f in failed[:shown]]
+    if len(failed) > shown:
+        lines.append(f"... and {len(failed) - shown} more (trips.csv, summary.json: failed)")
+    return lines
 
 
 def _vs_bev(saving_pct: float | None) -> str:
@@ -411,7 +432,7 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
                 plotted = True
         ax.axhline(0, color="k", lw=0.8)
         if log and plotted:
-            ax.set_xscale("log")
+            plain_log_x(ax)
         _finish(fig, ax, xlabel, "saving vs BEV [%]", f"Saving per trip against {xlabel.split(' [')[0]}")
         figs[name] = fig
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -433,7 +454,7 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
             ax.scatter(ok["distance_km"], ok[f"hv_spinup_slip_Wh{sfx}"], s=10, label="of which clutch slip")
             ax.scatter(ok["distance_km"], ok[f"hv_parked_loss_Wh{sfx}"], s=10, marker="x",
                        label="parked loss at the end")
-            ax.set_xscale("log")
+            plain_log_x(ax)
         _finish(fig, ax, "trip length [km]", "energy per trip [Wh]",
                 "Cold start: spin-up cost and parked loss per trip")
         figs["fleet_spinup_cost"] = fig

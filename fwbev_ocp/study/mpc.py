@@ -309,7 +309,8 @@ def resolution_figure(sweeps: dict):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    legend_in = 0.1 + 0.17 * len(sweeps)            # two entries per cycle, side by side, below the axes
+    fig, ax = plt.subplots(figsize=(6.5, 4 + legend_in))
     ax2 = ax.twinx()
     for i, (name, rows) in enumerate(sweeps.items()):
         rows = sorted(rows, key=lambda r: r["soe_step_pct"])
@@ -322,9 +323,10 @@ def resolution_figure(sweeps: dict):
     ax.set_xlabel("DP planner SOE step [%]")
     ax.set_ylabel("energy per km vs benchmark [%] (solid)")
     ax2.set_ylabel("compute time [s] (dashed)")
-    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
-    ax.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="best")
     ax.grid(alpha=0.3)
     ax.set_title("Fig. 82: DP planner's SOE step vs energy gap to the benchmark\nand compute time", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, legend_in / (4 + legend_in), 1, 1))
+    # filled column by column: the energy gaps in the first, each cycle's compute time beside its gap
+    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    fig.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="lower center", ncol=2, frameon=False)
     return fig

@@ -235,9 +235,11 @@ def figures(designs: dict, r: np.ndarray) -> dict:
         a1.plot(r, d.variator_power_ratio(r, "reverse"), "--", label=f"{k} reverse")
         for direction, ls in (("forward", "-"), ("reverse", "--")):
             a2.plot(r, 100 * d.efficiency(r, direction), ls, label=f"{k} {direction}")
-    a1.set_xlabel("r_CVT [-]"), a1.set_ylabel("P_v / P_i [-]"), a1.legend(), a1.grid(alpha=0.3)
-    a2.set_xlabel("r_CVT [-]"), a2.set_ylabel("efficiency [%]"), a2.legend(fontsize=7), a2.grid(alpha=0.3)
+    a1.set_xlabel("r_CVT [-]"), a1.set_ylabel("P_v / P_i [-]"), a1.grid(alpha=0.3)
+    a2.set_xlabel("r_CVT [-]"), a2.set_ylabel("efficiency [%]"), a2.grid(alpha=0.3)
     fig.suptitle("Fig. 71: variator power share and efficiency, both power-flow directions")
+    fig.tight_layout(rect=(0, 0.1, 1, 1))            # one legend for both panels, below them (none hides a curve)
+    fig.legend(*a2.get_legend_handles_labels(), loc="lower center", ncol=3, fontsize=8, frameon=False)
     figs["fig71_power_share_and_efficiency"] = fig
     figs["fig72_ic_vs_oc"] = forward_efficiency_figure(
         designs, r, ("ic_3", "oc_3"), "Fig. 72: three-regime efficiency with IC or OC for the forward flow")

@@ -43,7 +43,8 @@ def _slug(text: str) -> str:
 #: unit suffixes of summary keys and axis names (longest first) and how a plot writes them
 UNITS = (("_Wh_per_km", "Wh/km"), ("_kWh", "kWh"), ("_Wh", "Wh"), ("_pct", "%"), ("_kW", "kW"), ("_kw", "kW"),
          ("_kph", "km/h"), ("_kgm2", "kg m$^2$"), ("_mps2", "m/s$^2$"), ("_nm", "Nm"), ("_Ah", "Ah"), ("_As", "As"),
-         ("_kg", "kg"), ("_A", "A"), ("_s", "s"), ("_rel", "relative"))
+         ("_kg", "kg"), ("_A", "A"), ("_s", "s"), ("_rel", "relative"), ("_eur_per_kwh", "EUR/kWh"),
+         ("_eur_per_km", "EUR/km"), ("_eur", "EUR"), ("_c", "°C"))
 #: key words written in full or as usual abbreviations
 WORDS = {"hv": "HV", "bev": "BEV", "em": "EM", "fw": "flywheel", "cvt": "CVT", "soe": "SOE", "soc": "SOC",
          "rt": "round-trip", "rms": "RMS", "dp": "DP", "nlp": "NLP", "c": "C", "2c": "2C", "accel": "acceleration",
@@ -120,6 +121,18 @@ def _draw_numeric(ax, series: dict, others: list[str], sampled: bool) -> None:
                 color=f"C{cycles.index(key[0]) % 10}", label=_label(key, others))
 
 
+def _mark_failed(ax, mrows: list[dict], axis: str, order: list[str] | None) -> bool:
+    """A red x at the foot of the axes at each axis value whose case failed (no value to plot: results.csv says
+    why); ``order``: the categories of a categorical axis. True if there was one."""
+    xs = list(dict.fromkeys(r[axis] for r in mrows if r["status"] != "ok"))
+    if order is not None:
+        xs = [order.index(str(x)) for x in xs if str(x) in order]
+    if xs:
+        ax.plot(xs, [0.03] * len(xs), "x", color="red", ms=7, mew=1.5, transform=ax.get_xaxis_transform(),
+                clip_on=False, label="case failed (results.csv)")
+    return bool(xs)
+
+
 def plots(sweep: Sweep, rows: list[dict]) -> dict:
     """For each metric and axis: the metric against the axis (a numeric axis: one line per cycle and combination
     of the other axes, points for sampled sweeps; a categorical axis: grouped bars or markers per category),
@@ -137,15 +150,17 @@ def plots(sweep: Sweep, rows: list[dict]) -> dict:
                                   for r in mrows)
             series = _series(sweep, mrows, axis, names, categorical)
             fig, ax = plt.subplots(figsize=(7.5, 4))
+            order = list(dict.fromkeys(str(v) for v in axis.values)) if categorical else None
             if categorical:
-                _draw_categorical(ax, series, list(dict.fromkeys(str(v) for v in axis.values)), others)
+                _draw_categorical(ax, series, order, others)
             else:
                 _draw_numeric(ax, series, others, sweep.combine == "sample")
+            failed = _mark_failed(ax, [r for r in rows if r.get("metric") == metric], axis.name, order)
             title = metric_words(metric, all_cycles)
             ax.set_xlabel(words(axis.name))
             ax.set_ylabel(title.split(": ", 1)[-1])
             ax.set_title(f"{title}\nagainst {words(axis.name)}", fontsize=9)
-            if len(series) > 1 or any(k[0] for k in series):      # beside the axes, not over the data
+            if len(series) > 1 or any(k[0] for k in series) or failed:      # beside the axes, not over the data
                 ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
             ax.grid(alpha=0.3)
             fig.tight_layout()
