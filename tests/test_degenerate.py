@@ -211,3 +211,18 @@ def test_grid_estimate_after_the_sweep_tracks_the_refined_answer(hv):
     change = s["cycle_energy_Wh"] - fine["cycle_energy_Wh"]
     assert change > 0 and 0.8 < s["soe_grid_error_Wh"] / change < 3.0
     assert s["soe_grid_error_pct"] == pytest.approx(100 * s["soe_grid_error_Wh"] / s["cycle_energy_Wh"])
+
+
+def test_a_cyclic_boundary_that_cannot_be_met_is_a_warning():
+    """Five minutes at a standstill: nothing can make up the flywheel's spin-down, so the cyclic solution ends below
+    its start (by the loss the terminal penalty cannot undo) and the run says so; ECE-15 meets it."""
+    from fwbev_ocp import Benchmark
+    from fwbev_ocp.cycles import DriveCycle
+
+    still = DriveCycle("still5min", np.arange(0.0, 301.0), np.zeros(301))
+    res = Benchmark(cycles=[still], soe_step_pct=0.5, start_soe_pct=50, soc_iterations=1).run()
+    hv = res.summary["cycles"]["still5min"]["hv"]
+    assert hv["final_soe_pct"] < hv["start_soe_pct"] - 1.0
+    assert any("cyclic boundary (eq 138) is not met" in w for w in res.summary["warnings"])
+    ece = Benchmark(cycles=["builtin:ece15"], soe_step_pct=0.5, start_soe_pct=50, soc_iterations=1).run()
+    assert not any("cyclic boundary" in w for w in ece.summary["warnings"])

@@ -3,6 +3,7 @@
 import json
 import math
 import os
+import shlex
 
 import numpy as np
 import pandas as pd
@@ -109,8 +110,10 @@ def test_save_writes_a_complete_folder_and_replaces_a_previous_run(bench, tmp_pa
     assert "stale_from_an_older_run.csv" not in names
     assert {"summary.json", "table20.csv", "trajectory_ece15.csv", "report.html", "run.json",
             "fig81_energy_economy.png"} <= set(names)
-    assert json.loads((out / "run.json").read_text())["status"] == "complete"
-    assert not (tmp_path / "run.incomplete").exists()
+    run = json.loads((out / "run.json").read_text())
+    assert run["status"] == "complete" and not (tmp_path / "run.incomplete").exists()
+    assert {k: run[k] for k in ("started", "finished", "elapsed_s")} == bench.times     # the run's, not the save's
+    assert bench.times["elapsed_s"] > 0.5 and "saved" in run
     saved = pd.read_csv(out / "trajectory_ece15.csv")
     np.testing.assert_allclose(saved["i_bat_a"], bench.trajectory("ece15")["i_bat_a"])
     mask = os.umask(0o022)
@@ -191,3 +194,18 @@ def test_braking_events_name_the_trip_and_the_time(tmp_path):
     assert stops[stops["trip"] == "b"]["start_s"].tolist() == [99.0, 199.0]
     assert (ev["end_s"] > ev["start_s"]).all()
     assert ev["energy_Wh"].sum() / 1e3 == pytest.approx(result.summary["braking_energy_kWh"], rel=1e-12)
+
+
+def test_the_command_and_run_record_of_a_parameter_set_made_in_code():
+    from fwbev_ocp.params import load
+    from fwbev_ocp.study.command import study_from_args
+    from studies.benchmark import parse
+
+    pset = load("hv", sets=["flywheel.inertia_kgm2=0.3"])
+    study = Benchmark(params=pset, cycles=["builtin:ece15"], soe_step_pct=1.0, sets=["flywheel.speed_min_rpm=14000"])
+    assert study.params.get("flywheel.inertia_kgm2") == 0.3
+    assert study.describe()["sets"] == ["flywheel.inertia_kgm2=0.3", "flywheel.speed_min_rpm=14000"]
+    line = study.command_line()
+    assert "--set flywheel.inertia_kgm2=0.3 --set flywheel.speed_min_rpm=14000" in line and "--params" not in line
+    again = study_from_args(Benchmark, parse(shlex.split(line)[3:]))
+    assert again.params.values == study.params.values

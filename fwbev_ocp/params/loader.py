@@ -60,6 +60,11 @@ class ParamSet:
     values: dict[str, dict[str, Any]]
     sources: dict[str, dict[str, str]]
     files: list[str] = field(default_factory=list)
+    #: how it was made, for a command line that makes it again: the name or path given to :func:`load`, then the
+    #: overlay files and ``--set`` strings applied, in order
+    origin: str = ""
+    overlays: list[str] = field(default_factory=list)
+    sets: list[str] = field(default_factory=list)
 
     def __getitem__(self, section: str) -> dict[str, Any]:
         return self.values[section]
@@ -98,7 +103,8 @@ class ParamSet:
         for text in sets:
             _apply_set(raw, text, self.name, self.architecture)
         values, sources = _validate(raw, self.architecture, "+".join(files) or self.name)
-        return ParamSet(self.name, self.architecture, self.description, values, sources, files)
+        return ParamSet(self.name, self.architecture, self.description, values, sources, files, self.origin,
+                        self.overlays + [str(o) for o in overlays], self.sets + list(sets))
 
 
 def _schema(architecture: str) -> dict[str, dict[str, schema.Field]]:
@@ -327,6 +333,6 @@ def load(name_or_path: str | os.PathLike, sets: Iterable[str] = (),
     path = _resolve_file(name_or_path)
     raw, arch, description, files = _load_raw(path)
     values, sources = _validate(raw, arch, str(path))
-    pset = ParamSet(path.stem, arch, description, values, sources, files)
+    pset = ParamSet(path.stem, arch, description, values, sources, files, str(name_or_path))
     sets, overlays = list(sets), list(overlays)
     return pset.override(sets, overlays) if (sets or overlays) else pset

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, ClassVar
@@ -48,6 +49,7 @@ class Result:
     title: str = ""
     lines: list[str] = field(default_factory=list)   # the short text summary printed by the command line
     draw: Callable[[], dict] | None = field(default=None, repr=False)   # () -> {name: matplotlib figure}
+    times: dict = field(default_factory=dict)    # the run's started, finished (local time) and elapsed_s
 
     def trajectory(self, cycle: str) -> pd.DataFrame:
         """The trajectory of ``cycle`` (a cycle name, as in the summary)."""
@@ -103,7 +105,7 @@ class Result:
         except BaseException as exc:
             folder.stop("failed", f"{type(exc).__name__}: {exc}")
             raise
-        return folder.commit()
+        return folder.commit(self.times)
 
 
 def load_params(params, sets=(), overlays=(), architecture: str | tuple | None = None, option: str = "--params"):
@@ -183,7 +185,7 @@ class Study:
     def describe(self) -> dict:
         """Settings and parameter provenance, for summary.json, run.json and report.html."""
         return {**self.settings.to_dict(), "params": self.params.name, "parameter_files": self.params.files,
-                "sets": list(self.sets), "overlays": [str(o) for o in self.overlays],
+                "sets": list(self.params.sets), "overlays": list(self.params.overlays),
                 **{k: (list(v) if isinstance(v, (list, tuple)) else v) for k, v in self.inputs.items()}}
 
     # ---------------------------------------------------------------- running
@@ -201,10 +203,13 @@ class Study:
         self.workdir = Path(workdir) if workdir is not None else None
         self.warnings: list[str] = []
         bar = progress if isinstance(progress, Progress) else Progress(self.plan(), self.name, progress)
+        started, t0 = time.strftime("%Y-%m-%dT%H:%M:%S%z"), time.time()
         try:
             result = self._run(bar)
         finally:
             bar.close()
+        result.times = {"started": started, "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                        "elapsed_s": round(time.time() - t0, 3)}
         result.study = self.name
         result.title = result.title or self.title
         result.settings = strict(self.describe())
@@ -237,12 +242,13 @@ class Study:
         import shlex
 
         argv = [f"python -m studies.{self.name}"]
-        if str(self.params_input) != self.default_params and not hasattr(self.params_input, "values"):
-            argv += ["--params", str(self.params_input)]
-        for s in self.sets:
+        origin = self.params.origin or self.params.name      # a ParamSet made in code: its name
+        if origin != self.default_params:
+            argv += ["--params", origin]
+        for o in self.params.overlays:
+            argv += ["--overlay", o]
+        for s in self.params.sets:
             argv += ["--set", s]
-        for o in self.overlays:
-            argv += ["--overlay", str(o)]
         for kw, (flag, kind, default, _help) in self.PARAM_INPUTS.items():
             value = self.inputs[kw]
             if kind == "list":

@@ -215,7 +215,7 @@ class Benchmark(Study):
             self.follow(bev, bev_trace, name, "the BEV baseline (backward model)")
             progress.done(f"{name} BEV baseline")
             res = self._buffered(vehicle, cycle, soc0)
-            warn_grid(self, name, res.summary, s.step_pct(arch))
+            warn_benchmark(self, name, res.summary, s.step_pct(arch), getattr(s, "boundary", "cyclic"))
             progress.done(f"{name} {arch.upper()} DP ({res.timing_s:.1f} s)")
             results[name] = {"bev": base, arch: res.summary, **compare(res.summary, base, arch)}
             traces[name], sweeps[name], timing[name] = res.trace, res.sweep, res.timing_s
@@ -333,6 +333,27 @@ def grid_error_steps(step_pct: float, swept: bool) -> list[float]:
     from ..benchmark import GRID_ERROR_MIN_RATIO
 
     return [] if swept and START_SOE_SWEEP_STEP_PCT >= GRID_ERROR_MIN_RATIO * step_pct else [2 * step_pct]
+
+
+def warn_benchmark(study: Study, name: str, summary: dict, step_pct: float, boundary: str = "cyclic",
+                   option: str = "--soe-step-pct") -> None:
+    """``study``'s warnings on a benchmark solution: its SOE grid (:func:`warn_grid`) and, cyclic, its end
+    (:func:`warn_cyclic_end`)."""
+    warn_grid(study, name, summary, step_pct, option)
+    if boundary == "cyclic":
+        warn_cyclic_end(study, name, summary, step_pct)
+
+
+def warn_cyclic_end(study: Study, name: str, summary: dict, step_pct: float) -> None:
+    """``study`` warns when a cyclic solution ends more than two SOE grid steps from where it started: eq 138
+    cannot be met on this cycle (e.g. a long standstill, where nothing can recharge the flywheel against its
+    losses; the terminal penalty then only keeps the miss small), so the buffer's energy is not counted in full."""
+    start, end = summary.get("start_soe_pct"), summary.get("final_soe_pct")
+    if start is None or end is None or abs(end - start) <= max(2.0 * step_pct, 0.01):
+        return
+    study.warn(f"{name}: the cyclic boundary (eq 138) is not met: the SOE ends at {end:.2f} % from {start:.2f} % "
+               "(nothing on this cycle can bring it back); the buffer's energy change is not in its figures, "
+               "so they are not comparable with the BEV's: use --boundary cold-start, or a cycle that can")
 
 
 def warn_grid(study: Study, name: str, summary: dict, step_pct: float, option: str = "--soe-step-pct") -> None:

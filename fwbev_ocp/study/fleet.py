@@ -154,7 +154,8 @@ class Fleet(Study):
         from ..sweep.spec import Case, Inputs, Sweep
 
         s = self.settings
-        base = Inputs(params=str(self.params_input), sets=list(self.sets), overlays=[str(o) for o in self.overlays])
+        base = Inputs(params=self.params.origin or self.params.name, sets=list(self.params.sets),
+                      overlays=list(self.params.overlays))
         values = json.dumps(self.params.values, sort_keys=True, default=str)
         cases = []
         for trip in self.trips:

@@ -31,7 +31,7 @@ from ..sweep.metrics import CYCLE
 from ..transmission.vehicle_cvt import TRANSMISSIONS
 from ..ratios import put, shown
 from .base import Result, Study, cycle_ref, load_cycles, safe_name
-from .benchmark import warn_grid
+from .benchmark import warn_benchmark
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
 from .boundary import boundary_option, controller_start, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
@@ -137,7 +137,7 @@ class Forward(Study):
             start = controller_start(hv, cycle, s, s.benchmark_soe_step_pct)
             soc0, soe0, bench = start.soc0, start.soe0, start.benchmark
             progress.done(f"{name} DP benchmark (start SOE {100 * soe0:.0f} %)")
-            warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
+            warn_benchmark(self, name, bench.summary, s.benchmark_soe_step_pct, s.boundary, "--benchmark-soe-step-pct")
             results[name] = {"benchmark_energy_Wh_per_km": bench.summary["energy_Wh_per_km"],
                              "cyclic_start_soe_pct": 100 * start.cyclic_start_soe}
             traces[name] = {}

@@ -28,7 +28,7 @@ from ..benchmark import BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_
 from ..vehicles.metrics import BATTERY_STRESS_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
-from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_grid
+from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_benchmark
 from .boundary import boundary_option, check_boundary, controller_start, parked_from_option, parked_min_option, \
     plant_settings
 from .options import StudySettings, cycles_dir_option, option
@@ -186,7 +186,7 @@ class MPC(Study):
             start = controller_start(hv, cycle, s, s.benchmark_soe_step_pct, s.dt_s, s.soc_start)
             soc0, soe0, bench = start.soc0, start.soe0, start.benchmark
             progress.done(f"{name} DP benchmark ({bench.timing_s:.1f} s, start SOE {100 * soe0:.0f} %)")
-            warn_grid(self, name, bench.summary, s.benchmark_soe_step_pct, "--benchmark-soe-step-pct")
+            warn_benchmark(self, name, bench.summary, s.benchmark_soe_step_pct, s.boundary, "--benchmark-soe-step-pct")
             results[name] = {"benchmark": bench.summary, "cyclic_start_soe_pct": 100 * start.cyclic_start_soe}
             traces[name] = {"benchmark": bench.trace}
             made_sources = {src: made.make(src, cycle) for src in sources(s.preview)}

@@ -109,10 +109,15 @@ class OutputFolder:
     def _write(self) -> None:
         atomic_write_json(self.staging / RUN_FILE, self.record)
 
-    def commit(self) -> Path:
-        """Mark the staging run complete and rename it to ``<out>`` (the previous run moved aside, removed)."""
-        self.record.update(status="complete", finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-                           elapsed_s=round(time.time() - self.t0, 3))
+    def commit(self, times: dict | None = None) -> Path:
+        """Mark the staging run complete and rename it to ``<out>`` (the previous run moved aside, removed);
+        ``times``: the run's own ``started``, ``finished`` and ``elapsed_s`` when it ran before this folder was made
+        (``Result.save``), recorded with ``saved``."""
+        now = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        if times:
+            self.record.update(status="complete", **times, saved=now)
+        else:
+            self.record.update(status="complete", finished=now, elapsed_s=round(time.time() - self.t0, 3))
         self.record.pop("pid", None)
         self._write()
         old = None

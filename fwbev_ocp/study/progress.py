@@ -22,7 +22,10 @@ class Progress:
         self.weights = [max(float(w), 1e-9) for _, w in items]
         self.total = sum(self.weights)
         self.k, self.units, self.what, self.t0 = 0, 0.0, what, time.perf_counter()
-        show = {"auto": sys.stderr.isatty(), "bar": True, "lines": False, "off": False}[mode]
+        modes = {"auto": sys.stderr.isatty(), "bar": True, "lines": False, "off": False}
+        if mode not in modes:
+            raise ValueError(f"progress {mode!r}: one of {', '.join(modes)}")
+        show = modes[mode]
         self.lines = mode == "lines"
         self.bar = None
         if show and self.total > 0:
