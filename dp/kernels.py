@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numba as nb
 import numpy as np
+from numba.core.caching import FunctionCache
 from numba.core.registry import CPUDispatcher
 
 TEMPLATE = Path(__file__).with_name("_kernel_template.py")
@@ -156,9 +157,8 @@ def _code_names(code) -> set[str]:
     return names
 
 
-def _source_files(fn, seen: dict) -> None:
-    """Source files of ``fn`` and of the jitted functions it calls by name, recursively."""
-    py = fn.py_func
+def _source_files(py, seen: dict) -> None:
+    """Source files of the Python function ``py`` and of the jitted functions it calls by name, recursively."""
     try:
         path = inspect.getsourcefile(py)
     except TypeError:
@@ -167,9 +167,17 @@ def _source_files(fn, seen: dict) -> None:
         seen[path] = Path(path).read_bytes()
     for name in _code_names(py.__code__):
         obj = py.__globals__.get(name)
-        if isinstance(obj, CPUDispatcher) and obj is not fn and ("fn", id(obj)) not in seen:
+        if isinstance(obj, CPUDispatcher) and obj.py_func is not py and ("fn", id(obj)) not in seen:
             seen[("fn", id(obj))] = b""
-            _source_files(obj, seen)
+            _source_files(obj.py_func, seen)
+
+
+def _hash_sources(h, py) -> None:
+    seen: dict = {}
+    _source_files(py, seen)
+    for path in sorted(p for p in seen if isinstance(p, str)):
+        h.update(path.encode())
+        h.update(seen[path])
 
 
 def _fingerprint(transition, text: str) -> str:
@@ -177,12 +185,31 @@ def _fingerprint(transition, text: str) -> str:
     h.update(nb.__version__.encode())
     for helper in HELPERS:
         h.update(helper.read_bytes())
-    seen: dict = {}
-    _source_files(transition, seen)
-    for path in sorted(p for p in seen if isinstance(p, str)):
-        h.update(path.encode())
-        h.update(seen[path])
+    _hash_sources(h, transition.py_func)
     return h.hexdigest()[:16]
+
+
+class _DependentCache(FunctionCache):
+    """numba's cache of one function, its index key also carrying the source files of the jitted functions it calls
+    by name (recursively, as the kernels' fingerprint). numba's own key holds only the function's bytecode and its
+    file's time stamp, so after an edit of a callee in another file (a regenerated model) it would load the machine
+    code compiled with the old one."""
+
+    def _index_key(self, sig, codegen):
+        h = hashlib.sha256()
+        _hash_sources(h, self._py_func)
+        return super()._index_key(sig, codegen) + (h.hexdigest(),)
+
+
+def njit_cached(**options):
+    """``numba.njit(cache=True, **options)`` whose cache entry is also keyed by the sources of the jitted functions
+    the function calls (see :class:`_DependentCache`): for cached functions that call into other files."""
+    def wrap(fn):
+        dispatcher = nb.njit(cache=True, **options)(fn)
+        dispatcher._cache = _DependentCache(dispatcher.py_func)      # what Dispatcher.enable_caching sets
+        return dispatcher
+
+    return wrap
 
 
 def _variant(ndim: int, parallel: bool, levelset: bool) -> str:

@@ -125,6 +125,34 @@ def test_fingerprint_follows_the_transitions_helpers_in_other_files(tmp_path, mo
     assert kernels._import_name(fp_model.transition) == ("fp_model", "transition")
 
 
+def test_a_cached_function_recompiles_when_a_function_it_calls_in_another_file_changes(tmp_path):
+    """njit_cached: a later process loads the cached machine code only while the callee's file is unchanged (a
+    plain numba cache would keep running the old callee: numba's key is the function's own bytecode)."""
+    (tmp_path / "dc_helper.py").write_text("import numba\n@numba.njit(cache=True)\ndef helper(x):\n    return x + 1\n")
+    (tmp_path / "dc_model.py").write_text(textwrap.dedent("""
+        from dp.kernels import njit_cached
+        from dc_helper import helper
+
+        @njit_cached()
+        def model(x):
+            return helper(x) * 10
+    """))
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba"), "PYTHONPATH": os.pathsep.join(
+        [str(tmp_path), str(REPO)])}
+    probe = "import dc_model; print(dc_model.model(1), sum(dc_model.model.stats.cache_hits.values()))"
+
+    def run():
+        out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, timeout=120)
+        assert out.returncode == 0, out.stderr
+        return out.stdout.split()
+
+    assert run() == ["20", "0"]                       # compiled and saved
+    assert run() == ["20", "1"]                       # loaded from the cache
+    (tmp_path / "dc_helper.py").write_text("import numba\n@numba.njit(cache=True)\ndef helper(x):\n    return x + 2\n")
+    assert run() == ["30", "0"]                       # the new callee compiled, not the cached old code
+    assert run() == ["30", "1"]
+
+
 def test_fingerprint_follows_the_templates_own_helpers(tmp_path, monkeypatch):
     # the template imports dp modules (dp.unmanaged, dp.lookup): editing one must make a new kernel module, as
     # editing the template does

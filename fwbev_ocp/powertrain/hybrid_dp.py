@@ -34,6 +34,8 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
+from dp.kernels import njit_cached
+
 from ._generated_hybrid import hybrid_control, hybrid_state, hybrid_transition, hybrid_transition_open
 from .hybrid import ENGAGED, MODE_MOTORING, MODE_STANDSTILL, OPEN, SLIP, SPINUP
 
@@ -47,7 +49,7 @@ Step = namedtuple("Step", ["soe_next", "cost_as", "feasible", "clutch_a", "t_em_
                            "p_fw_loss_w"])
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def eta_at(table, r, r_min, r_max):
     """The tabulated CVT efficiency at ratio r (linear; clamped to the ratio range)."""
     n = table.size
@@ -63,7 +65,7 @@ def eta_at(table, r, r_min, r_max):
     return table[i] * (1.0 - w) + table[i + 1] * w
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def state_at(d, soe, c):
     """The state terms (:func:`.hybrid.state_terms`) of the step with record ``d`` at flywheel SOE ``soe``."""
     return hybrid_state(soe, d.omega_drs_rad_s, d.omega_next_rad_s, c.dt_s, c.inertia_kgm2,
@@ -71,21 +73,21 @@ def state_at(d, soe, c):
                         c.clutch_max_nm, c.launch_flywheel)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def engaged_em_torque(u, em_step_nm, t_max_nm):
     """Motoring control u >= 1 (clutch A closed, or spinning the flywheel up): the EM's torque level (u - 1) dT, at
     most its envelope."""
     return min((u - 1) * em_step_nm, t_max_nm)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def absorbed_cvt_torque(u, em_step_nm, t_drs_nm):
     """Braking control u >= 1 (clutch A closed, or spinning the flywheel up): the CVT torque -u dT at the
     driveshaft, at most the demand."""
     return max(-u * em_step_nm, t_drs_nm)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def decision(d, u, engageable, below, c):
     """Control u of the step with record ``d`` as a :data:`Decision` (see the module docstring); ``below``: the
     flywheel is below its window (controls u >= 1 spin it up)."""
@@ -116,7 +118,7 @@ def decision(d, u, engageable, below, c):
     return Decision(ENGAGED, 0.0, absorbed_cvt_torque(u, d_t, t_drs), d.charge_idle_as)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def _control(s, d, dec, eta_f, eta_r, c):
     """The generated control part (:func:`.hybrid.control_terms`) for decision ``dec``."""
     return hybrid_control(s.e_j, s.omega_fw_rad_s, s.p_fw_loss_w, s.engageable, s.slip_possible, s.r_cvt, s.r_out,
@@ -134,14 +136,14 @@ StepScalars = namedtuple("StepScalars", [
     "clutch_max_nm", "launch_flywheel", "omega_drs_rad_s", "t_drs_nm", "em_step_nm", "t_max_nm"])
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def step_scalars(d, c):
     return StepScalars(c.dt_s, c.inertia_kgm2, c.e_min_j, c.e_cap_j, c.decay_1_s, c.windage_nm_s2, c.r_min, c.r_max,
                        c.ratio_rate_per_s, c.clutch_max_nm, c.launch_flywheel, d.omega_drs_rad_s, d.t_drs_nm,
                        d.em_step_nm, d.t_max_nm)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def _next(s, q, clutch_a, t_em, t_cvt, charge, eta_f, eta_r):
     """The generated transition part (next SOE, cost) of one decision."""
     return hybrid_transition(s.e_j, s.omega_fw_rad_s, s.p_fw_loss_w, s.engageable, s.slip_possible, s.r_cvt,
@@ -152,7 +154,7 @@ def _next(s, q, clutch_a, t_em, t_cvt, charge, eta_f, eta_r):
                              q.clutch_max_nm, q.launch_flywheel)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def _next_decision(s, q, dec, charge, eta_f, eta_r):
     """(next SOE, cost) of decision ``dec`` (:func:`_next`); with clutch A open through the generated transition
     part with the clutch's tests folded (the same expressions, a fifth of the operations)."""
@@ -167,7 +169,7 @@ def _next_decision(s, q, dec, charge, eta_f, eta_r):
     return out.soe_next, out.cost_as
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def blend(a, b, w):
     """a + w (b - a) for a charge (or a charge table's entry) between two SOC nodes; inf if either is; a at w = 0."""
     if w == 0.0:
@@ -177,7 +179,7 @@ def blend(a, b, w):
     return a + w * (b - a)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def fill_controls(d, d_up, w, soe, c, x_next, cost):
     """Next SOE ``x_next[u, 0]`` and cost of every control of the step with record ``d`` from ``soe``; the battery
     charges are blended with those of ``d_up`` by weight ``w`` (the SOC state's upper node; ``w = 0``: ``d``'s
@@ -219,14 +221,14 @@ def fill_controls(d, d_up, w, soe, c, x_next, cost):
             x_next[u, 0], cost[u] = out.soe_next, out.cost_as
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def transition(k, x, data, constants, x_next, cost):
     """All controls of stage k at state x = (SOE,): the engine's transition (``dp`` contract)."""
     d = data[k]
     fill_controls(d, d, 0.0, x[0], constants[0], x_next, cost)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def soc_node(soc, nodes):
     """(lower node, weight of the upper one) of ``soc`` on the uniform SOC nodes (clamped to their range)."""
     n = nodes.size
@@ -240,7 +242,7 @@ def soc_node(soc, nodes):
     return (j + 1, 0.0) if w > 1.0 - 1e-12 else ((j, 0.0) if w < 1e-12 else (j, w))
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def transition_soc(k, x, data, params, x_next, cost):
     """All controls of stage k at state x = (SOE, SOC): the SOC as a second state (``--soc-model state``).
 

@@ -13,6 +13,8 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
+from dp.kernels import njit_cached
+
 from ._generated_ultracap import ultracap_control, ultracap_state, ultracap_transition
 
 INF = np.inf
@@ -22,19 +24,19 @@ Step = namedtuple("Step", ["soe_next", "cost_as", "feasible", "p_uc_bus_w", "i_u
                            "p_dcdc_loss_w"])
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def state_at(soe, c):
     return ultracap_state(soe, c.dt_s, c.capacitance_f, c.resistance_ohm, c.e_min_j, c.e_cap_j, c.current_limit_a,
                           c.dcdc_efficiency, c.dcdc_rating_w)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def level_w(d, u):
     """The bus-side power of control u."""
     return d.p_lowest_w + u * d.p_step_w
 
 
-@nb.njit(cache=True, error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="never")
 def transition(k, x, data, constants, x_next, cost):
     """All controls of stage k at state x = (SOE,): the engine's transition (``dp`` contract)."""
     d, c = data[k], constants[0]
