@@ -432,3 +432,23 @@ def test_table19_stages_are_named_in_the_order_the_acceleration_passes_through_t
     if n_regimes == 2:
         assert (order[0] == "direct") == kind.endswith("dd1"), (kind, order)
     assert order == design.acceleration_stages()
+
+
+def test_fig91_follows_the_parameter_sets_variator_efficiency():
+    import matplotlib.pyplot as plt
+
+    from fwbev_ocp.study.transmission import figures
+    from fwbev_ocp.transmission.design import THESIS
+    from fwbev_ocp.transmission.sizing import table19_designs
+    from fwbev_ocp.transmission.three_regime import Efficiencies
+
+    designs, r = table19_designs(THESIS), np.linspace(THESIS.r_min * 1.001, THESIS.r_max, 50)
+
+    def variator_only_efficiency(eff):
+        figs = figures(designs, r, THESIS, eff)
+        line = figs["fig91_dual_mode"].axes[1].get_lines()[0]          # variator only, stage 1: eta_fg eta_v
+        plt.close("all")
+        return float(np.median(line.get_ydata()))
+
+    assert variator_only_efficiency(Efficiencies()) == pytest.approx(100 * 0.99 * 0.90)
+    assert variator_only_efficiency(Efficiencies(variator=0.85)) == pytest.approx(100 * 0.99 * 0.85)

@@ -144,7 +144,7 @@ class Transmission(Study):
                  f"km/h, capacity {z['flywheel_capacity_kWh']:.3f} kWh, inertia {z['inertia_kgm2']:.3f} kgm2, peak "
                  f"input {z['peak_power_kW']:.0f} kW" for name, z in (("sizing", sizing), ("sizing_own_bev", own))]
         return Result(self.name, summary, {"curves": pd.DataFrame(rows), "table19": t19}, key_table="table19",
-                      lines=lines, draw=lambda: {**figures(designs, r),
+                      lines=lines, draw=lambda: {**figures(designs, r, req, hv.cvt.design.eff),
                                                  "fig_sizing_profiles": profile_figure(hv, profiles, DT_S)})
 
 
@@ -193,7 +193,9 @@ def forward_efficiency_figure(designs: dict, r: np.ndarray, keys, title: str):
     return fig
 
 
-def figures(designs: dict, r: np.ndarray) -> dict:
+def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Efficiencies = Efficiencies()) -> dict:
+    """The chapter's figures; Fig. 91 (the appendix's dual-mode designs) at the parameter set's variator range
+    ``req`` and component efficiencies ``eff``, the others at the thesis's illustration values."""
     figs = {}
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     v = np.linspace(0.4, 2.4, 100)
@@ -247,12 +249,13 @@ def figures(designs: dict, r: np.ndarray) -> dict:
         designs, r, ("ic_2_dd_first", "ic_2_dd_second"),
         "Fig. 73: two-regime efficiency with the direct stage first or second")
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for name, stages in dual_mode.curves().items():
+    for name, stages in dual_mode.curves(req.v_min, req.v_max).items():
         for k, (vv, rr) in enumerate(stages):
             ax.plot(np.arange(vv.size) + k * vv.size, rr, label=f"{name.replace('_', ' ')}, stage {k + 1}")
     ax.set_xlabel("variator traverse (stage 1 then stage 2) [steps]"), ax.set_ylabel("speed ratio r [-]")
     ax.legend(fontsize=7), ax.grid(alpha=0.3)
-    for name, stages in dual_mode.efficiency_curves().items():
+    for name, stages in dual_mode.efficiency_curves(req.v_min, req.v_max, eta_pgs=eff.pgs, eta_v=eff.variator,
+                                                    eta_fg=eff.fixed_gear).items():
         for k, (rr, eta, _) in enumerate(stages):
             ax2.plot(rr, 100 * eta, label=f"{name.replace('_', ' ')}, stage {k + 1}")
     ax2.set_xlabel("speed ratio r [-]"), ax2.set_ylabel("efficiency (Table 24) [%]"), ax2.set_xscale("log")
