@@ -170,7 +170,7 @@ class NLPPlanner:
         soe = sol.x[:, 0]
         steps = [problem.step(k, soe[k], sol.u[k]) for k in range(pv.n)]
         charge = np.array([s.cost_as if np.isfinite(s.cost_as) else 0.0 for s in steps])
-        soc = soc0 - np.concatenate([[0.0], np.cumsum(charge)[:-1]]) / (3600.0 * self.vehicle.pack.capacity_ah)
+        soc = soc0 + self.vehicle.pack.soc_change(np.concatenate([[0.0], np.cumsum(charge)[:-1]]))  # As: dt 1
         return _Seed(self.form.seed_controls(steps), soe, soc, sol, problem)
 
 

@@ -57,6 +57,11 @@ class Pack:
         self.v_min_v = battery["cell_voltage_min_v"] * self.n_s
         self.v_max_v = battery["cell_voltage_max_v"] * self.n_s
 
+    def soc_change(self, i, dt_s=1.0):
+        """Eq 126, coulomb counting: the SOC change of the current ``i`` [A] held for ``dt_s`` [s] (per second with
+        the default; with ``i`` a charge in As and ``dt_s`` 1, the SOC change of that charge)."""
+        return -i * dt_s / (3600.0 * self.capacity_ah)
+
     def _table(self, key: str, scale: float, soc):
         return scale * pwl(soc, self.p["soc_points"], self.p[key])
 
@@ -127,7 +132,7 @@ def rint_model(battery: dict, thermal: dict | None = None) -> ScalarModel:
                        {"i_bat_a": i, "v_bat_v": v_oc - r0 * i,            # eq 124
                         "p_loss_w": r0 * i**2,                             # eq 125: V_oc i - P_bat
                         "p_chem_w": v_oc * i,
-                        "dsoc_dt_1_s": -i / (3600.0 * pack.capacity_ah),   # eq 126 per second
+                        "dsoc_dt_1_s": pack.soc_change(i),                 # eq 126 per second
                         "feasible": feasible,
                         "p_max_w": pack.max_power(v_oc, pack.r_dc_ohm(soc, 1, temp))})
 
@@ -154,7 +159,7 @@ def two_rc_model(battery: dict, thermal: dict | None = None) -> ScalarModel:
                         "v1_v_next": rc_branch_next_v(v1, r1, r1 * c1, i, dt),
                         "v2_v_next": rc_branch_next_v(v2, r2, r2 * c2, i, dt),
                         "p_loss_w": r0 * i**2 + (v1 + v2) * i, "p_chem_w": v_oc * i,
-                        "soc_next": soc - i * dt / (3600.0 * pack.capacity_ah),
+                        "soc_next": soc + pack.soc_change(i, dt),
                         "feasible": feasible,
                         "p_max_w": pack.max_power(v_eff, pack.r0_ohm(soc, 1, temp))})
 

@@ -100,7 +100,7 @@ def planning_model(battery: dict) -> ScalarModel:
     drop = r_dc * i + cell.overpotential_v(i)
     return ScalarModel("battery_butler_volmer", {"soc": soc, "p_bat_w": p},
                        {"i_bat_a": i, "v_bat_v": v_oc - drop, "p_loss_w": drop * i, "p_chem_w": v_oc * i,
-                        "dsoc_dt_1_s": -i / (3600.0 * pack.capacity_ah), "feasible": feasible,
+                        "dsoc_dt_1_s": pack.soc_change(i), "feasible": feasible,
                         "p_max_w": cell.max_power_w(pack, v_oc, r_dc)})
 
 
@@ -117,7 +117,7 @@ def step_model(battery: dict) -> ScalarModel:
                         "v1_v_next": rc_branch_next_v(v1, cell.r1_ohm, cell.tau1_s, i, dt),
                         "v2_v_next": rc_branch_next_v(v2, cell.r2_ohm, cell.tau2_s, i, dt),
                         "p_loss_w": (drop + v1 + v2) * i, "p_chem_w": v_oc * i,
-                        "soc_next": soc - i * dt / (3600.0 * pack.capacity_ah), "feasible": feasible,
+                        "soc_next": soc + pack.soc_change(i, dt), "feasible": feasible,
                         "p_max_w": cell.max_power_w(pack, v_eff, cell.r0_ohm)})
 
 
