@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 
+from ..models import clutch
 from ..models.vehicle import driveshaft_torque_nm, wheel_torque_nm
 from ..plants.hybrid_forward import Actuation, Measurement
 from ..powertrain.hybrid import ENGAGED, OPEN, SLIP, SPINUP
@@ -46,7 +47,7 @@ class TorqueSplit:
     def spins_up(self, m: Measurement) -> bool:
         """Below the window with the driveshaft faster than the CVT output can turn: the slipping clutch can
         drive the flywheel up (``SPINUP``)."""
-        return m.soe < 0.0 and m.omega_drs_rad_s > self.r_max * m.omega_fw_rad_s
+        return m.soe < 0.0 and bool(clutch.above_ratio_range(m.omega_drs_rad_s, m.omega_fw_rad_s, self.r_max))
 
     def actuate(self, f_cmd_n: float, m: Measurement, plan: Plan) -> Actuation:
         t_dem = self.demand_nm(f_cmd_n)
@@ -66,7 +67,7 @@ class TorqueSplit:
                 t_cvt = min(max(t_cvt, -cap), cap)
                 return Actuation(t_em, t_cvt, ENGAGED if t_cvt != 0.0 else OPEN, 0.0, t_dem)
             excess = t_dem - t_em_all
-            slip_ok = m.soe > 0.0 and m.omega_drs_rad_s < self.r_min * m.omega_fw_rad_s
+            slip_ok = m.soe > 0.0 and bool(clutch.below_ratio_range(m.omega_drs_rad_s, m.omega_fw_rad_s, self.r_min))
             if excess > 0.0 and slip_ok:
                 return Actuation(t_em_all, min(excess, cap), SLIP, 0.0, t_dem)
             if self.spins_up(m) and t_em_cmd != EM_ALL and t_em_cmd > t_dem:

@@ -19,6 +19,18 @@ def engageable(omega_drs_rad_s, omega_fw_rad_s, r_min: float, r_max: float):
     return logic_and(r >= r_min * (1.0 - RATIO_TOLERANCE), r <= r_max * (1.0 + RATIO_TOLERANCE))
 
 
+def below_ratio_range(omega_drs_rad_s, omega_fw_rad_s, r_min: float):
+    """The driveshaft turns slower than the CVT output can at its lowest ratio, omega_drs < r_min omega_FW: clutch
+    A cannot close (the flywheel is too fast for the driveshaft), only slip."""
+    return omega_drs_rad_s < r_min * (1.0 - RATIO_TOLERANCE) * omega_fw_rad_s
+
+
+def above_ratio_range(omega_drs_rad_s, omega_fw_rad_s, r_max: float):
+    """The driveshaft turns faster than the CVT output can at its top ratio, omega_drs > r_max omega_FW: clutch A
+    cannot close (the flywheel is too slow, e.g. below its window), only slip."""
+    return omega_drs_rad_s > r_max * (1.0 + RATIO_TOLERANCE) * omega_fw_rad_s
+
+
 def engagement_energy_j(omega_drs_rad_s, inertia_kgm2: float, r_min: float):
     """The largest flywheel energy at which clutch A can close at driveshaft speed omega_drs: the flywheel must turn
     no faster than omega_drs / r_min, E <= J (omega_drs / r_min)^2 / 2 (the engagement rule in energy form)."""

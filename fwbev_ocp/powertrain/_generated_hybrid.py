@@ -48,8 +48,8 @@ def hybrid_state(soe, omega_drs_rad_s, omega_next_rad_s, dt_s, inertia_kgm2, e_m
     w10 = 1.000000001
     w11 = r_max
     w12 = (w10*w11)
-    w12 = (1.0 if w8 <= w12 else 0.0)
-    w9 = (1.0 if (w9 != 0.0 and w12 != 0.0) else 0.0)
+    w13 = (1.0 if w8 <= w12 else 0.0)
+    w9 = (1.0 if (w9 != 0.0 and w13 != 0.0) else 0.0)
     w3 = (w3*w0)
     w3 = (1.0 if w3 <= w1 else 0.0)
     w9 = (1.0 if (w9 != 0.0 and w3 != 0.0) else 0.0)
@@ -64,17 +64,16 @@ def hybrid_state(soe, omega_drs_rad_s, omega_next_rad_s, dt_s, inertia_kgm2, e_m
     w7 = (w7/w5)
     w7 = (w7 if w3 != 0.0 else 0.0)
     w9 = (0.0 if w3 != 0.0 else 1.0)
-    w1 = (w11*w5)
-    w1 = (w10*w1)
-    w1 = (1.0 if w2 <= w1 else 0.0)
+    w12 = (w12*w5)
+    w12 = (1.0 if w12 < w2 else 0.0)
+    w1 = (0.0 if w12 != 0.0 else 1.0)
     w0 = 1e-12
     w5 = (w5 if w5 > w0 else w0)
     w2 = (w2/w5)
-    w2 = (w2 if w1 != 0.0 else 0.0)
-    w1 = (0.0 if w1 != 0.0 else 1.0)
-    w1 = (w11 if w1 != 0.0 else 0.0)
-    w2 = (w2+w1)
-    w9 = (w2 if w9 != 0.0 else 0.0)
+    w1 = (w2 if w1 != 0.0 else 0.0)
+    w12 = (w11 if w12 != 0.0 else 0.0)
+    w1 = (w1+w12)
+    w9 = (w1 if w9 != 0.0 else 0.0)
     w7 = (w7+w9)
     o6 = w7
     w7 = omega_next_rad_s
@@ -117,79 +116,77 @@ def hybrid_control(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, 
     w1 = (1.0 if w0 == w1 else 0.0)
     w2 = 1.000000001
     w3 = r_max
+    w2 = (w2*w3)
     w4 = omega_fw_rad_s
-    w5 = (w3*w4)
-    w2 = (w2*w5)
+    w2 = (w2*w4)
     w5 = omega_drs_rad_s
-    w6 = (1.0 if w2 < w5 else 0.0)
-    w7 = e_j
-    w8 = 0.5
-    w9 = inertia_kgm2
-    w10 = (w8*w9)
-    w11 = dt_s
-    w12 = eta_reverse
-    w13 = t_cvt_nm
-    w14 = (w12*w13)
-    w2 = (1.0 if w5 <= w2 else 0.0)
+    w2 = (1.0 if w2 < w5 else 0.0)
+    w6 = e_j
+    w7 = 0.5
+    w8 = inertia_kgm2
+    w9 = (w7*w8)
+    w10 = dt_s
+    w11 = eta_reverse
+    w12 = t_cvt_nm
+    w13 = (w11*w12)
+    w14 = (0.0 if w2 != 0.0 else 1.0)
     w15 = 1e-12
     w15 = (w4 if w4 > w15 else w15)
     w15 = (w5/w15)
-    w15 = (w15 if w2 != 0.0 else 0.0)
-    w2 = (0.0 if w2 != 0.0 else 1.0)
-    w2 = (w3 if w2 != 0.0 else 0.0)
-    w15 = (w15+w2)
-    w14 = (w14*w15)
-    w15 = (w10*w4)
-    w2 = decay_1_s
-    w15 = (w15*w2)
-    w2 = windage_nm_s2
-    w16 = (w4*w4)
-    w2 = (w2*w16)
-    w15 = (w15+w2)
-    w14 = (w14+w15)
-    w14 = (w11*w14)
-    w14 = (w14/w9)
-    w14 = (w4-w14)
-    w9 = 0.0
-    w14 = (w14 if w14 > w9 else w9)
+    w15 = (w15 if w14 != 0.0 else 0.0)
+    w16 = (w3 if w2 != 0.0 else 0.0)
+    w15 = (w15+w16)
+    w13 = (w13*w15)
+    w15 = (w9*w4)
+    w16 = decay_1_s
+    w15 = (w15*w16)
+    w16 = windage_nm_s2
+    w17 = (w4*w4)
+    w16 = (w16*w17)
+    w15 = (w15+w16)
+    w13 = (w13+w15)
+    w13 = (w10*w13)
+    w13 = (w13/w8)
+    w13 = (w4-w13)
+    w8 = 0.0
+    w13 = (w13 if w13 > w8 else w8)
     w3 = (w5/w3)
-    w14 = (w14 if w14 < w3 else w3)
-    w3 = (w14*w14)
-    w3 = (w3-w16)
-    w10 = (w10*w3)
-    w3 = (w7+w10)
-    w3 = (w3 if w6 != 0.0 else 0.0)
-    w16 = (0.0 if w6 != 0.0 else 1.0)
-    w2 = (w13*w5)
-    w17 = (w2 if w2 > w9 else w9)
-    w17 = (w17/w12)
-    w18 = (-w2)
-    w18 = (w18 if w18 > w9 else w9)
-    w18 = (w18*w12)
-    w17 = (w17-w18)
+    w13 = (w13 if w13 < w3 else w3)
+    w3 = (w13*w13)
+    w3 = (w3-w17)
+    w9 = (w9*w3)
+    w3 = (w6+w9)
+    w3 = (w3 if w2 != 0.0 else 0.0)
+    w17 = (w12*w5)
+    w16 = (w17 if w17 > w8 else w8)
+    w16 = (w16/w11)
+    w18 = (-w17)
+    w18 = (w18 if w18 > w8 else w8)
+    w18 = (w18*w11)
+    w16 = (w16-w18)
     w18 = p_fw_loss_w
-    w19 = (w17+w18)
-    w19 = (w19*w11)
-    w19 = (w7-w19)
-    w20 = (w19 if w16 != 0.0 else 0.0)
+    w19 = (w16+w18)
+    w19 = (w19*w10)
+    w19 = (w6-w19)
+    w20 = (w19 if w14 != 0.0 else 0.0)
     w3 = (w3+w20)
     w3 = (w3 if w1 != 0.0 else 0.0)
     w20 = (0.0 if w1 != 0.0 else 1.0)
     w21 = r_min
     w22 = (w21*w4)
     w22 = (w5 if w5 > w22 else w22)
-    w23 = (w13*w22)
-    w24 = (w23 if w23 > w9 else w9)
+    w23 = (w12*w22)
+    w24 = (w23 if w23 > w8 else w8)
     w25 = eta_forward
     w24 = (w24/w25)
     w25 = (-w23)
-    w25 = (w25 if w25 > w9 else w9)
-    w25 = (w25*w12)
+    w25 = (w25 if w25 > w8 else w8)
+    w25 = (w25*w11)
     w24 = (w24-w25)
     w25 = (w24+w18)
-    w25 = (w25*w11)
-    w7 = (w7-w25)
-    w25 = (w7 if w20 != 0.0 else 0.0)
+    w25 = (w25*w10)
+    w6 = (w6-w25)
+    w25 = (w6 if w20 != 0.0 else 0.0)
     w3 = (w3+w25)
     w25 = e_min_j
     w3 = (w3-w25)
@@ -200,22 +197,22 @@ def hybrid_control(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, 
     w26 = (1.0 if w0 == w3 else 0.0)
     w27 = engageable
     w28 = e_engage_next_j
-    w28 = (1.0 if w28 < w7 else 0.0)
+    w28 = (1.0 if w28 < w6 else 0.0)
     w29 = e_rate_lo_j
-    w29 = (1.0 if w29 <= w7 else 0.0)
+    w29 = (1.0 if w29 <= w6 else 0.0)
     w30 = e_rate_hi_j
-    w30 = (1.0 if w7 <= w30 else 0.0)
+    w30 = (1.0 if w6 <= w30 else 0.0)
     w29 = (1.0 if (w29 != 0.0 and w30 != 0.0) else 0.0)
     w28 = (1.0 if (w28 != 0.0 or w29 != 0.0) else 0.0)
     w27 = (1.0 if (w27 != 0.0 and w28 != 0.0) else 0.0)
-    w29 = (1.0 if w9 < w7 else 0.0)
+    w29 = (1.0 if w8 < w6 else 0.0)
     w27 = (1.0 if (w27 != 0.0 and w29 != 0.0) else 0.0)
     w29 = 0.999999999
     w25 = (w29*w25)
-    w25 = (1.0 if w25 <= w7 else 0.0)
+    w25 = (1.0 if w25 <= w6 else 0.0)
     w27 = (1.0 if (w27 != 0.0 and w25 != 0.0) else 0.0)
     w27 = (w27 if w26 != 0.0 else 0.0)
-    w7 = (0.0 if w26 != 0.0 else 1.0)
+    w6 = (0.0 if w26 != 0.0 else 1.0)
     w30 = 2.0
     w0 = (1.0 if w0 == w30 else 0.0)
     w30 = slip_possible
@@ -224,95 +221,96 @@ def hybrid_control(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possible, 
     w25 = (0.0 if w0 != 0.0 else 1.0)
     w31 = in_window
     w31 = (0.0 if w31 != 0.0 else 1.0)
-    w32 = (1.0 if w9 < w5 else 0.0)
+    w32 = (1.0 if w8 < w5 else 0.0)
     w31 = (1.0 if (w31 != 0.0 and w32 != 0.0) else 0.0)
-    w32 = (1.0 if w13 <= w9 else 0.0)
+    w32 = (1.0 if w12 <= w8 else 0.0)
     w31 = (1.0 if (w31 != 0.0 and w32 != 0.0) else 0.0)
-    w32 = (w3 if w6 != 0.0 else 0.0)
+    w32 = (w3 if w2 != 0.0 else 0.0)
     w29 = (w29*w21)
     w29 = (w29*w4)
-    w29 = (1.0 if w29 <= w5 else 0.0)
+    w29 = (1.0 if w5 < w29 else 0.0)
+    w29 = (0.0 if w29 != 0.0 else 1.0)
     w29 = (1.0 if (w29 != 0.0 and w28 != 0.0) else 0.0)
-    w19 = (1.0 if w9 < w19 else 0.0)
+    w19 = (1.0 if w8 < w19 else 0.0)
     w29 = (1.0 if (w29 != 0.0 and w19 != 0.0) else 0.0)
-    w29 = (w29 if w16 != 0.0 else 0.0)
+    w29 = (w29 if w14 != 0.0 else 0.0)
     w32 = (w32+w29)
     w31 = (1.0 if (w31 != 0.0 and w32 != 0.0) else 0.0)
     w31 = (w31 if w1 != 0.0 else 0.0)
-    w32 = (1.0 if w13 == w9 else 0.0)
+    w32 = (1.0 if w12 == w8 else 0.0)
     w32 = (w32 if w20 != 0.0 else 0.0)
     w31 = (w31+w32)
     w31 = (w31 if w25 != 0.0 else 0.0)
     w30 = (w30+w31)
-    w7 = (w30 if w7 != 0.0 else 0.0)
-    w27 = (w27+w7)
-    w7 = (-w13)
-    w7 = (w13 if w13 > w7 else w7)
+    w6 = (w30 if w6 != 0.0 else 0.0)
+    w27 = (w27+w6)
+    w6 = (-w12)
+    w6 = (w12 if w12 > w6 else w6)
     w30 = clutch_max_nm
-    w7 = (1.0 if w7 <= w30 else 0.0)
-    w27 = (1.0 if (w27 != 0.0 and w7 != 0.0) else 0.0)
-    w7 = (1.0 if w5 <= w9 else 0.0)
+    w6 = (1.0 if w6 <= w30 else 0.0)
+    w27 = (1.0 if (w27 != 0.0 and w6 != 0.0) else 0.0)
+    w6 = (1.0 if w5 <= w8 else 0.0)
     w30 = t_drs_nm
     w31 = t_em_nm
     w31 = (w30-w31)
-    w31 = (w31-w13)
+    w31 = (w31-w12)
     w32 = 1e-09
     w29 = (-w30)
     w30 = (w30 if w30 > w29 else w29)
     w3 = (w3+w30)
     w32 = (w32*w3)
     w32 = (1.0 if w31 <= w32 else 0.0)
-    w7 = (1.0 if (w7 != 0.0 or w32 != 0.0) else 0.0)
-    w27 = (1.0 if (w27 != 0.0 and w7 != 0.0) else 0.0)
-    w7 = charge_as
-    w7 = (w7 if w27 != 0.0 else 0.0)
+    w6 = (1.0 if (w6 != 0.0 or w32 != 0.0) else 0.0)
+    w27 = (1.0 if (w27 != 0.0 and w6 != 0.0) else 0.0)
+    w6 = charge_as
+    w6 = (w6 if w27 != 0.0 else 0.0)
     w32 = (0.0 if w27 != 0.0 else 1.0)
     w3 = _inf
     w32 = (w3 if w32 != 0.0 else 0.0)
-    w7 = (w7+w32)
-    o1 = w7
+    w6 = (w6+w32)
+    o1 = w6
     o2 = w27
     o3 = w26
     o4 = w0
-    w10 = (w10/w11)
-    w8 = (w8*w15)
-    w4 = (w4+w14)
-    w8 = (w8*w4)
-    w10 = (w10+w8)
-    w4 = (-w10)
-    w4 = (w4 if w6 != 0.0 else 0.0)
-    w17 = (w17 if w16 != 0.0 else 0.0)
-    w4 = (w4+w17)
+    w9 = (w9/w10)
+    w7 = (w7*w15)
+    w4 = (w4+w13)
+    w7 = (w7*w4)
+    w9 = (w9+w7)
+    w4 = (-w9)
+    w4 = (w4 if w2 != 0.0 else 0.0)
+    w16 = (w16 if w14 != 0.0 else 0.0)
+    w4 = (w4+w16)
     w4 = (w4 if w1 != 0.0 else 0.0)
     w24 = (w24 if w20 != 0.0 else 0.0)
     w4 = (w4+w24)
     o5 = w4
-    w10 = (w10/w12)
-    w12 = (-w10)
-    w12 = (w12 if w6 != 0.0 else 0.0)
-    w4 = (w2 if w16 != 0.0 else 0.0)
-    w12 = (w12+w4)
-    w12 = (w12 if w1 != 0.0 else 0.0)
+    w9 = (w9/w11)
+    w11 = (-w9)
+    w11 = (w11 if w2 != 0.0 else 0.0)
+    w4 = (w17 if w14 != 0.0 else 0.0)
+    w11 = (w11+w4)
+    w11 = (w11 if w1 != 0.0 else 0.0)
     w23 = (w23 if w20 != 0.0 else 0.0)
-    w12 = (w12+w23)
-    o6 = w12
+    w11 = (w11+w23)
+    o6 = w11
     w22 = (w22-w5)
-    w13 = (w13*w22)
-    w0 = (w13 if w0 != 0.0 else 0.0)
-    w10 = (w10+w2)
-    w10 = (-w10)
-    w10 = (w10 if w6 != 0.0 else 0.0)
-    w10 = (w10 if w1 != 0.0 else 0.0)
-    w25 = (w10 if w25 != 0.0 else 0.0)
+    w12 = (w12*w22)
+    w0 = (w12 if w0 != 0.0 else 0.0)
+    w9 = (w9+w17)
+    w9 = (-w9)
+    w9 = (w9 if w2 != 0.0 else 0.0)
+    w9 = (w9 if w1 != 0.0 else 0.0)
+    w25 = (w9 if w25 != 0.0 else 0.0)
     w0 = (w0+w25)
     o7 = w0
-    w31 = (w31 if w31 < w9 else w9)
+    w31 = (w31 if w31 < w8 else w8)
     o8 = w31
     o9 = w1
-    w6 = (w8 if w6 != 0.0 else 0.0)
-    w16 = (w18 if w16 != 0.0 else 0.0)
-    w6 = (w6+w16)
-    w1 = (w6 if w1 != 0.0 else 0.0)
+    w2 = (w7 if w2 != 0.0 else 0.0)
+    w14 = (w18 if w14 != 0.0 else 0.0)
+    w2 = (w2+w14)
+    w1 = (w2 if w1 != 0.0 else 0.0)
     w20 = (w18 if w20 != 0.0 else 0.0)
     w1 = (w1+w20)
     o10 = w1
@@ -328,159 +326,158 @@ def hybrid_transition(e_j, omega_fw_rad_s, p_fw_loss_w, engageable, slip_possibl
     w1 = (1.0 if w0 == w1 else 0.0)
     w2 = 1.000000001
     w3 = r_max
+    w2 = (w2*w3)
     w4 = omega_fw_rad_s
-    w5 = (w3*w4)
-    w2 = (w2*w5)
+    w2 = (w2*w4)
     w5 = omega_drs_rad_s
-    w6 = (1.0 if w2 < w5 else 0.0)
-    w7 = e_j
-    w8 = 0.5
-    w9 = inertia_kgm2
-    w8 = (w8*w9)
-    w10 = dt_s
-    w11 = eta_reverse
-    w12 = t_cvt_nm
-    w13 = (w11*w12)
-    w2 = (1.0 if w5 <= w2 else 0.0)
+    w2 = (1.0 if w2 < w5 else 0.0)
+    w6 = e_j
+    w7 = 0.5
+    w8 = inertia_kgm2
+    w7 = (w7*w8)
+    w9 = dt_s
+    w10 = eta_reverse
+    w11 = t_cvt_nm
+    w12 = (w10*w11)
+    w13 = (0.0 if w2 != 0.0 else 1.0)
     w14 = 1e-12
     w14 = (w4 if w4 > w14 else w14)
     w14 = (w5/w14)
-    w14 = (w14 if w2 != 0.0 else 0.0)
-    w2 = (0.0 if w2 != 0.0 else 1.0)
-    w2 = (w3 if w2 != 0.0 else 0.0)
-    w14 = (w14+w2)
-    w13 = (w13*w14)
-    w14 = (w8*w4)
-    w2 = decay_1_s
-    w14 = (w14*w2)
-    w2 = windage_nm_s2
-    w15 = (w4*w4)
-    w2 = (w2*w15)
-    w14 = (w14+w2)
-    w13 = (w13+w14)
-    w13 = (w10*w13)
-    w13 = (w13/w9)
-    w13 = (w4-w13)
-    w9 = 0.0
-    w13 = (w13 if w13 > w9 else w9)
+    w14 = (w14 if w13 != 0.0 else 0.0)
+    w15 = (w3 if w2 != 0.0 else 0.0)
+    w14 = (w14+w15)
+    w12 = (w12*w14)
+    w14 = (w7*w4)
+    w15 = decay_1_s
+    w14 = (w14*w15)
+    w15 = windage_nm_s2
+    w16 = (w4*w4)
+    w15 = (w15*w16)
+    w14 = (w14+w15)
+    w12 = (w12+w14)
+    w12 = (w9*w12)
+    w12 = (w12/w8)
+    w12 = (w4-w12)
+    w8 = 0.0
+    w12 = (w12 if w12 > w8 else w8)
     w3 = (w5/w3)
-    w13 = (w13 if w13 < w3 else w3)
-    w13 = (w13*w13)
-    w13 = (w13-w15)
-    w8 = (w8*w13)
-    w8 = (w7+w8)
-    w8 = (w8 if w6 != 0.0 else 0.0)
-    w13 = (0.0 if w6 != 0.0 else 1.0)
-    w15 = (w12*w5)
-    w3 = (w15 if w15 > w9 else w9)
-    w3 = (w3/w11)
-    w15 = (-w15)
-    w15 = (w15 if w15 > w9 else w9)
-    w15 = (w15*w11)
-    w3 = (w3-w15)
-    w15 = p_fw_loss_w
-    w3 = (w3+w15)
-    w3 = (w3*w10)
-    w3 = (w7-w3)
-    w14 = (w3 if w13 != 0.0 else 0.0)
-    w8 = (w8+w14)
-    w8 = (w8 if w1 != 0.0 else 0.0)
-    w14 = (0.0 if w1 != 0.0 else 1.0)
-    w2 = r_min
-    w16 = (w2*w4)
-    w16 = (w5 if w5 > w16 else w16)
-    w16 = (w12*w16)
-    w17 = (w16 if w16 > w9 else w9)
+    w12 = (w12 if w12 < w3 else w3)
+    w12 = (w12*w12)
+    w12 = (w12-w16)
+    w7 = (w7*w12)
+    w7 = (w6+w7)
+    w7 = (w7 if w2 != 0.0 else 0.0)
+    w12 = (w11*w5)
+    w16 = (w12 if w12 > w8 else w8)
+    w16 = (w16/w10)
+    w12 = (-w12)
+    w12 = (w12 if w12 > w8 else w8)
+    w12 = (w12*w10)
+    w16 = (w16-w12)
+    w12 = p_fw_loss_w
+    w16 = (w16+w12)
+    w16 = (w16*w9)
+    w16 = (w6-w16)
+    w3 = (w16 if w13 != 0.0 else 0.0)
+    w7 = (w7+w3)
+    w7 = (w7 if w1 != 0.0 else 0.0)
+    w3 = (0.0 if w1 != 0.0 else 1.0)
+    w14 = r_min
+    w15 = (w14*w4)
+    w15 = (w5 if w5 > w15 else w15)
+    w15 = (w11*w15)
+    w17 = (w15 if w15 > w8 else w8)
     w18 = eta_forward
     w17 = (w17/w18)
-    w16 = (-w16)
-    w16 = (w16 if w16 > w9 else w9)
-    w16 = (w16*w11)
-    w17 = (w17-w16)
-    w17 = (w17+w15)
-    w17 = (w17*w10)
-    w7 = (w7-w17)
-    w17 = (w7 if w14 != 0.0 else 0.0)
-    w8 = (w8+w17)
+    w15 = (-w15)
+    w15 = (w15 if w15 > w8 else w8)
+    w15 = (w15*w10)
+    w17 = (w17-w15)
+    w17 = (w17+w12)
+    w17 = (w17*w9)
+    w6 = (w6-w17)
+    w17 = (w6 if w3 != 0.0 else 0.0)
+    w7 = (w7+w17)
     w17 = e_min_j
-    w8 = (w8-w17)
-    w10 = e_cap_j
-    w8 = (w8/w10)
-    o0 = w8
-    w8 = 1.0
-    w10 = (1.0 if w0 == w8 else 0.0)
-    w15 = engageable
-    w16 = e_engage_next_j
-    w16 = (1.0 if w16 < w7 else 0.0)
-    w11 = e_rate_lo_j
-    w11 = (1.0 if w11 <= w7 else 0.0)
+    w7 = (w7-w17)
+    w9 = e_cap_j
+    w7 = (w7/w9)
+    o0 = w7
+    w7 = 1.0
+    w9 = (1.0 if w0 == w7 else 0.0)
+    w12 = engageable
+    w15 = e_engage_next_j
+    w15 = (1.0 if w15 < w6 else 0.0)
+    w10 = e_rate_lo_j
+    w10 = (1.0 if w10 <= w6 else 0.0)
     w18 = e_rate_hi_j
-    w18 = (1.0 if w7 <= w18 else 0.0)
-    w11 = (1.0 if (w11 != 0.0 and w18 != 0.0) else 0.0)
-    w16 = (1.0 if (w16 != 0.0 or w11 != 0.0) else 0.0)
-    w15 = (1.0 if (w15 != 0.0 and w16 != 0.0) else 0.0)
-    w11 = (1.0 if w9 < w7 else 0.0)
-    w15 = (1.0 if (w15 != 0.0 and w11 != 0.0) else 0.0)
-    w11 = 0.999999999
-    w17 = (w11*w17)
-    w17 = (1.0 if w17 <= w7 else 0.0)
-    w15 = (1.0 if (w15 != 0.0 and w17 != 0.0) else 0.0)
-    w15 = (w15 if w10 != 0.0 else 0.0)
-    w10 = (0.0 if w10 != 0.0 else 1.0)
-    w7 = 2.0
-    w0 = (1.0 if w0 == w7 else 0.0)
-    w7 = slip_possible
-    w7 = (1.0 if (w7 != 0.0 and w17 != 0.0) else 0.0)
-    w7 = (w7 if w0 != 0.0 else 0.0)
+    w18 = (1.0 if w6 <= w18 else 0.0)
+    w10 = (1.0 if (w10 != 0.0 and w18 != 0.0) else 0.0)
+    w15 = (1.0 if (w15 != 0.0 or w10 != 0.0) else 0.0)
+    w12 = (1.0 if (w12 != 0.0 and w15 != 0.0) else 0.0)
+    w10 = (1.0 if w8 < w6 else 0.0)
+    w12 = (1.0 if (w12 != 0.0 and w10 != 0.0) else 0.0)
+    w10 = 0.999999999
+    w17 = (w10*w17)
+    w17 = (1.0 if w17 <= w6 else 0.0)
+    w12 = (1.0 if (w12 != 0.0 and w17 != 0.0) else 0.0)
+    w12 = (w12 if w9 != 0.0 else 0.0)
+    w9 = (0.0 if w9 != 0.0 else 1.0)
+    w6 = 2.0
+    w0 = (1.0 if w0 == w6 else 0.0)
+    w6 = slip_possible
+    w6 = (1.0 if (w6 != 0.0 and w17 != 0.0) else 0.0)
+    w6 = (w6 if w0 != 0.0 else 0.0)
     w0 = (0.0 if w0 != 0.0 else 1.0)
     w17 = in_window
     w17 = (0.0 if w17 != 0.0 else 1.0)
-    w18 = (1.0 if w9 < w5 else 0.0)
+    w18 = (1.0 if w8 < w5 else 0.0)
     w17 = (1.0 if (w17 != 0.0 and w18 != 0.0) else 0.0)
-    w18 = (1.0 if w12 <= w9 else 0.0)
+    w18 = (1.0 if w11 <= w8 else 0.0)
     w17 = (1.0 if (w17 != 0.0 and w18 != 0.0) else 0.0)
-    w6 = (w8 if w6 != 0.0 else 0.0)
-    w11 = (w11*w2)
-    w11 = (w11*w4)
-    w11 = (1.0 if w11 <= w5 else 0.0)
-    w11 = (1.0 if (w11 != 0.0 and w16 != 0.0) else 0.0)
-    w3 = (1.0 if w9 < w3 else 0.0)
-    w11 = (1.0 if (w11 != 0.0 and w3 != 0.0) else 0.0)
-    w13 = (w11 if w13 != 0.0 else 0.0)
-    w6 = (w6+w13)
-    w17 = (1.0 if (w17 != 0.0 and w6 != 0.0) else 0.0)
+    w2 = (w7 if w2 != 0.0 else 0.0)
+    w10 = (w10*w14)
+    w10 = (w10*w4)
+    w10 = (1.0 if w5 < w10 else 0.0)
+    w10 = (0.0 if w10 != 0.0 else 1.0)
+    w10 = (1.0 if (w10 != 0.0 and w15 != 0.0) else 0.0)
+    w16 = (1.0 if w8 < w16 else 0.0)
+    w10 = (1.0 if (w10 != 0.0 and w16 != 0.0) else 0.0)
+    w13 = (w10 if w13 != 0.0 else 0.0)
+    w2 = (w2+w13)
+    w17 = (1.0 if (w17 != 0.0 and w2 != 0.0) else 0.0)
     w1 = (w17 if w1 != 0.0 else 0.0)
-    w17 = (1.0 if w12 == w9 else 0.0)
-    w14 = (w17 if w14 != 0.0 else 0.0)
-    w1 = (w1+w14)
+    w17 = (1.0 if w11 == w8 else 0.0)
+    w3 = (w17 if w3 != 0.0 else 0.0)
+    w1 = (w1+w3)
     w0 = (w1 if w0 != 0.0 else 0.0)
-    w7 = (w7+w0)
-    w10 = (w7 if w10 != 0.0 else 0.0)
-    w15 = (w15+w10)
-    w10 = (-w12)
-    w10 = (w12 if w12 > w10 else w10)
-    w7 = clutch_max_nm
-    w10 = (1.0 if w10 <= w7 else 0.0)
-    w15 = (1.0 if (w15 != 0.0 and w10 != 0.0) else 0.0)
-    w5 = (1.0 if w5 <= w9 else 0.0)
-    w9 = t_drs_nm
-    w10 = t_em_nm
-    w10 = (w9-w10)
-    w10 = (w10-w12)
-    w12 = 1e-09
-    w7 = (-w9)
-    w9 = (w9 if w9 > w7 else w7)
-    w8 = (w8+w9)
-    w12 = (w12*w8)
-    w10 = (1.0 if w10 <= w12 else 0.0)
-    w5 = (1.0 if (w5 != 0.0 or w10 != 0.0) else 0.0)
-    w15 = (1.0 if (w15 != 0.0 and w5 != 0.0) else 0.0)
+    w6 = (w6+w0)
+    w9 = (w6 if w9 != 0.0 else 0.0)
+    w12 = (w12+w9)
+    w9 = (-w11)
+    w9 = (w11 if w11 > w9 else w9)
+    w6 = clutch_max_nm
+    w9 = (1.0 if w9 <= w6 else 0.0)
+    w12 = (1.0 if (w12 != 0.0 and w9 != 0.0) else 0.0)
+    w5 = (1.0 if w5 <= w8 else 0.0)
+    w8 = t_drs_nm
+    w9 = t_em_nm
+    w9 = (w8-w9)
+    w9 = (w9-w11)
+    w11 = 1e-09
+    w6 = (-w8)
+    w8 = (w8 if w8 > w6 else w6)
+    w7 = (w7+w8)
+    w11 = (w11*w7)
+    w9 = (1.0 if w9 <= w11 else 0.0)
+    w5 = (1.0 if (w5 != 0.0 or w9 != 0.0) else 0.0)
+    w12 = (1.0 if (w12 != 0.0 and w5 != 0.0) else 0.0)
     w5 = charge_as
-    w5 = (w5 if w15 != 0.0 else 0.0)
-    w15 = (0.0 if w15 != 0.0 else 1.0)
-    w10 = _inf
-    w15 = (w10 if w15 != 0.0 else 0.0)
-    w5 = (w5+w15)
+    w5 = (w5 if w12 != 0.0 else 0.0)
+    w12 = (0.0 if w12 != 0.0 else 1.0)
+    w9 = _inf
+    w12 = (w9 if w12 != 0.0 else 0.0)
+    w5 = (w5+w12)
     o1 = w5
     return hybrid_transition_outputs(o0, o1)
 

@@ -123,7 +123,7 @@ def state_terms(soe, omega_drs, omega_next, c) -> dict:
     return {"e_j": e, "omega_fw_rad_s": w_fw,
             "p_fw_loss_w": flywheel.loss_power_from_energy_w(e, c.inertia_kgm2, c.decay_1_s, c.windage_nm_s2),
             "engageable": logic_and(clutch.engageable(omega_drs, w_fw, c.r_min, c.r_max), in_window),
-            "slip_possible": logic_and(omega_drs < c.r_min * (1.0 - clutch.RATIO_TOLERANCE) * w_fw, in_window),
+            "slip_possible": logic_and(clutch.below_ratio_range(omega_drs, w_fw, c.r_min), in_window),
             "r_cvt": omega_drs / w_fw,
             "r_out": where(in_window, cvt.output_speed_rad_s(omega_drs, w_fw, c.r_min) / w_fw,
                            spinup_ratio(omega_drs, w_fw, c.r_max)),
@@ -145,7 +145,7 @@ def spinup_ratio(omega_drs, omega_fw, r_max):
     """The CVT ratio while the flywheel is spun up: its top ratio r_max while the CVT output cannot turn as fast as
     the driveshaft (the clutch slips; r_max gives the least slip and the most torque at the flywheel), then
     omega_drs / omega_FW (the clutch locked, the ratio falling as the flywheel gains speed)."""
-    return where(omega_drs <= r_max * omega_fw * (1.0 + clutch.RATIO_TOLERANCE), omega_drs / fmax(omega_fw, 1e-12),
+    return where(logic_not(clutch.above_ratio_range(omega_drs, omega_fw, r_max)), omega_drs / fmax(omega_fw, 1e-12),
                  r_max)
 
 
@@ -175,7 +175,7 @@ def spinup_terms(s: dict, omega_drs, t_cvt, eta_reverse, within_rate, c) -> dict
       included), the ratio falling as the flywheel gains speed, until it reaches its window.
     """
     w, e = s["omega_fw_rad_s"], s["e_j"]
-    slipping = omega_drs > c.r_max * w * (1.0 + clutch.RATIO_TOLERANCE)     # at the lock speed: locked
+    slipping = clutch.above_ratio_range(omega_drs, w, c.r_max)     # at the lock speed: locked
     r = spinup_ratio(omega_drs, w, c.r_max)
     t_loss = flywheel.loss_torque_from_nm(w, c.inertia_kgm2, c.decay_1_s, c.windage_nm_s2)
     w_free = w + c.dt_s * (-eta_reverse * t_cvt * r - t_loss) / c.inertia_kgm2
@@ -187,7 +187,7 @@ def spinup_terms(s: dict, omega_drs, t_cvt, eta_reverse, within_rate, c) -> dict
     p_out_locked = t_cvt * omega_drs
     p_fw_locked = cvt.flywheel_power_of_output_w(p_out_locked, eta_reverse, eta_reverse)
     e_locked = flywheel.energy_next_j(e, p_fw_locked, s["p_fw_loss_w"], c.dt_s)
-    locked_ok = logic_and(logic_and(omega_drs >= c.r_min * (1.0 - clutch.RATIO_TOLERANCE) * w, within_rate),
+    locked_ok = logic_and(logic_and(logic_not(clutch.below_ratio_range(omega_drs, w, c.r_min)), within_rate),
                           e_locked > 0.0)
     return {"e_next_j": where(slipping, e_slip, e_locked),
             "p_fw_w": where(slipping, p_fw_slip, p_fw_locked),

@@ -23,7 +23,9 @@ import math
 
 import numpy as np
 
+from ..models import cvt
 from ..models import flywheel as fwm
+from ..models.vehicle import driveshaft_power_w
 from .layout import Efficiencies
 from .vehicle_cvt import make_design
 
@@ -59,8 +61,8 @@ def size_flywheel(hv, v_profile_mps: np.ndarray, dt_s: float, system_efficiency:
 def flywheel_launch(hv, design, v_profile_mps: np.ndarray, dt_s: float) -> dict:
     """0-100 km/h on flywheel power through ``design`` (needs ``efficiency`` and ``variator_power_ratio``)."""
     v_mid, p_whl = wheel_power_w(hv, v_profile_mps, dt_s)
-    p_drs = p_whl / hv.fd_efficiency
-    w_drs = v_mid / hv.wheel_radius_m * hv.fd_ratio
+    p_drs = driveshaft_power_w(p_whl, hv.final_drive)                     # eqs 135-136
+    w_drs = hv.omega_em_rad_s(v_mid)                                      # the driveshaft's (and EM's) speed
     r_min, r_max = hv.cvt.limits["r_min"], hv.cvt.limits["r_max"]
     _, w = fwm.omega_limits_rad_s(hv.flywheel.params)
     j = hv.flywheel.inertia_kgm2
@@ -72,13 +74,14 @@ def flywheel_launch(hv, design, v_profile_mps: np.ndarray, dt_s: float) -> dict:
     for k in range(v_mid.size):
         r = min(max(w_drs[k] / w, r_min), r_max)
         eta = float(design.efficiency(r, "forward"))
-        p_in[k] = max(p_drs[k], 0.0) / eta
+        p_in[k] = float(cvt.flywheel_power_of_output_w(max(p_drs[k], 0.0), eta, eta))     # eq 129, delivering
         p_var[k] = abs(float(design.variator_power_ratio(r, "forward"))) * p_in[k]
         w_in = w if ic else max(w_drs[k], w * r_min)                     # IC layout input shaft
         t_var[k] = p_var[k] / w_in
         w_fw[k] = w
         t_loss = float(fwm.loss_torque_nm(hv.flywheel.params, w))
-        w = math.sqrt(max(w * w - 2 * dt_s * (p_in[k] + t_loss * w) / j, 0.0))
+        e_next = fwm.energy_next_j(fwm.energy_j(hv.flywheel.params, w), p_in[k], t_loss * w, dt_s)   # eq 131
+        w = float(fwm.omega_from_energy_rad_s(j, max(e_next, 0.0)))
     return {"max_variator_power_kW": float(p_var.max() / 1e3), "max_variator_torque_Nm": float(t_var.max()),
             "max_input_power_kW": float(p_in.max() / 1e3),
             "energy_from_flywheel_kWh": float(np.sum(p_in) * dt_s / 3.6e6),
