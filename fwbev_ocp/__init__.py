@@ -12,8 +12,8 @@ The study objects are exported here and imported on first use, so ``import fwbev
 
 __version__ = "0.1.0"
 
-_STUDY_EXPORTS = ("BEVStudy", "Transmission", "RoadData", "Benchmark", "MPC", "Forward", "BatteryLife", "Sweep",
-                  "Result")
+_STUDY_EXPORTS = ("BEVStudy", "Transmission", "RoadData", "Benchmark", "MPC", "Forward", "BatteryLife", "Fleet",
+                  "Sweep", "Result")
 
 
 def __getattr__(name: str):

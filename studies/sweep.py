@@ -57,6 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         print(f"{s['n_ok']} of {s['n_cases']} cases ok; wrote {out}/summary.json, results.csv, cases.csv, "
               "report.html and plots")
+        for line in result.lines[1:]:          # the failed cases
+            print(line)
     return 0 if s["n_ok"] else 1
 
 

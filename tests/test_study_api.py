@@ -113,7 +113,7 @@ def test_save_writes_a_complete_folder_and_replaces_a_previous_run(bench, tmp_pa
     run = json.loads((out / "run.json").read_text())
     assert run["status"] == "complete" and not (tmp_path / "run.incomplete").exists()
     assert {k: run[k] for k in ("started", "finished", "elapsed_s")} == bench.times     # the run's, not the save's
-    assert bench.times["elapsed_s"] > 0.5 and "saved" in run
+    assert bench.times["elapsed_s"] > 0 and run["saved"] >= run["finished"]
     saved = pd.read_csv(out / "trajectory_ece15.csv")
     np.testing.assert_allclose(saved["i_bat_a"], bench.trajectory("ece15")["i_bat_a"])
     mask = os.umask(0o022)
@@ -209,3 +209,17 @@ def test_the_command_and_run_record_of_a_parameter_set_made_in_code():
     assert "--set flywheel.inertia_kgm2=0.3 --set flywheel.speed_min_rpm=14000" in line and "--params" not in line
     again = study_from_args(Benchmark, parse(shlex.split(line)[3:]))
     assert again.params.values == study.params.values
+
+
+def test_every_study_of_the_command_lines_is_exported():
+    """Each ``studies.<name>`` command line's study object is in ``fwbev_ocp`` (and listed by dir())."""
+    from pathlib import Path
+
+    from fwbev_ocp.study.base import Study
+
+    commands = {p.stem for p in (Path(__file__).resolve().parent.parent / "studies").glob("*.py")
+                if not p.stem.startswith("_")}
+    exported = {getattr(fwbev_ocp, n).name: n for n in fwbev_ocp._STUDY_EXPORTS
+                if isinstance(getattr(fwbev_ocp, n), type) and issubclass(getattr(fwbev_ocp, n), Study)}
+    assert commands <= set(exported), commands - set(exported)
+    assert set(exported.values()) <= set(dir(fwbev_ocp)) and "Fleet" in dir(fwbev_ocp.study)

@@ -180,6 +180,14 @@ def test_plots_mark_the_failed_cases_and_write_units(local_run):
     assert words("energy_eur_per_km") == "energy [EUR/km]"
 
 
+def test_the_failed_cases_are_named_with_their_axes_and_error(local_run):
+    from fwbev_ocp.study.sweep import failed_case_lines
+
+    lines = failed_case_lines(local_run[4])
+    assert len(lines) == 2 and all("torque=1.5" in ln and "cannot follow the cycle" in ln for ln in lines)
+    assert failed_case_lines(local_run[4], shown=1)[-1] == "... and 1 more (cases.csv)"
+
+
 def test_resume_skips_finished_cases_and_reruns_failed_ones(local_run):
     d, _, sweep, _, _ = local_run
     stats = run_sweep(sweep, d / "out", "local", workers=2, resume=True)

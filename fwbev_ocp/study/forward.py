@@ -230,6 +230,7 @@ class Forward(Study):
         residual = fwd.summary["audit_residual_rel"]
         if abs(residual) > AUDIT_LIMIT_REL:
             self.warn(f"{name} ({src}): the forward energy audit closes only to {100 * residual:+.2f} % (limit "
-                      f"{100 * AUDIT_LIMIT_REL:g} %): the {s.dt_s:g} s step is too coarse; try --dt-s 0.01")
+                      f"{100 * AUDIT_LIMIT_REL:g} %): the {s.dt_s:g} s step may be too coarse; try "
+                      f"--dt-s {s.dt_s / 2:g}")
         traces[key("backward", src)], traces[key("forward", src)] = bwd.trace, fwd.trace
         audits[name if src == "exact" else f"{name}_{src}"] = fwd.audit

@@ -98,5 +98,15 @@ class Sweep(Study):
                    "cases": [{k: r.get(k) for k in ("id", "index", "axes", "status", "error", "missing", "metrics",
                                                     "elapsed_s")} for r in results]}
         tables = {"results": pd.DataFrame(rows), "cases": pd.DataFrame(wide_rows(results))}
-        lines = [f"{n_ok} of {len(results)} cases ok"]
+        lines = [f"{n_ok} of {len(results)} cases ok"] + failed_case_lines(summary["cases"])
         return Result(self.name, summary, tables, key_table="cases", lines=lines, draw=lambda: plots(spec, rows))
+
+
+def failed_case_lines(cases: list, shown: int = 5) -> list:
+    """The cases that failed, a line each with their axes and error (the first ``shown``, then how many more)."""
+    failed = [c for c in cases if c["status"] != "ok"]
+    lines = [f"failed: case {c['index']} ({', '.join(f'{k}={v}' for k, v in c['axes'].items())}): "
+             f"{str(c.get('error') or c['status']).removeprefix('error: ')}" for c in failed[:shown]]
+    if len(failed) > shown:
+        lines.append(f"... and {len(failed) - shown} more (cases.csv)")
+    return lines
