@@ -223,3 +223,13 @@ def test_every_study_of_the_command_lines_is_exported():
                 if isinstance(getattr(fwbev_ocp, n), type) and issubclass(getattr(fwbev_ocp, n), Study)}
     assert commands <= set(exported), commands - set(exported)
     assert set(exported.values()) <= set(dir(fwbev_ocp)) and "Fleet" in dir(fwbev_ocp.study)
+
+
+def test_the_summary_names_the_parameter_sets_changes():
+    """summary.json's settings carry the --set strings and overlays, so two runs that differ only by one can be told
+    apart from the summary alone (the same provenance() feeds the mpc, forward and fleet summaries)."""
+    res = Benchmark(cycles=["builtin:ece15"], soe_step_pct=1.0, start_soe_pct=50, soc_iterations=1,
+                    sets=["flywheel.speed_min_rpm=14000"]).run()
+    settings = res.summary["settings"]
+    assert settings["sets"] == ["flywheel.speed_min_rpm=14000"] and settings["overlays"] == []
+    assert settings["params"] == "hv" and settings["parameter_files"]

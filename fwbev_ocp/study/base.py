@@ -182,10 +182,14 @@ class Study:
         """The parameter values the run uses, by input (``params`` and any other parameter input)."""
         return {"params": self.params.values}
 
+    def provenance(self) -> dict:
+        """Where the parameter values come from: the set's name, its files, the overlays and ``--set``s applied."""
+        return {"params": self.params.name, "parameter_files": self.params.files, "sets": list(self.params.sets),
+                "overlays": list(self.params.overlays)}
+
     def describe(self) -> dict:
         """Settings and parameter provenance, for summary.json, run.json and report.html."""
-        return {**self.settings.to_dict(), "params": self.params.name, "parameter_files": self.params.files,
-                "sets": list(self.params.sets), "overlays": list(self.params.overlays),
+        return {**self.settings.to_dict(), **self.provenance(),
                 **{k: (list(v) if isinstance(v, (list, tuple)) else v) for k, v in self.inputs.items()}}
 
     # ---------------------------------------------------------------- running

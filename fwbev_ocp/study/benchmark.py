@@ -288,9 +288,7 @@ class Benchmark(Study):
                 "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "boundary": s.boundary,
                 "parked_min": s.parked_min, "parked_from_soe_pct": s.parked_from_soe_pct, "ambient_c": s.ambient_c,
                 "start_temp_c": s.start_temp_c, "ageing_weight": s.ageing_weight, "soc_model": s.soc_model,
-                "soc_node_step_pct": s.soc_node_step_pct, "params": self.params.name,
-                "parameter_files": self.params.files, "sets": list(self.params.sets),
-                "overlays": list(self.params.overlays), "bev_params": self.bev_params.name,
+                "soc_node_step_pct": s.soc_node_step_pct, **self.provenance(), "bev_params": self.bev_params.name,
                 "bev_shares": list(SHARED_SECTIONS)}
 
 

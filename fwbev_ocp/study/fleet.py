@@ -223,7 +223,7 @@ class Fleet(Study):
                    "usable_energy_Wh": usable_wh,
                    "n_beyond_one_charge": int(table["beyond_one_charge"].sum()),
                    "n_trips": len(self.trips), "trips_dir": str(self.root),
-                   "settings": {**s.to_dict(), "params": self.params.name}, "runner": stats or {},
+                   "settings": {**s.to_dict(), **self.provenance()}, "runner": stats or {},
                    "failed": [{"trip": r["axes"]["trip"], "boundary": r["axes"]["boundary"],
                                "kind": r["axes"]["kind"], "error": r["error"]} for r in results if r["status"] != "ok"]}
         if runs:

@@ -150,7 +150,7 @@ class Forward(Study):
         summary = {"cycles": results, "warnings": self.warnings,
                    "settings": {"planner": s.planner, "dt_s": s.dt_s, "battery_model": s.battery,
                                 "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
-                                "params": self.params.name, "parameter_files": self.params.files,
+                                **self.provenance(),
                                 "preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph,
                                 "replan_every_s": s.replan_every_s, "reserve_soe": s.reserve_soe,
                                 "boundary": s.boundary, "parked_min": s.parked_min,

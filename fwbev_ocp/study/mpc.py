@@ -218,8 +218,7 @@ class MPC(Study):
                                 "plant_dt_s": loop.plant.dt_s, "value_above": s.value_above,
                                 "boundary": s.boundary, "parked_min": s.parked_min,
                                 "parked_from_soe_pct": s.parked_from_soe_pct,
-                                "value_below": s.value_below, "params": self.params.name,
-                                "parameter_files": self.params.files, **preview_settings(s, made)}}
+                                "value_below": s.value_below, **self.provenance(), **preview_settings(s, made)}}
         runs = [r[0] for r in s.runs()]
         lines = [f"{name}: benchmark {shown(r['benchmark']['energy_Wh_per_km'], '.1f', 'Wh/km')}; " + ", ".join(
                  f"{p} {shown(r[p]['energy_Wh_per_km'], '.1f', 'Wh/km')} "
