@@ -233,3 +233,21 @@ def test_the_summary_names_the_parameter_sets_changes():
     settings = res.summary["settings"]
     assert settings["sets"] == ["flywheel.speed_min_rpm=14000"] and settings["overlays"] == []
     assert settings["params"] == "hv" and settings["parameter_files"]
+
+
+def test_a_cycle_made_in_code_is_saved_and_the_command_reproduces_the_run(tmp_path):
+    from fwbev_ocp.cycles import DriveCycle
+    from helpers import run_cli
+
+    t = np.arange(0.0, 61.0)
+    mine = DriveCycle("mine", t, np.interp(t, [0, 20, 40, 60], [0, 40, 40, 0]))
+    res = Benchmark(cycles=[mine], soe_step_pct=1.0, start_soe_pct=50, soc_iterations=1).run()
+    assert res.command.startswith("python -m studies.benchmark --cycles mine")
+    assert "# run in the saved folder" in res.command
+    out = res.save(tmp_path / "run")
+    assert (out / "cycles" / "mine.csv").is_file()
+    argv = shlex.split(res.command.split("  #")[0])[3:]
+    again = run_cli("studies.benchmark", *argv, "--out", str(tmp_path / "again"), cwd=out)
+    assert again.returncode == 0, again.stderr
+    redone = json.loads((tmp_path / "again" / "summary.json").read_text())["cycles"]["mine"]["hv"]
+    assert redone["cycle_energy_Wh"] == pytest.approx(res.summary["cycles"]["mine"]["hv"]["cycle_energy_Wh"], rel=1e-12)

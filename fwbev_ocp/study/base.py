@@ -23,7 +23,7 @@ from typing import Any, Callable, ClassVar
 import pandas as pd
 
 from ..errors import UserError
-from ..io import atomic_savefig, atomic_write_frame, atomic_write_json, strict
+from ..io import atomic_savefig, atomic_write_frame, atomic_write_json, atomic_write_text, strict
 from .output import OutputFolder
 from .progress import Progress
 
@@ -50,6 +50,8 @@ class Result:
     lines: list[str] = field(default_factory=list)   # the short text summary printed by the command line
     draw: Callable[[], dict] | None = field(default=None, repr=False)   # () -> {name: matplotlib figure}
     times: dict = field(default_factory=dict)    # the run's started, finished (local time) and elapsed_s
+    #: cycles made in code, by name: their canonical CSV, written as cycles/<name>.csv beside the results
+    cycles_made_in_code: dict = field(default_factory=dict)
 
     def trajectory(self, cycle: str) -> pd.DataFrame:
         """The trajectory of ``cycle`` (a cycle name, as in the summary)."""
@@ -87,6 +89,9 @@ class Result:
         for cycle, frame in self.trajectories.items():
             atomic_write_frame(folder / f"trajectory_{safe_name(cycle)}.csv", frame)
         figures = []
+        for name, text in self.cycles_made_in_code.items():
+            (folder / "cycles").mkdir(exist_ok=True)
+            atomic_write_text(folder / "cycles" / f"{safe_name(name)}.csv", text)
         for name, fig in self.plot().items():
             atomic_savefig(fig, folder / f"{name}.png")
             plt.close(fig)
@@ -217,6 +222,7 @@ class Study:
         result.study = self.name
         result.title = result.title or self.title
         result.settings = strict(self.describe())
+        result.cycles_made_in_code = self.cycles_made_in_code()
         result.command = self.command or self.command_line()
         return result
 
@@ -241,8 +247,18 @@ class Study:
         if getattr(self, "workdir", None) is not None:
             atomic_write_frame(self.workdir / f"{name}.csv", frame)
 
+    def cycles_made_in_code(self) -> dict:
+        """name -> canonical CSV of the cycles given as :class:`DriveCycle` objects without a file behind them."""
+        from ..cycles import DriveCycle, canonical_csv
+
+        refs = getattr(self.settings, "cycles", None) or ()
+        return {c.name: canonical_csv(c) for c in refs
+                if isinstance(c, DriveCycle) and not (c.source and Path(c.source).is_file())}
+
     def command_line(self) -> str:
-        """A command line that reproduces this study (options that differ from the defaults)."""
+        """A command line that reproduces this study (options that differ from the defaults); a cycle made in code
+        is named, with a comment: it is saved beside the results as ``cycles/<name>.csv``, which the command finds
+        by name when run in that folder."""
         import shlex
 
         argv = [f"python -m studies.{self.name}"]
@@ -260,7 +276,11 @@ class Study:
                     argv += [flag, str(v)]
             elif value != default:
                 argv += [flag, str(value)]
-        return " ".join([argv[0]] + [shlex.quote(a) for a in argv[1:] + self.settings.argv()])
+        line = " ".join([argv[0]] + [shlex.quote(a) for a in argv[1:] + self.settings.argv()])
+        made = self.cycles_made_in_code()
+        if made:
+            line += f"  # run in the saved folder: {', '.join(made)} made in code, saved there as cycles/*.csv"
+        return line
 
 
 def cycle_ref(value):
