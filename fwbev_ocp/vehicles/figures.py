@@ -64,7 +64,8 @@ def rms_accel_vs_rt(stats: dict[str, dict], results: dict[str, dict[str, dict]])
     ax.set_xlabel("RMS acceleration [m/s$^2$]")
     ax.set_ylabel("round-trip battery efficiency [%]")
     ax.set_title("Fig. 41: RMS acceleration vs round-trip battery efficiency")
-    ax.legend(fontsize=8, loc="upper right")
+    if ax.get_legend_handles_labels()[1]:          # no model with an efficiency: nothing to label
+        ax.legend(fontsize=8, loc="upper right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
