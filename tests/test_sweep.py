@@ -52,7 +52,7 @@ def _error(path) -> str:
     (BASE + "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n"
      "  - cycles.{cycle}.hv.enrgy_Wh_per_km\n", 12, ["enrgy_Wh_per_km", "energy_Wh_per_km"]),
     (BASE.replace("  soc-iterations: 1\n", "  soc-iterations: 1\n  no-such-option: 3\n") +
-     "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n", 2, ["no-such-option"]),
+     "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n", 7, ["no-such-option"]),
     (BASE + "axis:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n", 7, ["axis", "allowed"]),
     (BASE + "axes:\n  - option: cycles\n    values: [builtin:ece15, nowhere_cycle]\nmetrics:\n  - timing_s.{cycle}\n",
      8, ["nowhere_cycle", "axis 'cycles'"]),

@@ -297,6 +297,16 @@ def _points(axes: list[Axis], combine: str, samples: int, seed: int, w: _Where) 
     return [list(p) for p in zip(*cols)]
 
 
+def _options_where(study: str, options: dict, base: Path, w) -> str:
+    """The line of the first option that fails on its own (where a bad set of options points), else the options'."""
+    for name, value in options.items():
+        try:
+            build(study, _option_inputs(str(name), value, base))
+        except UserError:
+            return w("options", name)
+    return w("options") if options else w("study")
+
+
 def _check(study: str, inputs: Inputs, where: str):
     """The case's study object, or a UserError at ``where`` with the study's own message."""
     try:
@@ -349,7 +359,10 @@ def load_sweep(path: str | Path, extra_options: dict | None = None) -> Sweep:
         target, value = text.split("=", 1)
         common = common.plus(_set_inputs(target.strip(), value.strip()))
     common = common.plus(Inputs(options=dict(extra_options or {})))
-    _check(study, common, f"{w('options') if options else w('study')}: options")
+    try:
+        build(study, common)
+    except UserError as exc:
+        raise UserError(f"{_options_where(study, options, base, w)}: options: {exc}") from None
     if not isinstance(data["axes"], list) or not data["axes"]:
         raise w.error(("axes",), "axes: a non-empty list")
     axes = [_parse_axis(i, raw, w, base) for i, raw in enumerate(data["axes"])]
