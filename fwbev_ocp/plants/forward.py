@@ -26,7 +26,7 @@ import numpy as np
 
 from ..cycles import DriveCycle
 from ..models.electric_machine import drawn_power_w
-from ..models.vehicle import driveshaft_torque_nm, wheel_torque_nm
+from ..models.vehicle import G_M_S2, driveshaft_torque_nm, wheel_torque_nm
 from ..vehicles.bev import BEV, em_torque_for_power
 from ..models.thermal import PackThermal
 from .battery_run import StorageStepper, ThermalStepper
@@ -118,7 +118,7 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
                "feasible": out.feasible, "regen_active": regen, "em_limited": limited,
                "power_limited": power_limited,
                "accel_pedal": min(1.0, max(0.0, t_em / t_max)) if t_max > 0 else 0.0,
-               "brake_pedal": f_friction / (m_eq * 9.81), "temp_c": temp}
+               "brake_pedal": f_friction / (m_eq * G_M_S2), "temp_c": temp}
         for key in KEYS:
             rec[key][k] = row[key]
         battery.commit(out)

@@ -28,9 +28,9 @@ cvt:
   variator_efficiency: {value: 0.90, source: "thesis 4.3.10, eq 119"}
   pgs_efficiency: {value: 0.98, source: "thesis 4.3.10, eq 118"}
   fixed_gear_efficiency: {value: 0.99, source: "thesis 4.3.10, eq 120"}
-  ratio_change_full_range_s: {value: 2.0, source: "thesis 4.3.12 (about 2 s to traverse the full range)"}
+  ratio_change_full_range_s: {value: 2.0, source: "thesis 4.3.12 quotes about 2 s for a variator to cross its range ([111], [152]); applied here as a linear rate over the whole PSCVT range (assumption)"}
   pump_power_w: {value: 300, source: "thesis 4.4 (electric transmission pump, constant load on the battery)"}
 clutch_a:
-  max_torque_nm: {value: 400, source: "assumption: above the 252 Nm peak driveshaft torque of the EM with margin"}
+  max_torque_nm: {value: 400, source: "assumption: above the largest driveshaft torque the CVT output carries on the thesis's cycles (about 260 Nm on US06) with margin, so that it never limits"}
 clutch_b:
-  max_torque_nm: {value: 400, source: "assumption: above the EM peak torque with margin"}
+  max_torque_nm: {value: 400, source: "assumption: above the EM peak torque with margin (clutch B stays closed in every mode; no model reads its capacity)"}
