@@ -133,6 +133,12 @@ def test_output_folder_refuses_what_it_must_not_replace(tmp_path):
         OutputFolder(foreign).check()
     with pytest.raises(UserError, match="is not a folder"):
         OutputFolder(f / "sub").check()
+    inner = tmp_path / "done"
+    inner.mkdir()
+    (inner / "run.json").write_text("{}")
+    for nested in (inner / "sub", tmp_path / "live.incomplete" / "sub"):
+        with pytest.raises(UserError, match="inside the run in"):
+            OutputFolder(nested).check()
     for own in (".", "", "/", "..", "./", "a/.."):
         with pytest.raises(UserError, match="name a folder of its own"):
             OutputFolder(own).check()
@@ -251,3 +257,23 @@ def test_a_cycle_made_in_code_is_saved_and_the_command_reproduces_the_run(tmp_pa
     assert again.returncode == 0, again.stderr
     redone = json.loads((tmp_path / "again" / "summary.json").read_text())["cycles"]["mine"]["hv"]
     assert redone["cycle_energy_Wh"] == pytest.approx(res.summary["cycles"]["mine"]["hv"]["cycle_energy_Wh"], rel=1e-12)
+
+
+def test_a_compute_process_killed_without_a_word_leaves_a_failed_run(tmp_path):
+    """kill -9 of the child (the OOM killer does the same): the parent records the run as failed, with the exit
+    status, and raises ReportedFailure (exit 1); it no longer dies on the pipe's end (EOFError, run.json 'running')."""
+    import signal
+
+    from fwbev_ocp.errors import ReportedFailure
+    from fwbev_ocp.study.command import run_supervised
+
+    class Killed(Benchmark):
+        def run(self, progress="off", workdir=None):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+    study = Killed(cycles=["builtin:ece15"], soe_step_pct=1.0)
+    folder = OutputFolder(tmp_path / "out").check()
+    with pytest.raises(ReportedFailure, match="compute process ended"):
+        run_supervised(study, folder, "off", quiet=True)
+    run = json.loads((tmp_path / "out.incomplete" / "run.json").read_text())
+    assert run["status"] == "failed" and "-9" in run["reason"]

@@ -125,6 +125,16 @@ def _child(study, staging, mode, quiet, conn, parent_pid) -> None:
                 pass
 
 
+def _outcome(receive, child) -> tuple:
+    """The child's report, or ("crashed", ...) when it ended without one (killed: the pipe is at its end)."""
+    try:
+        if receive.poll():
+            return receive.recv()
+    except (EOFError, OSError):
+        pass
+    return "crashed", f"the compute process ended ({child.exitcode})"
+
+
 def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool = False) -> None:
     """Run ``study`` in a child process writing into the staging folder; commit or record the stop."""
     staging = folder.begin(study.name, study.command, strict(study.describe()))
@@ -141,7 +151,7 @@ def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool 
         folder.stop("interrupted", str(exc))
         exc.where = f"finished items kept in {staging} (run.json: interrupted)"
         raise
-    outcome = receive.recv() if receive.poll() else ("crashed", f"the compute process ended ({child.exitcode})")
+    outcome = _outcome(receive, child)
     kind, message = outcome
     if kind == "ok":
         with signals_deferred():

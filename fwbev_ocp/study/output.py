@@ -72,6 +72,9 @@ class OutputFolder:
         if occupied and not any((out / m).exists() for m in RUN_MARKERS):
             raise UserError(f"{opt} {out}: a non-empty folder that is not a run of this project (no run.json); "
                             "choose a new folder")
+        for above in out.absolute().parents:           # not inside another run (its commit would mix the two)
+            if above.name.endswith(".incomplete") or (above / RUN_FILE).is_file():
+                raise UserError(f"{opt} {out}: inside the run in {above}; choose a folder outside it")
         parent = out.parent
         existing = parent
         while not existing.exists():
