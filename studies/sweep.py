@@ -27,7 +27,7 @@ from pathlib import Path
 from fwbev_ocp.cli import run, setup_logging
 from fwbev_ocp.study.command import parser_for, run_resumable, study_from_args
 from fwbev_ocp.study.output import OutputFolder
-from fwbev_ocp.study.sweep import Sweep
+from fwbev_ocp.study.sweep import Sweep, failed_case_lines
 
 log = logging.getLogger("fwbev_ocp.sweep")
 
@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         print(f"{s['n_ok']} of {s['n_cases']} cases ok; wrote {out}/summary.json, results.csv, cases.csv, "
               "report.html and plots")
-        for line in result.lines[1:]:          # the failed cases
+        for line in failed_case_lines(s["cases"]):
             print(line)
     return 0 if s["n_ok"] else 1
 

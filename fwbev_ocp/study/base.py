@@ -24,7 +24,7 @@ import pandas as pd
 
 from ..errors import UserError
 from ..io import atomic_savefig, atomic_write_frame, atomic_write_json, atomic_write_text, strict
-from .output import OutputFolder
+from .output import OutputFolder, timestamp
 from .progress import Progress
 
 log = logging.getLogger("fwbev_ocp.study")
@@ -111,6 +111,12 @@ class Result:
             folder.stop("failed", f"{type(exc).__name__}: {exc}")
             raise
         return folder.commit(self.times)
+
+
+def first_lines(lines: list, shown: int, where: str) -> list:
+    """The first ``shown`` of ``lines``, then a line saying how many more there are and where they are listed."""
+    more = len(lines) - shown
+    return lines[:shown] + ([f"... and {more} more ({where})"] if more > 0 else [])
 
 
 def load_params(params, sets=(), overlays=(), architecture: str | tuple | None = None, option: str = "--params"):
@@ -212,12 +218,12 @@ class Study:
         self.workdir = Path(workdir) if workdir is not None else None
         self.warnings: list[str] = []
         bar = progress if isinstance(progress, Progress) else Progress(self.plan(), self.name, progress)
-        started, t0 = time.strftime("%Y-%m-%dT%H:%M:%S%z"), time.time()
+        started, t0 = timestamp(), time.time()
         try:
             result = self._run(bar)
         finally:
             bar.close()
-        result.times = {"started": started, "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        result.times = {"started": started, "finished": timestamp(),
                         "elapsed_s": round(time.time() - t0, 3)}
         result.study = self.name
         result.title = result.title or self.title
@@ -247,13 +253,18 @@ class Study:
         if getattr(self, "workdir", None) is not None:
             atomic_write_frame(self.workdir / f"{name}.csv", frame)
 
-    def cycles_made_in_code(self) -> dict:
-        """name -> canonical CSV of the cycles given as :class:`DriveCycle` objects without a file behind them."""
-        from ..cycles import DriveCycle, canonical_csv
+    def _cycles_in_code(self) -> list:
+        """The cycles given as :class:`DriveCycle` objects without a file behind them."""
+        from ..cycles import DriveCycle
 
         refs = getattr(self.settings, "cycles", None) or ()
-        return {c.name: canonical_csv(c) for c in refs
-                if isinstance(c, DriveCycle) and not (c.source and Path(c.source).is_file())}
+        return [c for c in refs if isinstance(c, DriveCycle) and not (c.source and Path(c.source).is_file())]
+
+    def cycles_made_in_code(self) -> dict:
+        """name -> canonical CSV of the cycles given as :class:`DriveCycle` objects without a file behind them."""
+        from ..cycles import canonical_csv
+
+        return {c.name: canonical_csv(c) for c in self._cycles_in_code()}
 
     def command_line(self) -> str:
         """A command line that reproduces this study (options that differ from the defaults); a cycle made in code
@@ -277,7 +288,7 @@ class Study:
             elif value != default:
                 argv += [flag, str(value)]
         line = " ".join([argv[0]] + [shlex.quote(a) for a in argv[1:] + self.settings.argv()])
-        made = self.cycles_made_in_code()
+        made = [c.name for c in self._cycles_in_code()]
         if made:
             line += f"  # run in the saved folder: {', '.join(made)} made in code, saved there as cycles/*.csv"
         return line

@@ -215,7 +215,7 @@ class Benchmark(Study):
             self.follow(bev, bev_trace, name, "the BEV baseline (backward model)")
             progress.done(f"{name} BEV baseline")
             res = self._buffered(vehicle, cycle, soc0)
-            warn_benchmark(self, name, res.summary, s.step_pct(arch), getattr(s, "boundary", "cyclic"))
+            warn_benchmark(self, name, res.summary, s.step_pct(arch), s.boundary)
             progress.done(f"{name} {arch.upper()} DP ({res.timing_s:.1f} s)")
             results[name] = {"bev": base, arch: res.summary, **compare(res.summary, base, arch)}
             traces[name], sweeps[name], timing[name] = res.trace, res.sweep, res.timing_s

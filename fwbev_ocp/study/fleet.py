@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import UserError
-from .base import Result, Study, dp_units, safe_name
+from .base import Result, Study, dp_units, first_lines, safe_name
 from .boundary import parked_from_option, parked_min_option
 from .fleet_controller import CONTROLLER_CHOICES, add_controller_columns, controller_figure, controller_options, \
     controller_totals, controller_units
@@ -283,10 +283,8 @@ def failed_lines(failed: list, shown: int = 5) -> list:
     def reason(f: dict) -> str:
         return f["error"].removeprefix("error: ").removeprefix(f"{f['trip']}: ")
 
-    lines = [f"not finished: {f['trip']} ({f['boundary']}): {reason(f)}" for f in failed[:shown]]
-    if len(failed) > shown:
-        lines.append(f"... and {len(failed) - shown} more (trips.csv, summary.json: failed)")
-    return lines
+    return first_lines([f"not finished: {f['trip']} ({f['boundary']}): {reason(f)}" for f in failed], shown,
+                       "trips.csv, summary.json: failed")
 
 
 def _vs_bev(saving_pct: float | None) -> str:

@@ -48,6 +48,11 @@ def read_run(folder: Path) -> dict:
         return {}
 
 
+def timestamp() -> str:
+    """Local time as run.json records it (ISO 8601 with the UTC offset)."""
+    return time.strftime("%Y-%m-%dT%H:%M:%S%z")
+
+
 class OutputFolder:
     """``<out>`` and its staging sibling ``<out>.incomplete``; see the module docstring."""
 
@@ -105,7 +110,7 @@ class OutputFolder:
         except OSError as exc:
             raise UserError(f"{self.option} {self.out}: cannot create {self.staging} ({exc.strerror})") from None
         self.record = {"status": "running", "study": study, "command": command, "pid": os.getpid(),
-                       "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "settings": settings or {}}
+                       "started": timestamp(), "settings": settings or {}}
         self._write()
         return self.staging
 
@@ -116,7 +121,7 @@ class OutputFolder:
         """Mark the staging run complete and rename it to ``<out>`` (the previous run moved aside, removed);
         ``times``: the run's own ``started``, ``finished`` and ``elapsed_s`` when it ran before this folder was made
         (``Result.save``), recorded with ``saved``."""
-        now = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        now = timestamp()
         if times:
             self.record.update(status="complete", **times, saved=now)
         else:
@@ -136,7 +141,7 @@ class OutputFolder:
         """Record that the run stopped early (``failed`` or ``interrupted``); the folder keeps its name."""
         if not self.staging.is_dir():
             return
-        self.record.update(status=status, reason=reason, stopped=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        self.record.update(status=status, reason=reason, stopped=timestamp(),
                            elapsed_s=round(time.time() - self.t0, 3))
         self.record.pop("pid", None)
         try:

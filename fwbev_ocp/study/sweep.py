@@ -18,7 +18,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import UserError
-from .base import Result, Study
+from .base import Result, Study, first_lines
 from .options import StudySettings, option
 
 
@@ -104,9 +104,6 @@ class Sweep(Study):
 
 def failed_case_lines(cases: list, shown: int = 5) -> list:
     """The cases that failed, a line each with their axes and error (the first ``shown``, then how many more)."""
-    failed = [c for c in cases if c["status"] != "ok"]
-    lines = [f"failed: case {c['index']} ({', '.join(f'{k}={v}' for k, v in c['axes'].items())}): "
-             f"{str(c.get('error') or c['status']).removeprefix('error: ')}" for c in failed[:shown]]
-    if len(failed) > shown:
-        lines.append(f"... and {len(failed) - shown} more (cases.csv)")
-    return lines
+    return first_lines([f"failed: case {c['index']} ({', '.join(f'{k}={v}' for k, v in c['axes'].items())}): "
+                        f"{str(c.get('error') or c['status']).removeprefix('error: ')}"
+                        for c in cases if c["status"] != "ok"], shown, "cases.csv")
