@@ -4,6 +4,11 @@ A :class:`UserError` is a problem with what the user gave (a file, a key, a valu
 one-line message and exit with status 2. Any other exception is an internal failure (exit status 1).
 """
 
+import errno
+
+#: errors of the place being written, not of the program: a full disk, a quota, a read-only file system
+STORAGE_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG)
+
 
 class UserError(Exception):
     """Bad input from the user; the message names what is wrong (file, key, row, allowed range)."""
@@ -31,3 +36,11 @@ class Interrupted(KeyboardInterrupt):
 class ReportedFailure(Exception):
     """An internal failure already reported (e.g. the traceback printed by a worker process): exit status 1
     without a second traceback."""
+
+
+def storage_error(exc: BaseException) -> "UserError | None":
+    """A full disk (or a quota, a read-only file system) met while writing, as a one-line UserError naming the
+    file; None for any other exception."""
+    if not isinstance(exc, OSError) or exc.errno not in STORAGE_ERRNOS:
+        return None
+    return UserError(f"cannot write {exc.filename or 'the output'} ({exc.strerror})")

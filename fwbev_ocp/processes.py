@@ -38,6 +38,23 @@ def signals_deferred():
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+@contextlib.contextmanager
+def signals_dropped():
+    """SIGINT and SIGTERM held during the block and dropped at its end: for the step that decides a run's outcome
+    (the commit of a finished run). A signal that arrives then is too late to stop anything; raised after the
+    commit, it would report a complete run as interrupted."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    handlers = {s: signal.getsignal(s) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s in STOP_SIGNALS:
+            signal.signal(s, signal.SIG_IGN)                  # POSIX: a pending signal set to SIG_IGN is discarded
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for s, handler in handlers.items():
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+
+
 def die_with_parent(parent_pid: int | None = None) -> None:
     """Ask the kernel to send SIGKILL to this process when its parent ends (Linux; elsewhere nothing)."""
     try:

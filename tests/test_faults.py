@@ -226,16 +226,27 @@ def isolated_cases() -> list:
     return found
 
 
+def _alive(p) -> bool:
+    try:
+        return p.is_running() and p.status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
+
+
 def _interrupt_sweep(tmp_path, sig: int, group: bool, *extra: str) -> tuple[Path, Path, list]:
     sweep, out = _sweep_file(tmp_path), tmp_path / "sweep"
     cases = tmp_path / "sweep.incomplete" / "cases"
     proc = start("studies.sweep", str(sweep), "--workers", "2", "--out", str(out), *extra)
-    t_sig = signal_when_running(proc, lambda: cases.is_dir() and any(cases.glob("*.json")), sig, group,
-                                "the first case")
+    ready = lambda: cases.is_dir() and any(cases.glob("*.json"))         # noqa: E731
+    wait_for(lambda: ready() or proc.poll() is not None, 240, "the first case")
+    workers = psutil.Process(proc.pid).children(recursive=True) if proc.poll() is None else []
+    t_sig = signal_when_running(proc, ready, sig, group, "the first case")
     rc, _, err = finish(proc, 60)
     assert time.monotonic() - t_sig < 10, "did not stop promptly"
     assert rc == 128 + sig
     line = last_line(err)
+    assert not [ln for ln in err.splitlines() if " - WARNING - " in ln or " - ERROR - " in ln], err
+    assert workers and not [w for w in workers if _alive(w)], "worker processes left behind"
     assert f"interrupted by {signal.Signals(sig).name}" in line and "--resume" in line
     kept = sorted(cases.glob("*.json"))
     assert 1 <= len(kept) < 6
@@ -265,3 +276,47 @@ def test_sweep_of_isolated_cases_ends_their_processes(tmp_path):
 @pytest.mark.parametrize("sig, group", [(signal.SIGINT, False), (signal.SIGTERM, True), (signal.SIGINT, True)])
 def test_sweep_other_signals(sig, group, tmp_path):
     _interrupt_sweep(tmp_path, sig, group)
+
+
+# ------------------------------------------------------------------------------------- the Dask executor
+@pytest.mark.parametrize("study", ["sweep", "fleet"])
+@pytest.mark.parametrize("address, words", [("foo", "missing port"), ("http://host:8786", "unknown address scheme"),
+                                            ("tcp://host:99999", "port outside 1-65535")])
+def test_a_malformed_scheduler_address_is_one_line_before_anything_runs(study, address, words, tmp_path):
+    args = [str(_sweep_file(tmp_path))] if study == "sweep" else []
+    rc, _, err = run(f"studies.{study}", *args, "--executor", "dask", "--scheduler", address,
+                     "--out", str(tmp_path / "out"))
+    assert rc == 2 and words in one_line(err) and f"--scheduler {address}" in err
+    assert not list(tmp_path.glob("out*"))
+
+
+def test_a_scheduler_that_does_not_answer_is_one_line(tmp_path, monkeypatch):
+    pytest.importorskip("dask.distributed")
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.sweep import runner
+    from fwbev_ocp.sweep.spec import load_sweep
+
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT_S", 1.0)
+    with pytest.raises(UserError, match="--scheduler tcp://127.0.0.1:9: no Dask scheduler answered within 1 s"):
+        runner.run_sweep(load_sweep(_sweep_file(tmp_path)), tmp_path / "out", "dask", scheduler="tcp://127.0.0.1:9")
+
+
+@pytest.mark.slow   # a LocalCluster's start and the numba kernels in its workers: 10-20 s
+def test_ctrl_c_to_a_dask_sweep_stops_it_quietly(tmp_path):
+    """SIGINT to the whole group (Ctrl-C): the LocalCluster's workers ignore it (the driver ends them), so no worker
+    traceback or warning is printed."""
+    _interrupt_sweep(tmp_path, signal.SIGINT, True, "--executor", "dask")
+
+
+def test_the_dask_executor_without_dask_installed_is_one_line(monkeypatch):
+    import sys as _sys
+
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.sweep.runner import check_executor
+
+    monkeypatch.setitem(_sys.modules, "distributed.comm", None)          # as if dask.distributed were missing
+    with pytest.raises(UserError, match=r"--executor dask needs dask.distributed: pip install 'fwbev-ocp\[sweep\]'"):
+        check_executor("dask", None)
+    check_executor("local", None)
+    with pytest.raises(UserError, match="--scheduler needs --executor dask"):
+        check_executor("local", "tcp://host:8786")

@@ -2,7 +2,10 @@
 
 import json
 import math
+import os
+import signal
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,12 +14,15 @@ from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.errors import UserError
 from fwbev_ocp.params import load
 from fwbev_ocp.sweep import metrics as mx
+from fwbev_ocp.sweep import runner
 from fwbev_ocp.sweep.runner import collect, run_sweep
 from fwbev_ocp.sweep.spec import load_sweep
 from fwbev_ocp.vehicles.hv import HV
 from fwbev_ocp.benchmark import run_benchmark
 from fwbev_ocp.powertrain.hybrid_problem import Settings
 from helpers import REPO, run_cli
+
+REAL_RUN_CASE = runner.run_case
 
 BASE = """\
 study: benchmark
@@ -226,6 +232,39 @@ def test_isolated_cases_and_the_time_limit(local_run, tmp_path):
     run_sweep(one, tmp_path / "slow", timeout_s=1.0)
     r = collect(one, tmp_path / "slow")[0]
     assert r["status"] == "failed" and "timed out" in r["error"]
+
+
+def _kills_its_worker(task):
+    """run_case, but the worker running the case named by TEST_SWEEP_KILL_ID dies (SIGKILL, as the out-of-memory
+    killer does it): every time, or only the first time (TEST_SWEEP_KILL_ONCE, marked by a file)."""
+    marker = Path(os.environ["TEST_SWEEP_KILL_MARKER"])
+    if task["id"] == os.environ["TEST_SWEEP_KILL_ID"] and not (os.environ.get("TEST_SWEEP_KILL_ONCE")
+                                                               and marker.exists()):
+        marker.touch()
+        os.kill(os.getpid(), signal.SIGKILL)
+    return REAL_RUN_CASE(task)
+
+
+@pytest.mark.parametrize("once", [False, True])
+def test_a_worker_that_dies_fails_its_case_alone_and_the_others_go_on(local_run, tmp_path, monkeypatch, once):
+    """kill -9 of a pool worker: the cases it broke run again, each alone; a case whose worker dies alone too is
+    recorded as failed (with the signal), the others' results are those of the undisturbed run."""
+    _, _, sweep, _, results = local_run
+    two = type(sweep)(**{**sweep.__dict__, "cases": [c for c in sweep.cases if c.axes["torque"] == 200]})
+    killer = two.cases[0].case_id
+    monkeypatch.setenv("TEST_SWEEP_KILL_ID", killer)
+    monkeypatch.setenv("TEST_SWEEP_KILL_MARKER", str(tmp_path / "killed-once"))
+    if once:
+        monkeypatch.setenv("TEST_SWEEP_KILL_ONCE", "1")
+    monkeypatch.setattr("fwbev_ocp.sweep.runner.run_case", _kills_its_worker)
+    stats = run_sweep(two, tmp_path / "out", "local", workers=2)
+    assert stats["n_run"] == 2 and (tmp_path / "killed-once").exists()
+    undisturbed = {r["id"]: r for r in results}
+    for r in collect(two, tmp_path / "out"):
+        if r["id"] == killer and not once:
+            assert r["status"] == "failed" and "worker process died (killed by SIGKILL" in r["error"]
+        else:
+            assert r["status"] == "ok" and r["metrics"] == undisturbed[r["id"]]["metrics"]
 
 
 def test_sweep_cli_contract(tmp_path):

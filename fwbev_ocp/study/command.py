@@ -19,9 +19,9 @@ import sys
 import traceback
 
 from ..cli import ArgumentParser, stdout_gone, add_verbosity, setup_logging
-from ..errors import Interrupted, ReportedFailure, UserError
+from ..errors import Interrupted, ReportedFailure, UserError, storage_error
 from ..io import strict
-from ..processes import signals_deferred, stop_process, worker_setup
+from ..processes import signals_deferred, signals_dropped, stop_process, worker_setup
 from .options import dest_of, flag_of, spec_of
 from .output import OutputFolder
 
@@ -115,8 +115,10 @@ def _child(study, staging, mode, quiet, conn, parent_pid) -> None:
     except UserError as exc:
         conn.send(("user", str(exc)))
     except BaseException as exc:               # noqa: BLE001 (reported, then the parent exits 1)
-        traceback.print_exc()
-        conn.send(("internal", f"{type(exc).__name__}: {exc}"))
+        disk = storage_error(exc)              # a full disk: one line, not a traceback
+        if disk is None:
+            traceback.print_exc()
+        conn.send(("user", str(disk)) if disk else ("internal", f"{type(exc).__name__}: {exc}"))
     finally:
         for stream in (sys.stdout, sys.stderr):
             try:
@@ -151,10 +153,9 @@ def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool 
         folder.stop("interrupted", str(exc))
         exc.where = f"finished items kept in {staging} (run.json: interrupted)"
         raise
-    outcome = _outcome(receive, child)
-    kind, message = outcome
+    kind, message = _outcome(receive, child)
     if kind == "ok":
-        with signals_deferred():
+        with signals_dropped():                # complete now: a signal from here on changes nothing
             out = folder.commit()
         log.info("wrote %s (report.html, summary.json, tables, figures)", out)
         return
@@ -188,8 +189,11 @@ def run_resumable(study, folder: OutputFolder, mode: str, resume: bool, cases) -
         exc.where = f"finished cases kept in {staging}/cases (resume with --resume)"
         raise
     except BaseException as exc:
-        folder.stop("failed", str(exc) if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}")
+        user = exc if isinstance(exc, UserError) else storage_error(exc)
+        folder.stop("failed", str(user) if user else f"{type(exc).__name__}: {exc}")
+        if user and user is not exc:
+            raise user from None
         raise
-    with signals_deferred():
+    with signals_dropped():
         folder.commit()
     return result

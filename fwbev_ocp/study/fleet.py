@@ -84,8 +84,9 @@ class FleetSettings(StudySettings):
     preview: str = preview_option()
 
     def check(self) -> None:
-        if self.scheduler and self.executor != "dask":
-            raise UserError("--scheduler needs --executor dask")
+        from ..sweep.runner import check_executor
+
+        check_executor(self.executor, self.scheduler)
 
     def boundaries(self) -> tuple[str, ...]:
         return ("cyclic", "cold-start") if self.boundary == "both" else (self.boundary,)

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 from ..errors import UserError
-from ..io import atomic_write_json
+from ..io import atomic_write_json, dumps
 
 RUN_FILE = "run.json"
 #: files that mark a folder as a run of this project (older runs have no run.json)
@@ -105,13 +105,20 @@ class OutputFolder:
         self.check()
         if self.staging.exists() and not keep:
             shutil.rmtree(self.staging)
+        made = not self.staging.exists()
         try:
             self.staging.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise UserError(f"{self.option} {self.out}: cannot create {self.staging} ({exc.strerror})") from None
         self.record = {"status": "running", "study": study, "command": command, "pid": os.getpid(),
                        "started": timestamp(), "settings": settings or {}}
-        self._write()
+        try:
+            self._write()
+        except OSError as exc:                            # a full disk, a quota: nothing is left behind
+            if made:
+                shutil.rmtree(self.staging, ignore_errors=True)
+            raise UserError(f"{self.option} {self.out}: cannot write {self.staging / RUN_FILE} ({exc.strerror})"
+                            ) from None
         return self.staging
 
     def _write(self) -> None:
@@ -146,5 +153,13 @@ class OutputFolder:
         self.record.pop("pid", None)
         try:
             self._write()
+        except OSError:
+            self._write_in_place()
+
+    def _write_in_place(self) -> None:
+        """The record written over the old file (a full disk has no room for the atomic write's second copy; the
+        old file's block is freed and reused)."""
+        try:
+            (self.staging / RUN_FILE).write_text(dumps(self.record) + "\n", encoding="utf-8")
         except OSError as exc:                       # nothing more can be done; say so
             print(f"warning: could not record the stopped run in {self.staging}: {exc}", file=sys.stderr)

@@ -38,8 +38,9 @@ class SweepSettings(StudySettings):
     def check(self) -> None:
         if self.sweep is None:
             raise UserError("sweep: name a sweep file")
-        if self.scheduler and self.executor != "dask":
-            raise UserError("--scheduler needs --executor dask")
+        from ..sweep.runner import check_executor
+
+        check_executor(self.executor, self.scheduler)
 
 
 class Sweep(Study):

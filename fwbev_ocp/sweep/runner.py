@@ -15,9 +15,10 @@ needs); ``dask`` submits the same task to a ``dask.distributed`` cluster (a ``Cl
 installed (it carries the standard cycles; a sweep's ``--cycles-dir`` or ``FWBEV_CYCLES`` must name a folder
 the workers see); they share no files with the driver.
 
-Signals: local workers ignore SIGINT and die with the driver (:func:`fwbev_ocp.processes.worker_setup`); when
-the driver is interrupted (SIGINT or SIGTERM, to it alone or to its process group) it ends every worker and
-isolated case process at once and re-raises, having written every case that finished.
+Signals: local workers (and the workers of the driver's own LocalCluster) ignore SIGINT and die with the driver
+(:func:`fwbev_ocp.processes.worker_setup`); when the driver is interrupted (SIGINT or SIGTERM, to it alone or to
+its process group) it ends every worker and isolated case process at once and re-raises, having written every
+case that finished. A local worker that dies under its case fails at most that case (:func:`_run_pooled`).
 """
 
 from __future__ import annotations
@@ -25,11 +26,13 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import UserError
@@ -177,17 +180,126 @@ def _run_local(tasks: list[dict], workers: int, record) -> None:
             raise
         pool.shutdown()
         return
-    import multiprocessing as mp
+    _run_pooled(list(tasks), workers, record)
 
-    pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(tasks))), mp_context=mp.get_context("fork"),
+
+def _run_pooled(todo: list[dict], workers: int, record) -> None:
+    """The cases on pools of worker processes. A worker that dies (kill -9, the out-of-memory killer, a crash in
+    compiled code) breaks its pool and every case running on it: each of those runs again alone on a fresh pool,
+    so that a case whose worker dies alone too is recorded as failed, and the others go on."""
+    import logging
+
+    while todo:
+        broken = _pool_pass(todo, workers, record)
+        if broken:
+            logging.getLogger("fwbev_ocp.sweep").warning(
+                "a worker process died (%s) under case%s %s: running %s again alone", _how(broken.exit_status),
+                "s"[:len(broken.tasks) - 1], ", ".join(t["id"][:8] for t in broken.tasks),
+                "it" if len(broken.tasks) == 1 else "each")
+        for task in broken.tasks if broken else []:
+            again = _pool_pass([task], 1, record)
+            if again:
+                record(_died(task, again.exit_status))
+
+
+@dataclass
+class _Broken:
+    """The cases that were running when a worker died, and its exit status (-N: killed by signal N)."""
+    tasks: list[dict]
+    exit_status: int | None
+
+
+def _pool_pass(todo: list[dict], workers: int, record) -> _Broken | None:
+    """Run the cases of ``todo`` (taken from it as they start, at most ``workers`` at once) on one pool, recording
+    each result, until ``todo`` is done (None) or a worker dies (the cases it broke)."""
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(todo))), mp_context=mp.get_context("fork"),
                                initializer=worker_setup, initargs=(os.getpid(),))
+    running: dict = {}
     try:
-        for fut in as_completed([pool.submit(run_case, t) for t in tasks]):
-            record(fut.result())
+        while todo or running:
+            while todo and len(running) < workers:
+                task = todo.pop(0)
+                running[pool.submit(run_case, task)] = task
+            procs = list((getattr(pool, "_processes", None) or {}).values())
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in [f for f in done if not _broke(f)]:
+                record(fut.result())
+                del running[fut]
+            if any(_broke(f) for f in done):
+                exit_status = next((p.exitcode for p in procs if p.exitcode), None)
+                _end_pool(pool)
+                return _Broken(list(running.values()), exit_status)
     except BaseException:
         _end_pool(pool)
         raise
     pool.shutdown()
+    return None
+
+
+def _how(exit_status: int | None) -> str:
+    if exit_status and exit_status < 0:
+        return f"killed by {signal.Signals(-exit_status).name}"
+    return f"exit status {exit_status}" if exit_status else "ended"
+
+
+def _broke(fut) -> bool:
+    """A finished future whose worker process died under it."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    return isinstance(fut.exception(), BrokenProcessPool)
+
+
+def _died(task: dict, exit_status: int | None) -> dict:
+    """The result of a case whose worker process died under it, twice (the second time alone)."""
+    return {"id": task["id"], "index": task["index"], "axes": task["axes"], "argv": task["argv"], "status": "failed",
+            "error": f"its worker process died ({_how(exit_status)}; out of memory?), twice, the second time running it alone",
+            "metrics": {}, "missing": [], "summary": None, "elapsed_s": 0.0}
+
+
+#: how long to wait for the Dask scheduler named by ``--scheduler`` to answer [s]
+CONNECT_TIMEOUT_S = 10.0
+
+
+def check_executor(executor: str, scheduler: str | None) -> None:
+    """``--executor`` / ``--scheduler`` checked before anything runs: a UserError naming what is wrong (the
+    scheduler's address is only parsed here; whether it answers is known when the run connects)."""
+    if scheduler and executor != "dask":
+        raise UserError("--scheduler needs --executor dask")
+    if executor != "dask":
+        return
+    try:
+        from distributed.comm import get_address_host_port
+    except ImportError:
+        raise UserError("--executor dask needs dask.distributed: pip install 'fwbev-ocp[sweep]'") from None
+    if scheduler:
+        try:
+            host, port = get_address_host_port(scheduler)
+        except ValueError as exc:
+            raise UserError(f"--scheduler {scheduler}: {exc} (give tcp://HOST:PORT)") from None
+        if not host or not 0 < port < 65536:
+            raise UserError(f"--scheduler {scheduler}: no host or a port outside 1-65535 (give tcp://HOST:PORT)")
+
+
+def _client(scheduler: str):
+    from dask.distributed import Client
+
+    try:
+        return Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except OSError:
+        raise UserError(f"--scheduler {scheduler}: no Dask scheduler answered within {CONNECT_TIMEOUT_S:g} s")\
+            from None
+
+
+def _local_worker() -> None:
+    """Set up a worker of the driver's own LocalCluster as a pool worker (SIGINT ignored, so that Ctrl-C to the
+    process group is the driver's to handle; killed with the driver) that prints only errors."""
+    import logging
+
+    worker_setup()
+    logging.getLogger("distributed").setLevel(logging.ERROR)
 
 
 def _run_dask(tasks: list[dict], workers: int, scheduler: str | None, record) -> None:
@@ -195,17 +307,20 @@ def _run_dask(tasks: list[dict], workers: int, scheduler: str | None, record) ->
 
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        client = _client(scheduler)
     else:
         cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
                                dashboard_address=None)
         client = Client(cluster)
+        client.run(_local_worker)
+    futures = []
     try:
         futures = [client.submit(run_case, t, key=f"fwbev-case-{t['id']}", pure=False) for t in tasks]
         for fut in dask_completed(futures):
             record(fut.result())
     except BaseException:
-        client.cancel(futures if "futures" in locals() else [])
+        if cluster is None:                  # a shared cluster must drop our cases; our own ends with its workers
+            client.cancel(futures)
         raise
     finally:
         client.close()
