@@ -9,6 +9,7 @@ from fwbev_ocp.transmission.design import THESIS, DesignError, Requirement, sing
 from fwbev_ocp.transmission.pgs import basic_ratios, efficiency_case1, equilibrium_torques, speed_3
 from fwbev_ocp.transmission.three_regime import Efficiencies, ThreeRegimePSCVT
 from fwbev_ocp.transmission.vehicle_cvt import PSCVT
+from fwbev_ocp.vehicles.hv import HV
 
 #: the printed R values of Tables 11-14, and the exact Table 10 values for D_r/D_s = 3: the thesis computed
 #: some entries with the rounded R (-0.33, 1.33) and others with the exact one (-1/3, 4/3)
@@ -452,3 +453,25 @@ def test_fig91_follows_the_parameter_sets_variator_efficiency():
 
     assert variator_only_efficiency(Efficiencies()) == pytest.approx(100 * 0.99 * 0.90)
     assert variator_only_efficiency(Efficiencies(variator=0.85)) == pytest.approx(100 * 0.99 * 0.85)
+
+
+def test_the_thesis_defaults_in_code_are_the_shipped_parameters():
+    """Efficiencies() and THESIS (the illustrations and Tables 11-14 of ch 4.3) must not drift from hv.yaml."""
+    hv = HV(load("hv"))
+    assert Efficiencies() == Efficiencies.of(load("hv")["cvt"]) == hv.cvt.design.eff
+    lim = hv.cvt.limits
+    assert (THESIS.v_min, THESIS.v_max) == (lim["v_min"], lim["v_max"])
+    assert THESIS.r_min == pytest.approx(lim["r_min"], abs=5e-4) and THESIS.r_max == pytest.approx(lim["r_max"],
+                                                                                                   abs=5e-3)
+
+
+def test_a_design_file_takes_what_it_leaves_out_from_the_parameter_set(tmp_path):
+    from fwbev_ocp.study.transmission import read_design
+
+    cvt = HV(load("hv", sets=["cvt.variator_efficiency=0.8", "cvt.variator_ratio_max=2.6"])).cvt
+    path = tmp_path / "d.yaml"
+    path.write_text("configuration: three_regime\ncoupling: oc\nefficiencies: {pgs: 0.97}\n")
+    d = read_design(str(path), cvt)
+    assert d.eff == Efficiencies(pgs=0.97, variator=0.8, fixed_gear=0.99)
+    assert (d.req.r_min, d.req.r_max, d.req.v_max) == (cvt.limits["r_min"], cvt.limits["r_max"], 2.6)
+    assert d.basic_ratio == cvt.design.basic_ratio

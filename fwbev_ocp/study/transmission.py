@@ -11,7 +11,7 @@ solved when the study is made, before the sizing runs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import matplotlib
@@ -75,7 +75,7 @@ class Transmission(Study):
 
     def prepare(self) -> None:
         self.bev_params = load_params(self.inputs["bev_params"], architecture="bev", option="--bev-params")
-        self.user_design = read_design(self.settings.design) if self.settings.design else None
+        self.user_design = read_design(self.settings.design, HV(self.params).cvt) if self.settings.design else None
 
     def resolved_params(self) -> dict:
         return {"params": self.params.values, "bev_params": self.bev_params.values}
@@ -156,7 +156,9 @@ def bev_profile(bev: BEV, dt: float) -> tuple[np.ndarray, float]:
     return v[: k + 1], k * dt
 
 
-def read_design(path: str):
+def read_design(path: str, cvt):
+    """The design of a ``--design`` file; the keys it leaves out take the values of the vehicle CVT ``cvt`` (the
+    parameter set's ratio limits, eqs 118-120's efficiencies and the basic ratio of its designs)."""
     try:
         d = yaml.safe_load(Path(path).read_text())
     except (OSError, yaml.YAMLError) as exc:
@@ -172,11 +174,11 @@ def read_design(path: str):
     for k, v in eff.items():
         if k not in ("pgs", "variator", "fixed_gear") or not isinstance(v, (int, float)) or not 0 < v <= 1:
             raise UserError(f"--design {path}: efficiencies.{k} = {v!r}: allowed pgs/variator/fixed_gear in (0, 1]")
+    lim, own = cvt.limits, cvt.design
     try:
-        req = Requirement(float(d.get("r_min", THESIS.r_min)), float(d.get("r_max", THESIS.r_max)),
-                          float(d.get("v_min", THESIS.v_min)), float(d.get("v_max", THESIS.v_max)))
-        design = CONFIGS[d["configuration"]](req, d.get("coupling", "oc"), float(d.get("basic_ratio", 0.25)),
-                                             Efficiencies(**eff))
+        req = Requirement(**{k: float(d.get(k, lim[k])) for k in ("r_min", "r_max", "v_min", "v_max")})
+        design = CONFIGS[d["configuration"]](req, d.get("coupling", "oc"), float(d.get("basic_ratio", own.basic_ratio)),
+                                             replace(own.eff, **eff))
         design.gears  # noqa: B018 (solve now so that a bad design fails here)
     except (DesignError, ValueError, TypeError) as exc:
         raise UserError(f"--design {path}: no design: {exc}") from None

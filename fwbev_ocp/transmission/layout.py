@@ -24,11 +24,18 @@ from .design import Requirement
 
 @dataclass(frozen=True)
 class Efficiencies:
-    """Component efficiencies, eqs 118-120."""
+    """Component efficiencies, eqs 118-120. The defaults are the thesis's values for the illustrations of ch 4.3 (a
+    test keeps them equal to the shipped hv.yaml's); a vehicle's come from its parameters (:meth:`of`)."""
 
     pgs: float = 0.98
     variator: float = 0.90
     fixed_gear: float = 0.99
+
+    @classmethod
+    def of(cls, cvt) -> "Efficiencies":
+        """The efficiencies of a parameter set's ``cvt`` section."""
+        return cls(pgs=cvt["pgs_efficiency"], variator=cvt["variator_efficiency"],
+                   fixed_gear=cvt["fixed_gear_efficiency"])
 
 
 DIRECTIONS = ("forward", "reverse")

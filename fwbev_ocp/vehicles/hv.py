@@ -24,9 +24,8 @@ class HV(BEV):
         super().__init__(params)
         c = params["cvt"]
         self.flywheel = Flywheel(params["flywheel"])
-        eff = Efficiencies(pgs=c["pgs_efficiency"], variator=c["variator_efficiency"],
-                           fixed_gear=c["fixed_gear_efficiency"])
-        self.cvt = PSCVT(c, params["flywheel"], params["electric_machine"], transmission, efficiencies=eff)
+        self.cvt = PSCVT(c, params["flywheel"], params["electric_machine"], transmission,
+                         efficiencies=Efficiencies.of(c))
         self.transmission = transmission
         self.clutch_a_max_nm = params["clutch_a"]["max_torque_nm"]
         self.ratio_rate_per_s = (self.cvt.limits["r_max"] - self.cvt.limits["r_min"]) / c["ratio_change_full_range_s"]
