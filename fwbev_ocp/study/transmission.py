@@ -177,8 +177,8 @@ def read_design(path: str, cvt):
     lim, own = cvt.limits, cvt.design
     try:
         req = Requirement(**{k: float(d.get(k, lim[k])) for k in ("r_min", "r_max", "v_min", "v_max")})
-        design = CONFIGS[d["configuration"]](req, d.get("coupling", "oc"), float(d.get("basic_ratio", own.basic_ratio)),
-                                             replace(own.eff, **eff))
+        design = CONFIGS[d["configuration"]](req, d.get("coupling", "oc"),
+                                             float(d.get("basic_ratio", own.basic_ratio)), replace(own.eff, **eff))
         design.gears  # noqa: B018 (solve now so that a bad design fails here)
     except (DesignError, ValueError, TypeError) as exc:
         raise UserError(f"--design {path}: no design: {exc}") from None

@@ -46,8 +46,7 @@ from .spec import Inputs, Sweep, build
 def run_case(task: dict) -> dict:
     """Run one case (see module docstring); never raises for a failing study."""
     t0 = time.perf_counter()
-    out = {"id": task["id"], "index": task["index"], "axes": task["axes"], "argv": task["argv"],
-           "status": "failed", "error": "", "metrics": {}, "missing": [], "summary": None}
+    out = failed_result(task, "")
     run = _run_isolated if task.get("isolate") else _run_in_process
     summary, out["error"] = run(task)
     if summary is not None and not out["error"]:
@@ -55,6 +54,12 @@ def run_case(task: dict) -> dict:
         out["metrics"], out["missing"] = extract(summary, task["metrics"], task["cycles"])
     out["elapsed_s"] = time.perf_counter() - t0
     return out
+
+
+def failed_result(task: dict, error: str) -> dict:
+    """A case's result before it succeeds (or when it cannot): status failed with ``error``, no metrics."""
+    return {"id": task["id"], "index": task["index"], "axes": task["axes"], "argv": task["argv"], "status": "failed",
+            "error": error, "metrics": {}, "missing": [], "summary": None, "elapsed_s": 0.0}
 
 
 def extract(summary: dict, metric_list: list[str], cycles: list[str]) -> tuple[dict, list[str]]:
@@ -254,9 +259,8 @@ def _broke(fut) -> bool:
 
 def _died(task: dict, exit_status: int | None) -> dict:
     """The result of a case whose worker process died under it, twice (the second time alone)."""
-    return {"id": task["id"], "index": task["index"], "axes": task["axes"], "argv": task["argv"], "status": "failed",
-            "error": f"its worker process died ({_how(exit_status)}; out of memory?), twice, the second time running it alone",
-            "metrics": {}, "missing": [], "summary": None, "elapsed_s": 0.0}
+    return failed_result(task, f"its worker process died ({_how(exit_status)}; out of memory?), twice, the second "
+                               "time running it alone")
 
 
 #: how long to wait for the Dask scheduler named by ``--scheduler`` to answer [s]
