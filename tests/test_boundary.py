@@ -235,3 +235,22 @@ def test_cold_start_is_the_flywheels():
 
     with pytest.raises(UserError, match="cold-start"):
         Benchmark(params="uc", cycles=["builtin:ece15"], boundary="cold-start")
+
+
+def test_a_parked_start_reports_the_comparison_with_its_start_energy_counted():
+    """--parked-min: the flywheel starts with energy a previous trip drew from the battery; the headline leaves it
+    out, hv_vs_bev_energy_counting_start_pct counts it at par, and the printed line gives both."""
+    from fwbev_ocp.study import Benchmark
+
+    res = Benchmark(cycles=["builtin:ece15"], dt_s=1.0, soe_step_pct=0.5, boundary="cold-start",
+                    parked_min=30.0).run()
+    c = res.summary["cycles"]["ece15"]
+    start = c["hv"]["fw_start_energy_Wh"]
+    full_wh = 0.5 * 0.249 * (30000 * math.pi / 30) ** 2 / 3600           # 341.3 Wh at 30,000 rpm (eq 4)
+    assert start == pytest.approx(full_wh * 0.98 ** 30, rel=2e-3)         # 2 %/min for 30 min (eq 123)
+    expected = 100 * ((c["hv"]["cycle_energy_Wh"] + start) / c["bev"]["cycle_energy_Wh"] - 1)
+    assert c["hv_vs_bev_energy_counting_start_pct"] == pytest.approx(expected, rel=1e-12)
+    assert c["hv_vs_bev_energy_counting_start_pct"] > c["hv_vs_bev_energy_pct"]
+    assert f"counting the {start:.0f} Wh the flywheel starts with" in res.lines[0]
+    cold = Benchmark(cycles=["builtin:ece15"], dt_s=1.0, soe_step_pct=0.5, boundary="cold-start").run()
+    assert "hv_vs_bev_energy_counting_start_pct" not in cold.summary["cycles"]["ece15"]

@@ -114,3 +114,25 @@ def test_controller_studies_refuse_a_cold_start_without_a_flywheel():
 
     with pytest.raises(UserError, match="cold-start is the flywheel's"):
         MPC(params="uc", boundary="cold-start", cycles=["ece15"]).run(progress="off")
+
+
+CONTRADICTIONS = [(dict(boundary="cyclic", parked_min=30.0), "--parked-min 30: needs --boundary cold-start"),
+                  (dict(boundary="cold-start", parked_from_soe_pct=50.0), "--parked-from-soe-pct 50: needs --parked-min"),
+                  (dict(boundary="cold-start", start_soe_pct=50.0), "--start-soe-pct 50: a cold start starts at rest")]
+
+
+@pytest.mark.parametrize("study, options, words", [(study, o, w) for study in ("Benchmark", "MPC", "Forward", "Fleet")
+                                                   for o, w in CONTRADICTIONS
+                                                   if "start_soe_pct" not in o or study in ("Benchmark", "Fleet")])
+def test_contradictory_boundary_options_are_refused_when_the_study_is_made(study, options, words):
+    """Options the boundary would ignore are refused (they ran a plain cyclic benchmark and recorded the option);
+    the same options with a cold start after --parked-min are accepted."""
+    import fwbev_ocp.study as studies
+
+    settings = getattr(studies, study).Settings
+    with pytest.raises(UserError, match=words):
+        settings(**options)
+    fine = {**options, "boundary": "cold-start", "parked_min": 30.0}
+    if "start_soe_pct" in fine:
+        fine["start_soe_pct"] = "sweep"
+    settings(**fine)

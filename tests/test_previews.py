@@ -5,6 +5,7 @@ import json
 from dataclasses import replace
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from fwbev_ocp.control.closed_loop import LoopSettings, run
@@ -415,3 +416,30 @@ def test_a_window_cut_from_a_microtrip_is_forecast_from_the_microtrip_alone(flee
         fb = src.window(b, w.start_s, w.end_s, 1.0, 30.0, 0.0)
         assert fa.duration_s == pytest.approx(w.end_s - w.start_s)
         np.testing.assert_array_equal(fa.speed_kph, fb.speed_kph)
+
+
+def test_the_soe_credit_is_cyclic_only_and_a_credit_below_the_benchmark_is_a_warning():
+    """From a cold start the trip ends parked: crediting the SOE change (measured from the flywheel at rest) paid
+    back the spin-up and put the exact preview 9 % below the DP benchmark, a lower bound. Now nothing is credited
+    there; with the cyclic credit, a run it puts below the benchmark is named in a warning."""
+    from fwbev_ocp.study.previews import value_table, warn_credited_below
+
+    run = {"energy_Wh_per_km": 165.0, "distance_km": 5.0, "delta_fw_soe_pct": 40.0}   # 40 % of 256 Wh over 5 km
+    results = {"trip": {"benchmark": 160.0, "rule": {**run, "energy_Wh_per_km": 170.0}, "dp": run}}
+    cold = value_table(results, ["dp"], ["none", "exact"], 256.0, credit=False).iloc[0]
+    assert cold["exact_energy_soe_corrected_Wh_per_km"] == cold["exact_energy_Wh_per_km"] == 165.0
+    cyclic = value_table(results, ["dp"], ["none", "exact"], 256.0).iloc[0]
+    assert cyclic["exact_energy_soe_corrected_Wh_per_km"] == pytest.approx(165.0 - 0.4 * 256.0 / 5.0)
+
+    class Study:
+        warnings = []
+
+        def warn(self, text):
+            self.warnings.append(text)
+
+    study = Study()
+    warn_credited_below(study, pd.DataFrame([cyclic]), 0.1)
+    assert len(study.warnings) == 2 and study.warnings[1].startswith("trip (dp, exact): -9.67 % below the benchmark")
+    study.warnings.clear()
+    warn_credited_below(study, pd.DataFrame([cold]), 0.1)
+    assert study.warnings == []

@@ -29,7 +29,8 @@ from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KE
 from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
-from .boundary import boundary_option, check_boundary, parked_from_option, parked_min_option, plant_settings
+from .boundary import boundary_option, check_boundary, check_boundary_options, parked_from_option, parked_min_option, \
+    plant_settings
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 from .trajectory import trajectory_frame
 
@@ -100,6 +101,9 @@ class BenchmarkSettings(StudySettings):
                                   lo=0.0, hi=1e6)
     allow_shortfall: bool = allow_shortfall_option()
 
+    def check(self) -> None:
+        check_boundary_options(self)
+
     def step_pct(self, architecture: str) -> float:
         return self.soe_step_pct if self.soe_step_pct is not None else DEFAULT_SOE_STEP_PCT[architecture]
 
@@ -137,7 +141,7 @@ class Benchmark(Study):
                ("cycles", CYCLE, "bev", SUMMARY_KEYS + BATTERY_STRESS_KEYS + BATTERY_TEMPERATURE_KEYS
                 + ("traction_shortfall_Wh",)),
                ("cycles", CYCLE, ("hv_vs_bev_energy_pct", "hv_minus_bev_energy_Wh", "uc_vs_bev_energy_pct",
-                                  "uc_minus_bev_energy_Wh")),
+                                  "uc_minus_bev_energy_Wh", "hv_vs_bev_energy_counting_start_pct")),
                ("timing_s", CYCLE), ("explorations", ANY, CYCLE, ANY)]
 
     def prepare(self) -> None:
@@ -218,6 +222,8 @@ class Benchmark(Study):
             warn_benchmark(self, name, res.summary, s.step_pct(arch), s.boundary)
             progress.done(f"{name} {arch.upper()} DP ({res.timing_s:.1f} s)")
             results[name] = {"bev": base, arch: res.summary, **compare(res.summary, base, arch)}
+            if s.parked_min is not None:             # a cold start after parking: the flywheel starts with energy
+                results[name].update(counting_start_energy(res.summary, base))
             traces[name], sweeps[name], timing[name] = res.trace, res.sweep, res.timing_s
             trajectories[name] = trajectory_frame(res.trace)
             self.checkpoint(f"trajectory_{safe_name(name)}", trajectories[name])
@@ -229,7 +235,7 @@ class Benchmark(Study):
                    "start_soe_sweep": sweeps, "explorations": explorations, "warnings": self.warnings}
         lines = [f"{n}: BEV {shown(r['bev']['energy_Wh_per_km'], '.1f', 'Wh/km')}, {arch.upper()} "
                  f"{shown(r[arch]['energy_Wh_per_km'], '.1f', 'Wh/km')} "
-                 f"({shown(r[f'{arch}_vs_bev_energy_pct'], '+.2f', '%')}), "
+                 f"({shown(r[f'{arch}_vs_bev_energy_pct'], '+.2f', '%')}{start_energy_words(r)}), "
                  f"start SOE {r[arch]['start_soe_pct']:.0f} %, {timing[n]:.1f} s" for n, r in results.items()]
         return Result(self.name, summary, {"table20": table20(results, arch)}, trajectories, key_table="table20",
                       lines=lines, draw=lambda: figures(results, traces, sweeps, explorations, arch))
@@ -388,6 +394,23 @@ def compare(buffered: dict, bev: dict, arch: str = "hv") -> dict:
     out = {f"{arch}_minus_bev_energy_Wh": buffered["cycle_energy_Wh"] - bev["cycle_energy_Wh"]}
     return put(out, f"{arch}_vs_bev_energy_pct", relative_pct(buffered["cycle_energy_Wh"], bev["cycle_energy_Wh"],
                                                               bev["battery_throughput_Wh"], "the BEV's cycle energy"))
+
+
+def counting_start_energy(hv: dict, bev: dict) -> dict:
+    """A cold start after parking (``--parked-min``): the flywheel starts with ``fw_start_energy_Wh`` that a
+    previous trip drew from the battery; the comparison with the BEV with that energy counted at par (the headline
+    ``hv_vs_bev_energy_pct`` leaves it out, as the cyclic boundary leaves out the energy it starts and ends with)."""
+    with_start = hv["cycle_energy_Wh"] + hv["fw_start_energy_Wh"]
+    return put({}, "hv_vs_bev_energy_counting_start_pct",
+               relative_pct(with_start, bev["cycle_energy_Wh"], bev["battery_throughput_Wh"], "the BEV's cycle energy"))
+
+
+def start_energy_words(row: dict) -> str:
+    """'; +12.34 % counting the 186 Wh the flywheel starts with' for a cold start after parking, else ''."""
+    if "hv_vs_bev_energy_counting_start_pct" not in row:
+        return ""
+    return (f"; {shown(row['hv_vs_bev_energy_counting_start_pct'], '+.2f', '%')} counting the "
+            f"{row['hv']['fw_start_energy_Wh']:.0f} Wh the flywheel starts with")
 
 
 def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch: str = "hv") -> dict:

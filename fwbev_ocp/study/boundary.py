@@ -33,9 +33,28 @@ def parked_min_option() -> Any:
                   "--parked-from-soe-pct (default: at rest)", lo=0.0, hi=100000.0)
 
 
+PARKED_FROM_DEFAULT_PCT = 100.0
+
+
 def parked_from_option() -> Any:
-    return option(100.0, "cold start after --parked-min: the SOE the flywheel was parked at [%] (default 100)",
-                  lo=0.0, hi=100.0)
+    return option(PARKED_FROM_DEFAULT_PCT, "cold start after --parked-min: the SOE the flywheel was parked at [%] "
+                  "(default 100)", lo=0.0, hi=100.0)
+
+
+def check_boundary_options(settings) -> None:
+    """Boundary options that contradict each other (exit 2, before anything runs): --parked-min without a cold
+    start, --parked-from-soe-pct without --parked-min, a start SOE with a cold start only."""
+    cold = settings.boundary in ("cold-start", "both")
+    if settings.parked_min is not None and not cold:
+        raise UserError(f"--parked-min {settings.parked_min:g}: needs --boundary cold-start (a cyclic trip starts at "
+                        "its start SOE)")
+    if settings.parked_from_soe_pct != PARKED_FROM_DEFAULT_PCT and settings.parked_min is None:
+        raise UserError(f"--parked-from-soe-pct {settings.parked_from_soe_pct:g}: needs --parked-min (without it the "
+                        "flywheel starts at rest)")
+    start = getattr(settings, "start_soe_pct", "sweep")
+    if start != "sweep" and settings.boundary == "cold-start":
+        raise UserError(f"--start-soe-pct {start:g}: a cold start starts at rest (or after --parked-min), not at a "
+                        "start SOE; the option is the cyclic boundary's")
 
 
 def check_boundary(settings, architecture: str, params_name: str) -> None:

@@ -33,7 +33,7 @@ import pandas as pd
 
 from ..errors import UserError
 from .base import Result, Study, dp_units, first_lines, safe_name
-from .boundary import parked_from_option, parked_min_option
+from .boundary import check_boundary_options, parked_from_option, parked_min_option
 from .fleet_controller import CONTROLLER_CHOICES, add_controller_columns, controller_figure, controller_options, \
     controller_totals, controller_units
 from .options import StudySettings, option
@@ -84,6 +84,7 @@ class FleetSettings(StudySettings):
     preview: str = preview_option()
 
     def check(self) -> None:
+        check_boundary_options(self)
         from ..sweep.runner import check_executor
 
         check_executor(self.executor, self.scheduler)

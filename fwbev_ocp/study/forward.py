@@ -33,10 +33,12 @@ from ..ratios import put, shown
 from .base import Result, Study, cycle_ref, load_cycles, safe_name
 from .benchmark import warn_benchmark
 from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
-from .boundary import boundary_option, controller_start, parked_from_option, parked_min_option, plant_settings
+from .boundary import boundary_option, check_boundary_options, controller_start, parked_from_option, \
+    parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 from .previews import ORDER, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
-    preview_option, reserve_option, sources, start_soe, threshold_option, triggers, value_figure, value_table
+    preview_option, reserve_option, sources, start_soe, threshold_option, triggers, value_figure, value_table, \
+    warn_credited_below
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
 #: the forward energy audit closes within this (relative); beyond it the step is too coarse for the dynamics
@@ -67,6 +69,7 @@ class ForwardSettings(StudySettings):
     parked_from_soe_pct: float = parked_from_option()
 
     def check(self) -> None:
+        check_boundary_options(self)
         check_forecast_dt(self)
 
 
@@ -175,11 +178,13 @@ class Forward(Study):
                 rows.append(row)
         tables = {"table23": pd.DataFrame(rows)}
         if len(sources(s.preview)) > 1:
-            from .mpc import hv_capacity_wh
+            from .mpc import LOWER_BOUND_SLACK_PCT, hv_capacity_wh
 
             tables["value_of_information"] = value_table(
                 results, [s.planner], sources(s.preview), hv_capacity_wh(hv),
-                key_of=lambda p, src: key("forward", src), bench_of=lambda r: r["benchmark_energy_Wh_per_km"])
+                key_of=lambda p, src: key("forward", src), bench_of=lambda r: r["benchmark_energy_Wh_per_km"],
+                credit=s.boundary == "cyclic")
+            warn_credited_below(self, tables["value_of_information"], LOWER_BOUND_SLACK_PCT)
         for name, audit in audits.items():
             tables[f"audit_{safe_name(name)}"] = pd.DataFrame([{"term": k, "value": v} for k, v in audit.items()])
         lines = [f"{row['cycle']} ({row['preview']}): "

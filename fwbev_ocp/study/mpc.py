@@ -29,11 +29,12 @@ from ..vehicles.metrics import BATTERY_STRESS_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_benchmark
-from .boundary import boundary_option, check_boundary, controller_start, parked_from_option, parked_min_option, \
-    plant_settings
+from .boundary import boundary_option, check_boundary, check_boundary_options, controller_start, parked_from_option, \
+    parked_min_option, plant_settings
 from .options import StudySettings, cycles_dir_option, option
 from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
-    preview_option, reserve_option, run_name, sources, start_soe, threshold_option, triggers, value_figure, value_table
+    preview_option, reserve_option, run_name, sources, start_soe, threshold_option, triggers, value_figure, \
+    value_table, warn_credited_below
 from .trajectory import trajectory_frame
 
 
@@ -87,6 +88,7 @@ class MPCSettings(StudySettings):
                                      "otherwise)", lo=0.05, hi=1.0)
 
     def check(self) -> None:
+        check_boundary_options(self)
         if self.value_above > self.value_below:
             raise UserError(f"--value-above {self.value_above:g} / --value-below {self.value_below:g}: need "
                             "value-above <= value-below")
@@ -228,7 +230,8 @@ class MPC(Study):
         if len(sources(s.preview)) > 1:
             tables["value_of_information"] = value_table(
                 results, s.planners(), sources(s.preview), hv_capacity_wh(hv),
-                bench_of=lambda r: r["benchmark"]["energy_Wh_per_km"])
+                bench_of=lambda r: r["benchmark"]["energy_Wh_per_km"], credit=s.boundary == "cyclic")
+            warn_credited_below(self, tables["value_of_information"], LOWER_BOUND_SLACK_PCT)
 
         def draw() -> dict:
             figs = {"fig82_resolution_vs_time_and_energy": resolution_figure(sweeps)} if sweeps else {}

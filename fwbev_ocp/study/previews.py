@@ -15,7 +15,10 @@ Value of information (:func:`value_table`): per cycle and planner, each source's
 benchmark, and the energy saved by each step up (none -> route -> learned -> exact) in Wh/km and as a share of
 the lowest source's energy (the rule's, with all four). A run that ends with more (less) flywheel energy than it started
 with has been credited too little (too much): ``energy_soe_corrected_Wh_per_km`` adds the stored-energy change at par
-(one Wh of SOE change for one Wh of battery energy, a first-order credit) and the savings are given both ways.
+(one Wh of SOE change for one Wh of battery energy, a first-order credit) and the savings are given both ways. From
+a cold start nothing is credited (the "corrected" columns equal the plain ones): the trip ends parked, so the energy
+left in the flywheel is lost, and a change measured from the flywheel at rest would pay back the spin-up.
+:func:`warn_credited_below` warns of a run that the credit puts below the benchmark.
 """
 
 from __future__ import annotations
@@ -178,12 +181,25 @@ class Sources:
         return LearnedSource(chain, self.reserve_soe)
 
 
-def soe_corrected(summary: dict, e_cap_wh: float) -> float | None:
-    """Energy per km with the stored-energy change credited at par (see the module docstring)."""
+def soe_corrected(summary: dict, e_cap_wh: float, credit: bool = True) -> float | None:
+    """Energy per km with the stored-energy change credited at par (see the module docstring); ``credit`` False
+    (a cold start) leaves it as it is."""
     e = summary.get("energy_Wh_per_km")
     if e is None or not summary.get("distance_km"):
         return None
-    return e - summary["delta_fw_soe_pct"] / 100.0 * e_cap_wh / summary["distance_km"]
+    return e - (summary["delta_fw_soe_pct"] / 100.0 * e_cap_wh / summary["distance_km"] if credit else 0.0)
+
+
+def warn_credited_below(study, table: pd.DataFrame, slack_pct: float) -> None:
+    """A warning of ``study`` for each run that the SOE credit puts more than ``slack_pct`` below the benchmark
+    (which no controller can beat): the first-order credit overstates the stored energy's worth there."""
+    for row in table.to_dict("records"):
+        for src in ORDER:
+            gap = row.get(f"{src}_gap_soe_corrected_pct")
+            if gap is not None and not math.isnan(gap) and gap < -slack_pct:
+                study.warn(f"{row['cycle']} ({row['planner']}, {src}): {gap:+.2f} % below the benchmark with its SOE "
+                           "change credited at par: the credit overstates the stored energy's worth; read the "
+                           "uncorrected gap")
 
 
 def start_soe(source: str, soe0: float, boundary: str = "cyclic") -> float:
@@ -195,9 +211,10 @@ def start_soe(source: str, soe0: float, boundary: str = "cyclic") -> float:
 
 
 def value_table(results: dict, planners, present: list[str], e_cap_wh: float, key_of=run_name,
-                bench_of=lambda r: r.get("benchmark")) -> pd.DataFrame:
+                bench_of=lambda r: r.get("benchmark"), credit: bool = True) -> pd.DataFrame:
     """One row per cycle and planner: each present source's energy, gap, battery stress, and the savings of
-    each step up (see the module docstring). ``key_of(planner, source)``: the run's key in a cycle's results."""
+    each step up (see the module docstring). ``key_of(planner, source)``: the run's key in a cycle's results;
+    ``credit``: credit the SOE change (False from a cold start)."""
     rows = []
     for cycle, r in results.items():
         bench = bench_of(r)
@@ -208,7 +225,7 @@ def value_table(results: dict, planners, present: list[str], e_cap_wh: float, ke
                 if src not in present:
                     continue
                 s = r[key_of(p, src)]
-                energy[src] = (s["energy_Wh_per_km"], soe_corrected(s, e_cap_wh))
+                energy[src] = (s["energy_Wh_per_km"], soe_corrected(s, e_cap_wh, credit))
                 row.update({f"{src}_energy_Wh_per_km": s["energy_Wh_per_km"],
                             f"{src}_energy_soe_corrected_Wh_per_km": energy[src][1],
                             f"{src}_delta_fw_soe_pct": s["delta_fw_soe_pct"],
