@@ -182,7 +182,20 @@ def test_the_battery_life_study_follows_its_own_formulas(tmp_path):
                                                                                15.0, 3.0))
     bev = s["pareto"]["ece15"]["bev"]
     assert bev[1]["regen_withheld_steps"] > 0 and all(r["non_dominated"] for r in bev)
+    assert s["warnings"] == [] and res.lines[-1] == ("(the cycles' energy at 25 degC ambient; life and wear over the "
+                                                     "seasons at 2/10/19/10 degC, --season-ambient-c)")
     res.save(tmp_path / "out")
     json.loads((tmp_path / "out" / "summary.json").read_text())
     assert {"battery_temperature.png", "capacity_years.png", "pareto_energy_ageing.png"} <= {
         p.name for p in (tmp_path / "out").iterdir()}
+
+
+def test_the_money_of_a_hot_run_with_the_default_seasons_warns_of_mixed_climates():
+    """40 degC cycles with the central-European seasons: the money mixes two climates (a warning); the default 25
+    degC run above has none."""
+    from fwbev_ocp.study.battery_life import BatteryLife
+
+    hot = BatteryLife(cycles=["builtin:ece15"], soe_step_pct=1.0, soc_iterations=1, ageing_weights=(0.0,),
+                      ambient_c=40.0).run()
+    assert len(hot.summary["warnings"]) == 1
+    assert "--season-ambient-c for the same climate (e.g. 40 40 40 40)" in hot.summary["warnings"][0]

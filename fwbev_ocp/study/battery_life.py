@@ -47,6 +47,9 @@ LIFE_KEYS = ("years_to_80pct", "km_to_80pct", "fade_per_1000km_pct", "energy_eur
              "total_eur_per_km")
 
 
+#: how far [K] the cycles' ambient may lie outside the seasons' range before the money warns of mixed climates
+MIXED_CLIMATE_K = 10.0
+
 @dataclass(frozen=True)
 class BatteryLifeSettings(BenchmarkSettings):
     soe_step_pct: float | None = option(0.05, "SOE grid step [%] of the hybrid's DP (default 0.05)", lo=0.001,
@@ -126,6 +129,7 @@ class BatteryLife(Benchmark):
                 for v in VEHICLES}
         progress.done("usage profile")
         money = self._money(life)
+        self._warn_mixed_temperatures()
         summary = {"cycles": cycles, "life": {v: {k: life[v][k] for k in LIFE_KEYS} for v in VEHICLES},
                    "seasons": {v: life[v]["seasons"] for v in VEHICLES}, "money": money, "pareto": pareto,
                    "usage": self._usage_text(), "settings": {**self._summary_settings(),
@@ -141,6 +145,8 @@ class BatteryLife(Benchmark):
                  f"{life[v]['wear_eur_per_km']:.4f})" for v in VEHICLES]
         lines.append(f"break-even flywheel system cost {money['break_even_cost_eur']:.0f} EUR over "
                      f"{s.system_life_years:g} years")
+        lines.append(f"(the cycles' energy at {s.ambient_c:g} degC ambient; life and wear over the seasons at "
+                     f"{'/'.join(f'{t:g}' for t in s.season_ambient_c)} degC, --season-ambient-c)")
         draw = lambda: figures(traces, cycles, life, pareto)  # noqa: E731
         return Result(self.name, summary, tables, key_table="per_cycle", lines=lines, draw=draw)
 
@@ -233,6 +239,16 @@ class BatteryLife(Benchmark):
         put(out, "hv_vs_bev_life_pct", relative_pct(life["hv"]["years_to_80pct"], life["bev"]["years_to_80pct"],
                                                     None, "the BEV's life"))
         return out
+
+    def _warn_mixed_temperatures(self) -> None:
+        """The energy per km is the cycles' at --ambient-c, the wear the usage profile's over its seasons: far
+        apart, the money mixes two climates."""
+        s = self.settings
+        lo, hi = min(s.season_ambient_c), max(s.season_ambient_c)
+        if s.ambient_c is not None and not lo - MIXED_CLIMATE_K <= s.ambient_c <= hi + MIXED_CLIMATE_K:
+            self.warn(f"the money mixes the cycles' energy at {s.ambient_c:g} degC ambient with the wear over seasons "
+                      f"of {lo:g}-{hi:g} degC: give --season-ambient-c for the same climate (e.g. "
+                      f"{' '.join([f'{s.ambient_c:g}'] * len(SEASONS))})")
 
     def _usage_text(self) -> dict:
         s = self.settings
