@@ -41,6 +41,16 @@ def test_local_and_dask_identical(local_and_dask):
     assert local.summary["fleet"] == dask.summary["fleet"]
 
 
+def test_a_result_saved_from_the_api_carries_its_cases_and_cycles(local_and_dask, tmp_path):
+    """run(workdir=W).save(D): D gets W's cases/ and cycles/ (the trips' CSVs the docs rerun), as the command line
+    writes them."""
+    result, work = local_and_dask["local"]
+    out = result.save(tmp_path / "saved")
+    for sub in ("cases", "cycles"):
+        assert sorted(p.name for p in (out / sub).iterdir()) == sorted(p.name for p in (work / sub).iterdir()) != []
+    assert (out / "cycles" / f"{SHORT[0]}.csv").read_text() == (work / "cycles" / f"{SHORT[0]}.csv").read_text()
+
+
 def test_rows_and_totals(local_and_dask):
     result, work = local_and_dask["local"]
     table = result.tables["trips"]

@@ -30,6 +30,10 @@ from .progress import Progress
 log = logging.getLogger("fwbev_ocp.study")
 
 
+#: the sub-folders of a run's workdir that hold its items (a sweep's and the fleet's case files, the fleet's cycles)
+ITEM_FOLDERS = ("cases", "cycles")
+
+
 def safe_name(name: str) -> str:
     """A cycle or trip name as a file-name part."""
     return name.replace(":", "_").replace("/", "_")
@@ -52,6 +56,9 @@ class Result:
     times: dict = field(default_factory=dict)    # the run's started, finished (local time) and elapsed_s
     #: cycles made in code, by name: their canonical CSV, written as cycles/<name>.csv beside the results
     cycles_made_in_code: dict = field(default_factory=dict)
+    #: the folder the run wrote its items into as they finished (``run(workdir=...)``): its ``cases/`` and
+    #: ``cycles/`` are copied into a folder the result is written to
+    workdir: Path | None = None
 
     def trajectory(self, cycle: str) -> pd.DataFrame:
         """The trajectory of ``cycle`` (a cycle name, as in the summary)."""
@@ -89,6 +96,7 @@ class Result:
         for cycle, frame in self.trajectories.items():
             atomic_write_frame(folder / f"trajectory_{safe_name(cycle)}.csv", frame)
         figures = []
+        self._copy_items(folder)
         for name, text in self.cycles_made_in_code.items():
             (folder / "cycles").mkdir(exist_ok=True)
             atomic_write_text(folder / "cycles" / f"{safe_name(name)}.csv", text)
@@ -100,6 +108,16 @@ class Result:
 
         write_report(folder, self, figures)
         return figures
+
+    def _copy_items(self, folder: Path) -> None:
+        """The run's ``cases/`` and ``cycles/`` (a sweep's or the fleet's) from its workdir into ``folder``."""
+        import shutil
+
+        if self.workdir is None or Path(self.workdir).resolve() == folder.resolve():
+            return
+        for sub in ITEM_FOLDERS:
+            if (Path(self.workdir) / sub).is_dir():
+                shutil.copytree(Path(self.workdir) / sub, folder / sub, dirs_exist_ok=True)
 
     def save(self, out: str | os.PathLike) -> Path:
         """Save as a complete run in ``out`` (written beside it, then renamed into place)."""
@@ -229,6 +247,7 @@ class Study:
         result.title = result.title or self.title
         result.settings = strict(self.describe())
         result.cycles_made_in_code = self.cycles_made_in_code()
+        result.workdir = self.workdir
         result.command = self.command or self.command_line()
         return result
 
