@@ -120,3 +120,29 @@ def test_both_planners_drive_the_buffer_vehicle_close_to_its_benchmark(uc):
         refill_wh = -s["delta_fw_soe_pct"] / 100 * uc.bank.e_cap_j / 3600 / uc.dcdc["efficiency"]
         gap = 100 * ((s["energy_Wh_per_km"] + refill_wh / s["distance_km"]) / bench.summary["energy_Wh_per_km"] - 1)
         assert -0.5 < gap < 1.5, (planner.name, gap)
+
+
+def test_charge_moved_back_and_forth_at_standstill_is_a_warning():
+    """The DP on a coarse DC/DC step at dt 1 s alternated +/-2 kW between battery and bank at the end of Artemis
+    Urban to land on its end SOE (+0.48 % against -0.42 % with a 0.5 kW step): a warning names it."""
+    import numpy as np
+
+    from fwbev_ocp.study.benchmark import warn_standstill_round_trips
+
+    class Study:
+        def __init__(self):
+            self.warnings = []
+
+        def warn(self, text):
+            self.warnings.append(text)
+
+    v = np.array([5.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    trace = {"v_mps": v, "dt_s": np.ones(6), "p_uc_bus_w": np.array([1e3, -2e3, 2e3, -2e3, 2e3, 0.0])}
+    study = Study()
+    warn_standstill_round_trips(study, "trip", trace, 640.0)              # 3 reversals, 6 kJ = 1.67 Wh: 0.26 %
+    assert study.warnings == []
+    warn_standstill_round_trips(study, "trip", {**trace, "p_uc_bus_w": 10 * trace["p_uc_bus_w"]}, 640.0)
+    assert len(study.warnings) == 1 and "(3 reversals, 16.7 Wh through the bank)" in study.warnings[0]
+    driving = {**trace, "v_mps": np.full(6, 5.0), "p_uc_bus_w": 10 * trace["p_uc_bus_w"]}
+    warn_standstill_round_trips(study, "trip", driving, 640.0)          # while driving the sign may change
+    assert len(study.warnings) == 1

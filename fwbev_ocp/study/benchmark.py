@@ -220,6 +220,8 @@ class Benchmark(Study):
             progress.done(f"{name} BEV baseline")
             res = self._buffered(vehicle, cycle, soc0)
             warn_benchmark(self, name, res.summary, s.step_pct(arch), s.boundary)
+            if arch == "uc":
+                warn_standstill_round_trips(self, name, res.trace, res.summary["cycle_energy_Wh"])
             progress.done(f"{name} {arch.upper()} DP ({res.timing_s:.1f} s)")
             results[name] = {"bev": base, arch: res.summary, **compare(res.summary, base, arch)}
             if s.parked_min is not None:             # a cold start after parking: the flywheel starts with energy
@@ -347,6 +349,24 @@ def warn_benchmark(study: Study, name: str, summary: dict, step_pct: float, boun
     warn_grid(study, name, summary, step_pct, option)
     if boundary == "cyclic":
         warn_cyclic_end(study, name, summary, step_pct)
+
+
+#: energy moved back and forth between battery and bank at standstill worth a warning [% of the cycle energy]
+ROUND_TRIP_LIMIT_PCT = 0.5
+
+
+def warn_standstill_round_trips(study: Study, name: str, trace: dict, cycle_energy_wh: float) -> None:
+    """``study`` warns when the ultracapacitor vehicle's DP moves charge between the battery and the bank at
+    standstill, step after step in alternating directions (losing energy both ways): on a coarse DC/DC power step
+    the DP uses it to land the bank on its end SOE (eq 138), an artefact of the discretisation."""
+    still = (trace["v_mps"][1:] <= 0.01) & (trace["v_mps"][:-1] <= 0.01)
+    p = trace["p_uc_bus_w"]
+    flips = still & (p[1:] * p[:-1] < 0)
+    moved_wh = float(np.sum(np.abs(p[1:][flips]) * trace["dt_s"][1:][flips]) / 3600.0)
+    if cycle_energy_wh > 0 and 100 * moved_wh / cycle_energy_wh > ROUND_TRIP_LIMIT_PCT:
+        study.warn(f"{name}: at standstill the DP moves charge back and forth between battery and bank "
+                   f"({int(flips.sum())} reversals, {moved_wh:.1f} Wh through the bank): an artefact of the DC/DC power step at this time "
+                   "step (it tunes the end SOE); a finer --buffer-power-step-kw or --dt 0.1 avoids it")
 
 
 def warn_cyclic_end(study: Study, name: str, summary: dict, step_pct: float) -> None:
