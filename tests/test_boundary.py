@@ -159,6 +159,10 @@ def test_cold_start_spins_up_and_audit_closes(hv, cold):
     balance = stored + wh(tr["p_slip_w"]) + wh(tr["p_cvt_loss_w"]) + wh(tr["p_fw_loss_w"])
     assert s["spinup_energy_Wh"] == pytest.approx(balance, rel=1e-9)
     assert s["spinup_energy_Wh"] > 85.0                               # at least the 85 Wh below the window
+    from fwbev_ocp.study.trajectory import trajectory_frame
+
+    clutch = trajectory_frame(tr)["clutch_a"]
+    assert list(clutch[spin]) == ["spinning up"] * int(spin.sum()) and "spinning up" not in set(clutch[~spin])
 
 
 def test_trip_end_energy_is_lost_unless_discharged(hv, cold):

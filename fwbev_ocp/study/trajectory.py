@@ -15,7 +15,8 @@ MODES = np.array(["standstill", "motoring", "braking"])
 
 def trajectory_frame(trace: dict) -> pd.DataFrame:
     """One row per step: the columns of :data:`COLUMNS` the trace has, then ``mode`` (standstill, motoring,
-    braking; backward traces) and ``clutch_a`` (closed, slipping, open)."""
+    braking; backward traces) and ``clutch_a`` (closed, slipping, spinning up: slipping to spin the flywheel up
+    from below its window, a cold start; open)."""
     n = np.asarray(trace["t_s"]).size
     cols = {}
     for name, key, factor in COLUMNS:
@@ -26,5 +27,7 @@ def trajectory_frame(trace: dict) -> pd.DataFrame:
         cols["mode"] = MODES[np.asarray(trace["mode"]).astype(int)]
     if "engaged" in trace and "p_slip_w" in trace:
         engaged, slip = np.asarray(trace["engaged"]) > 0, np.asarray(trace["p_slip_w"]) > 0
-        cols["clutch_a"] = np.where(engaged, "closed", np.where(slip, "slipping", "open"))
+        spin = np.asarray(trace.get("spinning_up", np.zeros(n))) > 0
+        open_or_slip = np.where(slip, "slipping", "open")
+        cols["clutch_a"] = np.where(engaged, "closed", np.where(spin, "spinning up", open_or_slip))
     return pd.DataFrame(cols)
