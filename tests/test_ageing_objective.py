@@ -199,3 +199,12 @@ def test_the_money_of_a_hot_run_with_the_default_seasons_warns_of_mixed_climates
                       ambient_c=40.0).run()
     assert len(hot.summary["warnings"]) == 1
     assert "--season-ambient-c for the same climate (e.g. 40 40 40 40)" in hot.summary["warnings"][0]
+
+
+def test_a_negative_break_even_reads_as_none():
+    from fwbev_ocp.study.battery_life import break_even_words
+
+    assert break_even_words({"savings_eur_per_km": 0.0015, "break_even_cost_eur": 261.4, "system_life_years": 15.0}) \
+        == "break-even flywheel system cost 261 EUR over 15 years"
+    words = break_even_words({"savings_eur_per_km": -0.0023, "break_even_cost_eur": -341.0, "system_life_years": 15.0})
+    assert words.startswith("no break-even flywheel system cost: the hybrid costs 0.0023 EUR/km more than the BEV")

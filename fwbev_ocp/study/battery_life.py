@@ -143,8 +143,7 @@ class BatteryLife(Benchmark):
         lines = [f"{v}: {life[v]['years_to_80pct']:.1f} years ({life[v]['km_to_80pct'] / 1e3:.0f} tkm) to 80 %, "
                  f"{life[v]['total_eur_per_km']:.4f} EUR/km (energy {life[v]['energy_eur_per_km']:.4f}, wear "
                  f"{life[v]['wear_eur_per_km']:.4f})" for v in VEHICLES]
-        lines.append(f"break-even flywheel system cost {money['break_even_cost_eur']:.0f} EUR over "
-                     f"{s.system_life_years:g} years")
+        lines.append(break_even_words(money))
         lines.append(f"(the cycles' energy at {s.ambient_c:g} degC ambient; life and wear over the seasons at "
                      f"{'/'.join(f'{t:g}' for t in s.season_ambient_c)} degC, --season-ambient-c)")
         draw = lambda: figures(traces, cycles, life, pareto)  # noqa: E731
@@ -255,6 +254,15 @@ class BatteryLife(Benchmark):
         return {"daily_km": s.daily_km, "cycle_mix": "equal km shares of " + ", ".join(self.cycles),
                 "trips_per_day": 2, "rest_soc": s.rest_soc,
                 "seasons": [{"name": n, "days": d, "ambient_c": t} for (n, d), t in zip(SEASONS, s.season_ambient_c)]}
+
+
+def break_even_words(money: dict) -> str:
+    """The money's line: the break-even system cost, or that there is none (the hybrid costs more per km)."""
+    years = f"{money['system_life_years']:g} years"
+    if money["savings_eur_per_km"] <= 0:
+        return (f"no break-even flywheel system cost: the hybrid costs {-money['savings_eur_per_km']:.4f} EUR/km more "
+                f"than the BEV (break_even_cost_eur {money['break_even_cost_eur']:.0f} EUR over {years})")
+    return f"break-even flywheel system cost {money['break_even_cost_eur']:.0f} EUR over {years}"
 
 
 def front_row(weight: float, energy_wh: float, ageing_as: float, summary: dict) -> dict:
