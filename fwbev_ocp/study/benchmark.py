@@ -232,7 +232,8 @@ class Benchmark(Study):
                  f"({shown(r[f'{arch}_vs_bev_energy_pct'], '+.2f', '%')}), "
                  f"start SOE {r[arch]['start_soe_pct']:.0f} %, {timing[n]:.1f} s" for n, r in results.items()]
         return Result(self.name, summary, {"table20": table20(results, arch)}, trajectories, key_table="table20",
-                      lines=lines, draw=lambda: figures(results, traces, sweeps, explorations, arch))
+                      lines=lines, draw=lambda: figures(results, traces, sweeps, explorations, arch,
+                                                        soe_notes(s, self.params)))
 
     def _buffered(self, vehicle, cycle, soc0: float):
         """The buffered vehicle's DP optimum; a cycle it cannot follow stops the run with where and why (the DP
@@ -390,7 +391,22 @@ def compare(buffered: dict, bev: dict, arch: str = "hv") -> dict:
                                                               bev["battery_throughput_Wh"], "the BEV's cycle energy"))
 
 
-def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch: str = "hv") -> dict:
+def soe_notes(s: BenchmarkSettings, params) -> tuple[str, str | None]:
+    """Fig. 79's notes: how the run starts (a cold start's: at rest, or parked and coasting down) for the title,
+    and the label of the window floor (SOE 0, the flywheel's minimum speed; None for another buffer)."""
+    start = "" if s.boundary == "cyclic" else " (cold start: the flywheel starts at rest)" if s.parked_min is None \
+        else f" (cold start: parked {s.parked_min:g} min, coasting down from {s.parked_from_soe_pct:g} % SOE)"
+    if params.architecture != "hv":
+        return start, None
+    fw = params.values["flywheel"]
+    ratio = fw["speed_min_rpm"] / fw["speed_max_rpm"]
+    share = "half" if abs(ratio - 0.5) < 1e-9 else f"{100 * ratio:.0f} % of"
+    return start, f"window floor, SOE 0 ({fw['speed_min_rpm']:g} rpm, {share} the top speed)"
+
+
+def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch: str = "hv",
+            notes: tuple[str, str | None] = ("", None)) -> dict:
+    """The benchmark's figures; ``notes``: :func:`soe_notes` (Fig. 79's start and window floor)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -407,24 +423,40 @@ def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch:
         ax.set_ylabel("charge increase, flywheel vs EM launch [%]")
         ax.set_title("Fig. 78: cycle charge, flywheel launch vs EM launch")
         figs["fig78_launch_comparison"] = fig
-    fig, axes = plt.subplots(len(traces), 1, figsize=(8, 2.6 * len(traces)), squeeze=False)
-    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
-        ax.plot(tr["t_s"], tr["v_mps"] * 3.6, "k", lw=0.8)
-        ax.set_ylabel("speed [km/h]")
-        ax2 = ax.twinx()
-        ax2.plot(tr["t_s"], 100 * tr["soe"], "tab:red", lw=0.8)
-        ax2.set_ylabel(f"{buffer} SOE [%]", color="tab:red")
-        ax.set_title(name)
-    axes[-1, 0].set_xlabel("time [s]")
-    fig.suptitle(f"Fig. 79: vehicle speed and {buffer} SOE")
-    fig.tight_layout()
-    figs["fig79_speed_and_soe"] = fig
+    figs["fig79_speed_and_soe"] = speed_and_soe_figure(traces, buffer, *notes)
     if arch == "hv":
         figs["fig80_driveshaft_and_em_torque"] = torque_figure(traces)
     else:
         figs["fig80_bus_power_split"] = bus_power_figure(traces)
     figs["fig81_energy_economy"] = economy_figure(results, arch)
     return figs
+
+
+def speed_and_soe_figure(traces: dict, buffer: str, start_note: str = "", floor_label: str | None = None):
+    """Fig. 79: speed (black, left) and buffer SOE (red, right) per cycle; a thin line at SOE 0 in a panel whose
+    SOE goes below it (a cold start), named ``floor_label`` in a legend below the panels; ``start_note`` after the
+    title."""
+    import matplotlib.pyplot as plt
+
+    height_in = 2.6 * len(traces)
+    below = {name for name, tr in traces.items() if floor_label and np.min(tr["soe"]) < 0}
+    legend_in = 0.3 if below else 0.0
+    fig, axes = plt.subplots(len(traces), 1, figsize=(8, height_in + legend_in), squeeze=False)
+    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
+        ax.plot(tr["t_s"], tr["v_mps"] * 3.6, "k", lw=0.8)
+        ax.set_ylabel("speed [km/h]")
+        ax2 = ax.twinx()
+        ax2.plot(tr["t_s"], 100 * tr["soe"], "tab:red", lw=0.8)
+        if name in below:
+            floor = ax2.axhline(0, color="0.35", lw=0.7, ls=":", label=floor_label)
+        ax2.set_ylabel(f"{buffer} SOE [%]", color="tab:red")
+        ax.set_title(name)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(f"Fig. 79: vehicle speed and {buffer} SOE{start_note}")
+    fig.tight_layout(rect=(0, legend_in / (height_in + legend_in), 1, 1))
+    if below:
+        fig.legend([floor], [floor_label], loc="lower center", fontsize=8, frameon=False)
+    return fig
 
 
 def start_soe_figure(results: dict, sweeps: dict, arch: str = "hv"):
@@ -495,10 +527,10 @@ def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
 
 def economy_figure(results: dict, arch: str = "hv"):
     """Fig. 81: energy per km of the BEV and the buffered vehicle per cycle, its difference in % above the bars (a
-    null, e.g. a cycle that never moves, shows as n/a)."""
+    null, e.g. a cycle that never moves, shows as n/a); the legend below the axes, clear of bars and labels."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(6, 4.3))
     names = list(results)
     x = np.arange(len(names))
     bev = [results[n]["bev"]["energy_Wh_per_km"] for n in names]
@@ -513,5 +545,6 @@ def economy_figure(results: dict, arch: str = "hv"):
     ax.margins(y=0.12)
     ax.set_ylabel("cycle energy [Wh/km]")
     ax.set_title(f"Fig. 81: energy economy, BEV vs {arch.upper()}")
-    ax.legend()
+    fig.tight_layout(rect=(0, 0.3 / 4.3, 1, 1))          # 0.3 in below the axes for the legend
+    fig.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8, frameon=False)
     return fig
