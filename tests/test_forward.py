@@ -179,3 +179,27 @@ def test_hv_audit_uses_physics_for_forward_traces():
     fwd = dict(base, p_road_w=np.full(n, 1800.0), kinetic_Wh=np.array(2.0))
     assert hv_audit(fwd)["residual_rel"] == pytest.approx(0.0)
     assert hv_audit(base)["residual_rel"] == pytest.approx(1.0)
+
+
+def test_fig87_draws_forward_minus_backward_of_the_same_preview():
+    """With several previews each difference is a forward run minus the backward run of its preview, in its colour."""
+    import matplotlib.pyplot as plt
+
+    from fwbev_ocp.vehicles.trace_figures import compare_traces
+
+    t = np.arange(4.0)
+    runs = {"backward_none": {"t_s": t, "soe": 0 * t}, "forward_none": {"t_s": t, "soe": t / 100},
+            "backward": {"t_s": t, "soe": 0 * t + 0.5}, "forward": {"t_s": t, "soe": 0 * t + 0.52}}
+    styles = {"backward_none": {"color": "C0", "ls": "--"}, "forward_none": {"color": "C0"},
+              "backward": {"color": "C2", "ls": "--"}, "forward": {"color": "C2"}}
+    fig = compare_traces({"c": runs}, "soe", "flywheel SOE [%]", "t", None, styles=styles,
+                         pairs=[("forward_none", "backward_none"), ("forward", "backward")],
+                         diff_name="forward - backward")
+    diff = fig.axes[1]
+    lines = {line.get_label(): line for line in diff.lines if not line.get_label().startswith("_")}
+    assert set(lines) == {"forward_none - backward_none", "forward - backward"}
+    assert np.allclose(lines["forward_none - backward_none"].get_ydata(), t)
+    assert np.allclose(lines["forward - backward"].get_ydata(), 2.0)
+    assert lines["forward - backward"].get_color() == "C2" and diff.get_ylabel() == "forward - backward\n[% points]"
+    assert [line.get_linestyle() for line in fig.axes[0].lines] == ["--", "-", "--", "-"]
+    plt.close("all")

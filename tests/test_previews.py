@@ -5,6 +5,7 @@ import json
 from dataclasses import replace
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from fwbev_ocp.control.closed_loop import LoopSettings, run
@@ -415,3 +416,28 @@ def test_a_window_cut_from_a_microtrip_is_forecast_from_the_microtrip_alone(flee
         fb = src.window(b, w.start_s, w.end_s, 1.0, 30.0, 0.0)
         assert fa.duration_s == pytest.approx(w.end_s - w.start_s)
         np.testing.assert_array_equal(fa.speed_kph, fb.speed_kph)
+
+
+def test_each_run_has_one_colour_in_the_value_figure_and_the_trace_figures():
+    """The value-of-information bars and the Fig. 83 lines of a run are drawn in its RUN_COLOURS entry."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import to_rgba
+
+    from fwbev_ocp.study.previews import ALL_RUNS, ORDER, RUN_COLOURS, run_colour, run_label, value_figure
+    from fwbev_ocp.vehicles.trace_figures import compare_traces
+
+    assert set(RUN_COLOURS) == set(ALL_RUNS) and len(set(RUN_COLOURS.values())) == len(RUN_COLOURS)
+    table = pd.DataFrame([{"cycle": "c", "planner": p, "benchmark_energy_Wh_per_km": 100.0,
+                           **{f"{src}_energy_soe_corrected_Wh_per_km": 101.0 + i for i, src in enumerate(ORDER)}}
+                          for p in ("nlp", "dp")])
+    fig = value_figure(table, "t")
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    bars = {label: h.patches[0].get_facecolor() for h, label in zip(handles, labels) if label != "DP benchmark"}
+    assert bars == {run_label(p, src): to_rgba(run_colour(p, src)) for p in ("nlp", "dp") for src in ORDER}
+    t = np.arange(3.0)
+    runs = {"benchmark": {"t_s": t, "soe": t}, "rule": {"t_s": t, "soe": t + 1}, "dp": {"t_s": t, "soe": t}}
+    styles = {"rule": {"color": run_colour("dp", "none")}, "dp": {"color": run_colour("dp", "exact")}}
+    fig = compare_traces({"c": runs}, "soe", "SOE [%]", "t", "benchmark", styles=styles)
+    colours = {line.get_label(): line.get_color() for line in fig.axes[0].lines}
+    assert colours == {"benchmark": "k", "rule": RUN_COLOURS["rule"], "dp": RUN_COLOURS["dp"]}
+    plt.close("all")

@@ -36,7 +36,8 @@ from .mpc import NLP_UNITS_PER_STEP, benchmark_units, gap_to_benchmark, stacked
 from .boundary import boundary_option, controller_start, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 from .previews import ORDER, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
-    preview_option, reserve_option, sources, start_soe, threshold_option, triggers, value_figure, value_table
+    preview_option, reserve_option, run_colour, sources, start_soe, threshold_option, triggers, value_figure, \
+    value_table
 
 TABLE23_KEYS = ("delta_fw_soe_pct", "energy_Wh_per_km")
 #: the forward energy audit closes within this (relative); beyond it the step is too coarse for the dynamics
@@ -190,12 +191,18 @@ class Forward(Study):
                  f"tracking RMS {row['tracking_rms_kph']:.2f} km/h" for row in rows]
 
         def draw() -> dict:
-            figs = trace_figures.soe_and_em_torque(traces, (87, 88), "forward vs backward simulation",
-                                                   "forward_vs_backward", "backward")
+            srcs = sources(s.preview)
+            styles = {key(who, src): {"color": run_colour(s.planner, src), "ls": ls, "lw": 0.8}
+                      for src in srcs for who, ls in (("forward", "-"), ("backward", "--"))}
+            comparison = "forward (solid) vs backward (dashed) simulation" + (", one colour per preview"
+                                                                               if len(srcs) > 1 else "")
+            figs = trace_figures.soe_and_em_torque(
+                traces, (87, 88), comparison, "forward_vs_backward", None, styles=styles,
+                pairs=[(key("forward", src), key("backward", src)) for src in srcs], diff_name="forward - backward")
             if "value_of_information" in tables:
                 figs["value_of_information"] = value_figure(
                     tables["value_of_information"], "Value of the preview (hv, forward simulation): none, route, "
-                    "learned, exact")
+                    "learned, exact", label_of=lambda p, src: key("forward", src))
             return figs
 
         return Result(self.name, summary, tables, trajectories, key_table="table23", lines=lines, draw=draw)

@@ -33,7 +33,8 @@ from .boundary import boundary_option, check_boundary, controller_start, parked_
     plant_settings
 from .options import StudySettings, cycles_dir_option, option
 from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
-    preview_option, reserve_option, run_name, sources, start_soe, threshold_option, triggers, value_figure, value_table
+    preview_option, reserve_option, run_colour, run_label, run_name, sources, start_soe, threshold_option, triggers, \
+    value_figure, value_table
 from .trajectory import trajectory_frame
 
 
@@ -236,8 +237,9 @@ class MPC(Study):
                 figs["value_of_information"] = value_figure(
                     tables["value_of_information"], f"Value of the preview ({arch}, backward loop): none, route, "
                     "learned, exact")
+            styles = {run: {"color": run_colour(p, src), "label": run_label(p, src)} for run, p, src in s.runs()}
             figs.update(trace_figures.soe_and_em_torque(traces, (83, 84), "benchmark vs predictive controller",
-                                                        "vs_benchmark", "benchmark"))
+                                                        "vs_benchmark", "benchmark", styles=styles))
             return figs
 
         return Result(self.name, summary, tables, trajectories, key_table="table22", lines=lines, draw=draw)

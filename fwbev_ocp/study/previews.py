@@ -138,6 +138,19 @@ def run_names(planners, preview: str) -> list[str]:
 
 #: every run name a study can write (the METRICS patterns of studies.sweep)
 ALL_RUNS = tuple(run_name(p, s) for s in ORDER for p in ("nlp", "dp"))
+#: one colour per run, the same in every figure of the controller studies (Figs. 83-84 and 87-88, the value of
+#: information; the benchmark is black): a forward or backward run has the colour of the planner and source it runs
+RUN_COLOURS = {"rule": "C0", "nlp": "C1", "dp": "C2", "nlp_route": "C3", "dp_route": "C4", "nlp_learned": "C5",
+               "dp_learned": "C6"}
+
+
+def run_colour(planner: str, source: str) -> str:
+    return RUN_COLOURS[run_name(planner, source)]
+
+
+def run_label(planner: str, source: str) -> str:
+    """A run's legend label: its name (the summary's key) and the preview it had, e.g. ``rule (no preview)``."""
+    return f"{run_name(planner, source)} ({'no' if source == 'none' else source} preview)"
 
 
 def triggers(threshold_kph: float | None, every_s: float | None) -> Triggers:
@@ -235,8 +248,9 @@ def value_table(results: dict, planners, present: list[str], e_cap_wh: float, ke
     return pd.DataFrame(rows)
 
 
-def value_figure(table: pd.DataFrame, title: str):
-    """Energy per km of each source (SOE-corrected, bars) against the benchmark (line), per cycle and planner."""
+def value_figure(table: pd.DataFrame, title: str, label_of=run_label):
+    """Energy per km of each source (SOE-corrected, bars) against the benchmark (line), per cycle and planner; a
+    bar in its run's colour (:data:`RUN_COLOURS`), labelled ``label_of(planner, source)``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -245,10 +259,14 @@ def value_figure(table: pd.DataFrame, title: str):
     present = [s for s in ORDER if f"{s}_energy_soe_corrected_Wh_per_km" in table.columns]
     fig, ax = plt.subplots(figsize=(max(6.5, 1.6 * len(table)), 4.2))
     width = 0.8 / max(len(present), 1)
+    labels = set()
     for i, src in enumerate(present):
-        x = [j + (i - (len(present) - 1) / 2) * width for j in range(len(table))]
         vals = table[f"{src}_energy_soe_corrected_Wh_per_km"].astype(float)
-        ax.bar(x, vals, width, label=src, color=f"C{i}")
+        for j, (planner, value) in enumerate(zip(table["planner"], vals)):
+            label = label_of(planner, src)
+            ax.bar(j + (i - (len(present) - 1) / 2) * width, value, width, color=run_colour(planner, src),
+                   label=None if label in labels else label)
+            labels.add(label)
     if "benchmark_energy_Wh_per_km" in table.columns:
         for j, b in enumerate(table["benchmark_energy_Wh_per_km"]):
             ax.hlines(b, j - 0.45, j + 0.45, colors="k", lw=1.5, label="DP benchmark" if j == 0 else None)
@@ -259,7 +277,7 @@ def value_figure(table: pd.DataFrame, title: str):
     hi = float(table[[f"{s}_energy_soe_corrected_Wh_per_km" for s in present]].max().max())
     ax.set_ylim(0.95 * lo, hi + 0.05 * (hi - 0.95 * lo) + 1e-9)
     ax.set_ylabel("battery energy per km,\nSOE change credited [Wh/km]")
-    ax.legend(fontsize=7, ncol=len(present) + 1, loc="upper center", bbox_to_anchor=(0.5, -0.16))
+    ax.legend(fontsize=7, ncol=min(len(labels) + 1, 3), loc="upper center", bbox_to_anchor=(0.5, -0.16))
     ax.grid(alpha=0.3, axis="y")
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
