@@ -443,3 +443,28 @@ def test_the_soe_credit_is_cyclic_only_and_a_credit_below_the_benchmark_is_a_war
     study.warnings.clear()
     warn_credited_below(study, pd.DataFrame([cold]), 0.1)
     assert study.warnings == []
+
+
+def test_each_run_has_one_colour_in_the_value_figure_and_the_trace_figures():
+    """The value-of-information bars and the Fig. 83 lines of a run are drawn in its RUN_COLOURS entry."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import to_rgba
+
+    from fwbev_ocp.study.previews import ALL_RUNS, ORDER, RUN_COLOURS, run_colour, run_label, value_figure
+    from fwbev_ocp.vehicles.trace_figures import compare_traces
+
+    assert set(RUN_COLOURS) == set(ALL_RUNS) and len(set(RUN_COLOURS.values())) == len(RUN_COLOURS)
+    table = pd.DataFrame([{"cycle": "c", "planner": p, "benchmark_energy_Wh_per_km": 100.0,
+                           **{f"{src}_energy_soe_corrected_Wh_per_km": 101.0 + i for i, src in enumerate(ORDER)}}
+                          for p in ("nlp", "dp")])
+    fig = value_figure(table, "t")
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    bars = {label: h.patches[0].get_facecolor() for h, label in zip(handles, labels) if label != "DP benchmark"}
+    assert bars == {run_label(p, src): to_rgba(run_colour(p, src)) for p in ("nlp", "dp") for src in ORDER}
+    t = np.arange(3.0)
+    runs = {"benchmark": {"t_s": t, "soe": t}, "rule": {"t_s": t, "soe": t + 1}, "dp": {"t_s": t, "soe": t}}
+    styles = {"rule": {"color": run_colour("dp", "none")}, "dp": {"color": run_colour("dp", "exact")}}
+    fig = compare_traces({"c": runs}, "soe", "SOE [%]", "t", "benchmark", styles=styles)
+    colours = {line.get_label(): line.get_color() for line in fig.axes[0].lines}
+    assert colours == {"benchmark": "k", "rule": RUN_COLOURS["rule"], "dp": RUN_COLOURS["dp"]}
+    plt.close("all")
