@@ -208,3 +208,13 @@ def test_a_negative_break_even_reads_as_none():
         == "break-even flywheel system cost 261 EUR over 15 years"
     words = break_even_words({"savings_eur_per_km": -0.0023, "break_even_cost_eur": -341.0, "system_life_years": 15.0})
     assert words.startswith("no break-even flywheel system cost: the hybrid costs 0.0023 EUR/km more than the BEV")
+
+
+def test_battery_life_refuses_the_benchmarks_single_ageing_weight():
+    """--ageing-weight (inherited from the benchmark's options) was silently ignored: the study runs its
+    --ageing-weights."""
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.study.battery_life import BatteryLife
+
+    with pytest.raises(UserError, match="--ageing-weight 100: this study takes --ageing-weights"):
+        BatteryLife(cycles=["builtin:ece15"], ageing_weight=100.0)

@@ -81,6 +81,9 @@ class BatteryLife(Benchmark):
             raise UserError(f"--season-ambient-c: give {len(SEASONS)} temperatures (winter spring summer autumn)")
         if s.start_soe() is None and len(s.ageing_weights) > 1 and 0.0 not in s.ageing_weights:
             raise UserError("--ageing-weights: include 0 (its start-SOE sweep fixes the start SOE of the others)")
+        if s.ageing_weight != 0.0:
+            raise UserError(f"--ageing-weight {s.ageing_weight:g}: this study takes --ageing-weights (one or more "
+                            "lambdas; --ageing-weight is the benchmark's)")
         super().prepare()
 
     def plan(self) -> list[tuple[str, float]]:
