@@ -106,6 +106,10 @@ def test_interrupted_fleet_run_resumes(trips_dir, tmp_path):
         assert (out / "cases" / name).read_text() == text
     table = pd.read_csv(out / "trips.csv")
     assert list(table["trip"]) == SHORT and np.isfinite(table["hv_cycle_energy_Wh"]).all()
+    totals = pd.read_csv(out / "totals.csv")               # the report's table: one row per boundary and trip set
+    assert list(totals["trips"]) == ["all", "within one charge"]
+    assert totals["distance_km"][0] == pytest.approx(s["fleet"]["cyclic"]["distance_km"], rel=1e-12)
+    assert "totals.csv" in (out / "report.html").read_text()
 
 
 def test_a_boundary_no_trip_finished_has_null_totals_and_figures():

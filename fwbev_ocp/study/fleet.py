@@ -250,7 +250,11 @@ class Fleet(Study):
                 figs["fleet_controller_vs_benchmark"] = controller_figure(table, s.boundaries(), runs)
             return figs
 
-        return Result(self.name, summary, {"trips": table}, key_table="trips", lines=lines, draw=draw)
+        totals_table = pd.DataFrame([{"boundary": b, "trips": "all", **t} for b, t in totals.items()]
+                                    + [{"boundary": b, "trips": "within one charge", **t}
+                                       for b, t in summary["fleet_within_one_charge"].items()])
+        return Result(self.name, summary, {"totals": totals_table, "trips": table}, key_table="totals", lines=lines,
+                      draw=draw)
 
 
     def usable_energy_wh(self) -> float:
