@@ -426,7 +426,7 @@ def forward_policy(xs, us, costs, n_controls, data, params, grid, j_all, l_all, 
     nearest corner's control); if that control is not admissible at the true state, the corners' own controls
     by decreasing weight. Returns the failing stage or -1."""
     n_stages = n_controls.size
-    u_max = max(1, n_controls.max())
+    u_max = _padded(n_controls.max())
     geo, final = _geometry(grid), _bounds(fin)
     x = np.empty(ND)
     xn = np.empty((u_max, ND))
@@ -485,7 +485,7 @@ def cost_scale(n_controls, data, params, values, box, n_samples):
     """Sum over the stages of the largest finite |stage cost| at ``n_samples`` states spread over each stage's
     box (the scale of :attr:`dp.DP.big`'s default)."""
     n_stages = n_controls.size
-    u_max = max(1, n_controls.max())
+    u_max = _padded(n_controls.max())
     x = np.empty(ND)
     xn = np.empty((u_max, ND))
     c = np.empty(u_max)
@@ -510,3 +510,26 @@ def cost_scale(n_controls, data, params, values, box, n_samples):
                     stage_max = v
         total += stage_max
     return total
+
+
+@nb.njit(cache=CACHE, nogil=True)
+def nan_along(xs, n_check, n_controls, data, params):
+    """(stage, control) of the first NaN the transition writes along the trajectory ``xs`` (stages < n_check): a
+    NaN cost, or a NaN next state of a control with a finite cost; (-1, -1) if none. One call per stage."""
+    u_max = _padded(n_controls.max())
+    x = np.empty(ND)
+    xn = np.zeros((u_max, ND))
+    c = np.empty(u_max)
+    for k in range(n_check):
+        for d in range(ND):
+            x[d] = xs[k, d]
+        c[:] = INF
+        transition(k, x, data, params, xn, c)
+        for u in range(n_controls[k]):
+            if np.isnan(c[u]):
+                return k, u
+            if c[u] != INF:
+                for d in range(ND):
+                    if np.isnan(xn[u, d]):
+                        return k, u
+    return -1, -1

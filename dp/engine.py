@@ -6,10 +6,12 @@ k = 0..K-1, controls u = 0..n_controls[k]-1 at each stage, and a transition (a n
     transition(k, x, data, params, x_next, cost)
 
 that fills ``x_next[u, d]`` (float64[u_max, N]) and ``cost[u]`` (float64[u_max]) for every control of stage k
-at state ``x`` (float64[N]); ``cost[u] = inf`` marks an infeasible control. ``data`` and ``params`` are passed
-through unchanged (any numba type: arrays, tuples, named tuples of arrays); the transition reads its stage's
-data itself (e.g. ``data[k]``). Computing all controls of a state in one call lets the model share the work that
-depends on the state only. The terminal cost J_K is given on the grid. Backward recursion::
+at state ``x`` (float64[N]); ``cost[u] = inf`` marks an infeasible control (so does NaN in the backward pass, but
+a NaN cost, or a NaN next state of a finite cost, at a state of the trajectory raises ValueError: a model error).
+``data`` and ``params`` are passed through unchanged (any numba type: arrays, tuples, named tuples of arrays); the
+transition reads its stage's data itself (e.g. ``data[k]``). Computing all controls of a state in one call lets the
+model share the work that depends on the state only. The terminal cost J_K is given on the grid. Backward
+recursion::
 
     J_k(x_i) = min_u  cost(k, x_i, u) + J_{k+1}(x_next(k, x_i, u))
 
@@ -20,24 +22,30 @@ grid step from the edge of the feasible set costs about w big, so the optimiser 
 the feasible set shrinking by a grid point at every decision-free stage (as it would if any infeasible
 neighbour made the interpolation infeasible). A cost-to-go of big/2 or more means infeasible (policy -1); the
 forward pass then raises :class:`Infeasible`. ``big`` therefore changes the optimum where it runs along an
-infeasible edge, most visibly on coarse grids; by default it is scaled from the problem (see :class:`DP`).
+infeasible edge, most visibly on coarse grids; by default it is scaled from the problem (see :class:`DP`), and a
+default that leaves the problem infeasible is tried once more, ``BIG_RETRY`` times larger.
 
 A terminal cost that is linear in the state between grid points interpolates exactly at the last stage only:
 its kink carries backward, and J_k of earlier stages is not linear between grid points. A narrow final-state
 set given as ``inf`` in J_K leaks the ``big`` penalty into the neighbouring states; the level-set method
-(``final_set=``, Elbert, Ebbesen & Guzzella 2013) treats it exactly instead: a second function L_k (distance to
-feasibility, in grid steps; L <= 0 feasible) is interpolated beside J_k, L_K is evaluated exactly at the true
-next state, and infeasible states keep the cost of their least-violating control.
+(``final_set=``, Elbert, Ebbesen & Guzzella 2013) treats it without the leak instead: a second function L_k
+(distance to feasibility, in grid steps; L <= 0 feasible) is interpolated beside J_k, L_K is evaluated exactly at
+the true next state, and infeasible states keep the cost of their least-violating control. The backward pass
+evaluates grid states only, so the set must be about as wide as the spacing of the next states that the discrete
+controls reach from a grid state: a narrower set (an equality lo == hi among them) is missed by every grid state
+and reported infeasible although a control sequence from x0 may reach it; give an equality a tolerance.
 
 The engine stores J_k for every stage (float64, or float32 to halve the memory) so that the forward pass can
 re-optimise at the true, off-grid state (default), or apply the grid policy interpolated at the true state
 (``forward="policy"``, as the established toolboxes do). It always returns the grid policy u*(k, i). It knows
 nothing about what x, u or the cost mean. Kernels are compiled once per transition and cached across processes
-(:mod:`dp.kernels`).
+(:mod:`dp.kernels`) in ``$DP_KERNEL_CACHE`` (default ``$XDG_CACHE_HOME/dp-kernels`` or ``~/.cache/dp-kernels``),
+which grows by a module for every edited transition and every set of argument types; deleting it is safe.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numba as nb
@@ -51,21 +59,26 @@ PARALLEL_MIN_STATES = 2000   # default: parallel over the states from this many 
 PRUNE_MARGIN = 3             # reachable-set bounds are widened by this many grid points
 BIG_RATIO = 1e3              # default big = BIG_RATIO x the problem's cost scale (see DP)
 SCALE_SAMPLES = 9            # states per stage sampled for the cost scale
+BIG_RETRY = 1e6              # a default big that leaves the problem infeasible is tried once more this much larger
 FORWARD = ("reoptimize", "policy", "policy-nearest")
 EDGE = 1e-9                  # a next state this many grid steps beyond the grid is on its edge
 
 
 @dataclass
 class Solution:
-    """Result of :meth:`DP.solve`: the trajectory from x0 and, on the grid, J_k and the policy."""
+    """Result of :meth:`DP.solve`: the trajectory from x0 and, on the grid, J_k and the policy.
+
+    ``total_cost`` adds the exact stage costs (the transition's own, along the trajectory) to the terminal cost
+    interpolated on the grid at x_K; ``stage_cost_sum`` plus the user's exact terminal cost at ``x[-1]`` is the
+    exact cost of the path."""
 
     x: np.ndarray             # states x_0..x_K along the optimal trajectory (off-grid values), shape (K+1, N)
     u: np.ndarray             # flat controls u_0..u_{K-1}
     u_inputs: np.ndarray      # per-input control indices, shape (K, inputs) (one input without control grids)
     stage_cost: np.ndarray    # cost of each stage along the trajectory (exact: the transition's own cost)
     stage_cost_sum: float     # sum of the stage costs
-    terminal_cost: float      # J_K at the final state x_K (interpolated on the grid)
-    total_cost: float         # stage_cost_sum + terminal_cost
+    terminal_cost: float      # J_K at the final state x_K (interpolated on the grid, not the user's exact J_K)
+    total_cost: float         # stage_cost_sum + terminal_cost: exact stage costs + the interpolated terminal cost
     j0: float                 # cost-to-go J_0(x0) of the backward pass (interpolated)
     cost_to_go: np.ndarray    # J_k on the grid, shape (K+1, *grid shape)
     policy: np.ndarray        # argmin flat control on the grid, shape (K, *grid shape); -1 infeasible or pruned;
@@ -77,13 +90,15 @@ class Solution:
 
 
 class Infeasible(Exception):
-    """No control sequence from x0 reaches an allowed final state; ``stage`` is the first stage that fails and
-    ``states`` the grid multi-indices (m x N) that are infeasible at that stage."""
+    """No control sequence from x0 reaches an allowed final state; ``stage`` is the stage of the forward pass that
+    fails, ``states`` the grid multi-indices (m x N) that are infeasible at that stage and ``empty_from`` the last
+    stage (0..K) at which no grid state at all is feasible (None if every stage has a feasible grid state)."""
 
-    def __init__(self, message: str, stage: int, states: np.ndarray):
+    def __init__(self, message: str, stage: int, states: np.ndarray, empty_from: int | None = None):
         super().__init__(message)
         self.stage = stage
         self.states = states
+        self.empty_from = empty_from
 
 
 class DP:
@@ -97,7 +112,10 @@ class DP:
     ``big``: the penalty of an infeasible neighbour in the interpolation; None (default) scales it from the
     problem as ``BIG_RATIO`` (1e3) x (largest finite |J_K| + sum over the stages of the largest finite |stage
     cost| sampled at ``SCALE_SAMPLES`` states of each stage's evaluated box), so that it stays 1e3 times any
-    path's cost whatever the cost's unit (1.0 if that scale is 0).
+    path's cost whatever the cost's unit (1.0 if that scale is 0). The samples can miss a steep cost; a path
+    costing big/2 or more counts as infeasible, so when the default leaves the problem infeasible, :meth:`solve`
+    solves once more with ``BIG_RETRY`` (1e6) x that big and returns that solution if it is feasible. A given
+    ``big`` (finite, > 0) is used as it is.
     """
 
     def __init__(self, grids, transition, n_controls, data, params, store: str = "float64", *,
@@ -111,9 +129,7 @@ class DP:
         self.shape = tuple(g.n for g in self.grids)
         self.n_states = int(np.prod(self.shape))
         self.transition = transition
-        self.n_controls = np.ascontiguousarray(n_controls, dtype=np.int64)
-        if self.n_controls.ndim != 1 or self.n_controls.size < 1 or self.n_controls.min() < 0:
-            raise ValueError("n_controls is one non-negative count per stage")
+        self.n_controls = _counts(n_controls)
         self.controls = ControlGrids.of(controls) if controls is not None else None
         if self.controls is not None and self.n_controls.max() > self.controls.n:
             raise ValueError(f"n_controls exceeds the {self.controls.n} controls of the control grids")
@@ -121,6 +137,8 @@ class DP:
         self.dtype = np.float32 if store == "float32" else np.float64
         self.policy_dtype = np.int16 if self.n_controls.max() <= np.iinfo(np.int16).max else np.int32
         self.big = None if big is None else float(big)
+        if self.big is not None and not (np.isfinite(self.big) and self.big > 0):
+            raise ValueError(f"big must be finite and > 0, not {big!r}")
         self.parallel = self.n_states >= PARALLEL_MIN_STATES if parallel is None else bool(parallel)
         # the kernels' argument types, read once (numba's typeof of data and params took 0.5 ms, at every kernel call)
         self._argtypes = repr((nb.typeof(self.data), nb.typeof(self.params), self.dtype, self.policy_dtype))
@@ -134,16 +152,13 @@ class DP:
     def n_stages(self) -> int:
         return self.n_controls.size
 
-    def box(self, bounds=None) -> np.ndarray:
-        """Grid-index box (K, N, 2) evaluated per stage: all of the grid, or ``bounds`` widened by PRUNE_MARGIN."""
+    def box(self, bounds=None, x0=None) -> np.ndarray:
+        """Grid-index box (K, N, 2) evaluated per stage: all of the grid, or ``bounds`` widened by PRUNE_MARGIN.
+        Raises ValueError for an interval with lo > hi and for ``x0`` (if given) outside ``bounds[0]``."""
         full = np.array([[0, n - 1] for n in self.shape], dtype=np.int64)
         if bounds is None:
             return np.ascontiguousarray(np.broadcast_to(full, (self.n_stages, self.ndim, 2)))
-        b = np.asarray(bounds, dtype=float)
-        if self.ndim == 1 and b.ndim == 2:
-            b = b[:, None, :]
-        if b.shape != (self.n_stages, self.ndim, 2):
-            raise ValueError(f"bounds must have shape ({self.n_stages}, {self.ndim}, 2), not {b.shape}")
+        b = self._bounds(bounds, x0)
         box = np.empty(b.shape, dtype=np.int64)
         for d, g in enumerate(self.grids):
             lo = np.floor((b[:, d, 0] - g.lo) / g.step) - PRUNE_MARGIN
@@ -151,6 +166,27 @@ class DP:
             box[:, d, 0] = np.clip(lo, 0, g.n - 1)
             box[:, d, 1] = np.clip(hi, 0, g.n - 1)
         return box
+
+    def _bounds(self, bounds, x0) -> np.ndarray:
+        """``bounds`` as an array (K, N, 2), checked: lo <= hi everywhere, x0 within the first stage's."""
+        b = np.asarray(bounds, dtype=float)
+        if self.ndim == 1 and b.ndim == 2:
+            b = b[:, None, :]
+        if b.shape != (self.n_stages, self.ndim, 2):
+            raise ValueError(f"bounds must have shape ({self.n_stages}, {self.ndim}, 2), not {b.shape}")
+        bad = np.argwhere(~(b[:, :, 0] <= b[:, :, 1]))
+        if bad.size:
+            k, d = bad[0]
+            raise ValueError(f"bounds at stage {k}, state {d}: lo = {b[k, d, 0]:.6g} > hi = {b[k, d, 1]:.6g}")
+        if x0 is None:
+            return b
+        tol = EDGE * np.array([g.step for g in self.grids])
+        out = np.flatnonzero(~((x0 >= b[0, :, 0] - tol) & (x0 <= b[0, :, 1] + tol)))
+        if out.size:
+            d = out[0]
+            raise ValueError(f"x0 = {x0[d]:.6g} outside bounds[0] = [{b[0, d, 0]:.6g}, {b[0, d, 1]:.6g}] of state "
+                             f"{d}: the bounds must contain every state reachable from x0")
+        return b
 
     def default_big(self, j_terminal: np.ndarray, box: np.ndarray) -> float:
         """``BIG_RATIO`` x (largest finite |J_K| + sum of the stages' largest sampled finite |stage cost|)."""
@@ -165,40 +201,79 @@ class DP:
         None for an unconstrained dimension."""
         if final_set is None:
             return np.array([[-np.inf] * self.ndim, [np.inf] * self.ndim])
-        fs = [final_set] if self.ndim == 1 and np.ndim(final_set[0]) == 0 and len(final_set) == 2 else final_set
-        if len(fs) != self.ndim:
-            raise ValueError(f"final_set needs one (lo, hi) pair per state dimension ({self.ndim})")
+        fs = [final_set] if self.ndim == 1 and _is_pair(final_set) else final_set
+        if not (_length(fs) == self.ndim and all(p is None or _is_pair(p) for p in fs)):
+            raise ValueError(f"final_set needs one (lo, hi) pair per state dimension ({self.ndim}), None for a free "
+                             f"one, not {final_set!r}")
         bounds = np.array([[-np.inf if p is None else float(p[0]) for p in fs],
                            [np.inf if p is None else float(p[1]) for p in fs]])
-        if np.any(bounds[1] < bounds[0]):
-            raise ValueError("final_set: hi < lo")
+        if not np.all(bounds[0] <= bounds[1]):
+            raise ValueError("final_set: hi < lo (or nan)")
         return bounds
+
+    def _start(self, x0) -> np.ndarray:
+        """``x0`` as N floats, each within its grid (EDGE grid steps of tolerance) unless the dimension clamps."""
+        x0 = np.atleast_1d(np.asarray(x0, dtype=float))
+        if x0.shape != (self.ndim,):
+            raise ValueError(f"x0 needs {self.ndim} values")
+        for d, g in enumerate(self.grids):
+            s = (x0[d] - g.lo) / g.step
+            if not (-EDGE <= s <= g.n - 1 + EDGE or g.clamp and not np.isnan(s)):
+                raise ValueError(f"x0 = {x0[d]:.6g} outside the grid [{g.lo:.6g}, {g.hi:.6g}] of state {d}")
+        return x0
+
+    def _terminal(self, j_terminal) -> np.ndarray:
+        """J_K as a flat row: ``j_terminal`` has the grid's shape or is flat (C order)."""
+        jt = np.asarray(j_terminal, dtype=self.dtype)
+        if jt.shape not in ((self.n_states,), self.shape):
+            raise ValueError(f"j_terminal needs the grid's shape {self.shape} or {self.n_states} values in C order, "
+                             f"not shape {jt.shape}")
+        return np.ascontiguousarray(jt.reshape(-1))
 
     def solve(self, x0, j_terminal: np.ndarray, bounds=None, final_set=None, forward: str = "reoptimize") -> Solution:
         """Backward recursion and forward pass from ``x0``.
 
-        ``j_terminal``: J_K on the grid (any shape with the grid's size). ``bounds`` (optional, shape (K, N, 2),
+        ``x0``: N values within the grid (a clamped dimension may lie beyond it). ``j_terminal``: J_K on the grid,
+        of the grid's shape or flat (n_states values in C order). ``bounds`` (optional, shape (K, N, 2),
         or (K, 2) for one state): intervals per stage and dimension that contain every state reachable from x0;
         the states outside are not evaluated (reachable-set pruning) and take the values of the nearest evaluated
-        state, policy -1; the intervals are widened by ``PRUNE_MARGIN`` grid points. ``final_set``: the allowed
-        final states (lo, hi) per dimension, treated by the level-set method (J_K then needs no inf). ``forward``:
-        "reoptimize" (every stage re-optimised at the true state), "policy" (the grid policy interpolated at the
-        true state, per input; meaningful where the control indices are ordered, as on control grids) or
-        "policy-nearest" (the control of the cell's nearest corner); both policy modes fall back to the corners'
-        own controls by decreasing weight where the interpolated one is not admissible at the true state.
+        state, policy -1; the intervals are widened by ``PRUNE_MARGIN`` grid points. An interval with lo > hi or
+        x0 outside ``bounds[0]`` raises ValueError; a trajectory that leaves the evaluated box warns. ``final_set``:
+        the allowed final states (lo, hi) per dimension, treated by the level-set method (J_K then needs no inf;
+        the set must be about as wide as the spacing of the next states the controls reach, see docs/dp.md).
+        ``forward``: "reoptimize" (every stage re-optimised at the true state), "policy" (the grid policy
+        interpolated at the true state, per input; meaningful where the control indices are ordered, as on control
+        grids) or "policy-nearest" (the control of the cell's nearest corner); both policy modes fall back to the
+        corners' own controls by decreasing weight where the interpolated one is not admissible at the true state.
+        Raises :class:`Infeasible` when no control sequence is feasible, ValueError when the transition writes NaN
+        along the trajectory (see :meth:`_check_nan`).
         """
         if forward not in FORWARD:
             raise ValueError(f"forward must be one of {FORWARD}, not {forward!r}")
-        x0 = np.atleast_1d(np.asarray(x0, dtype=float))
-        if x0.shape != (self.ndim,):
-            raise ValueError(f"x0 needs {self.ndim} values")
-        jt = np.ascontiguousarray(np.asarray(j_terminal, dtype=self.dtype).reshape(-1))
-        if jt.size != self.n_states:
-            raise ValueError(f"j_terminal needs {self.n_states} values (the grid), not {jt.size}")
-        box = self.box(bounds)
-        big = self.big if self.big is not None else self.default_big(jt, box)
-        levelset = final_set is not None
-        final = self._final_set(final_set)
+        x0 = self._start(x0)
+        jt = self._terminal(j_terminal)
+        box = self.box(bounds, x0)
+        args = (x0, jt, box, final_set is not None, self._final_set(final_set), forward, bounds is not None)
+        if self.big is not None:
+            return self._solve(self.big, *args)
+        big = self.default_big(jt, box)
+        try:
+            return self._solve(big, *args)
+        except Infeasible:
+            pass                  # the sampled cost scale may have missed a steep cost: once more, big much larger
+        return self._solve(BIG_RETRY * big, *args)
+
+    def _solve(self, big, x0, jt, box, levelset, final, mode, pruned) -> Solution:
+        j_all, l_all, policy = self._backward(big, jt, box, levelset, final)
+        xs, us, costs, failed = self._forward(x0, j_all, l_all, policy, big, levelset, final, mode)
+        self._check_nan(xs, failed + 1 if failed >= 0 else self.n_stages)
+        if failed >= 0:
+            raise self._infeasible(xs, failed, j_all, l_all, big, levelset)
+        if pruned:
+            self._check_box(xs, box)
+        return self._solution(x0, xs, us, costs, j_all, l_all, policy, big, levelset, box)
+
+    def _backward(self, big, jt, box, levelset, final):
         k_n = self.n_stages
         j_all = np.empty((k_n + 1, self.n_states), dtype=self.dtype)
         policy = np.empty((k_n, self.n_states), dtype=self.policy_dtype)
@@ -208,17 +283,17 @@ class DP:
                               policy, big, box, l_all, final)
         if levelset:
             l_all[k_n] = self._grid_final_level(final)
-        xs, us, costs = self._forward(x0, j_all, l_all, policy, big, levelset, final, box, forward)
-        return self._solution(x0, xs, us, costs, j_all, l_all, policy, big, levelset, box)
+        return j_all, l_all, policy
 
     def _grid_final_level(self, final) -> np.ndarray:
         pts = np.stack(np.meshgrid(*[g.values for g in self.grids], indexing="ij"), axis=-1).reshape(-1, self.ndim)
         steps = np.array([g.step for g in self.grids])
         return np.max(np.maximum(final[0] - pts, pts - final[1]) / steps, axis=1)
 
-    def _forward(self, x0, j_all, l_all, policy, big, levelset, final, box, mode):
+    def _forward(self, x0, j_all, l_all, policy, big, levelset, final, mode):
+        """The trajectory from x0: states, controls, stage costs and the failing stage (-1: none)."""
         k_n = self.n_stages
-        xs = np.empty((k_n + 1, self.ndim))
+        xs = np.full((k_n + 1, self.ndim), np.nan)
         us = np.empty(k_n, dtype=np.int64)
         costs = np.empty(k_n)
         xs[0] = x0
@@ -232,14 +307,37 @@ class DP:
             failed = kernels.compiled_call(k.forward_policy, xs, us, costs, self.n_controls, self.data, self.params,
                                            self._geo, j_all, l_all, policy, big, final, sizes,
                                            mode == "policy-nearest")
-        if failed >= 0:
-            bad = ~(j_all[failed] < 0.5 * big)
-            if levelset:
-                bad |= l_all[failed] > 0
-            states = np.argwhere(bad.reshape(self.shape))
-            raise Infeasible(f"no feasible continuation from stage {failed} (state {_fmt(xs[failed])})", failed,
-                             states)
-        return xs, us, costs
+        return xs, us, costs, failed
+
+    def _check_nan(self, xs, n_check: int) -> None:
+        """NaN counts as infeasible in the backward pass (a NaN cost or next state is never the argmin), which would
+        report a model error as a property of the problem: the transition is evaluated once more at each of the
+        trajectory's first ``n_check`` states, and a NaN cost, or a NaN next state of a finite cost, raises."""
+        k, u = kernels.compiled_call(self._kernels().nan_along, xs, n_check, self.n_controls, self.data, self.params)
+        if k >= 0:
+            raise ValueError(f"the transition wrote NaN at stage {k}, state {_fmt(xs[k])}, control {u} (a cost, or "
+                             f"the next state of a finite cost; NaN would count as infeasible)")
+
+    def _check_box(self, xs, box) -> None:
+        """Warn when the trajectory leaves the evaluated box (the bounds missed a reachable state)."""
+        s = np.column_stack([np.clip((xs[:-1, d] - g.lo) / g.step, 0, g.n - 1) for d, g in enumerate(self.grids)])
+        out = np.flatnonzero(np.any((s < box[:, :, 0] - EDGE) | (s > box[:, :, 1] + EDGE), axis=1))
+        if out.size:
+            warnings.warn(f"the trajectory leaves the evaluated box (Solution.active) at stage {out[0]} (state "
+                          f"{_fmt(xs[out[0]])}): bounds= must contain every state reachable from x0, or the optimum "
+                          f"may be wrong", stacklevel=4)
+
+    def _infeasible(self, xs, failed, j_all, l_all, big, levelset) -> Infeasible:
+        """The forward pass's failure at stage ``failed``, with the last stage whose grid has no feasible state."""
+        def bad(k):
+            b = ~(j_all[k] < 0.5 * big)
+            return b | (l_all[k] > 0) if levelset and k < self.n_stages else b
+
+        empty = next((k for k in range(self.n_stages, -1, -1) if bad(k).all()), None)
+        where = "" if empty is None else f"; no grid state is feasible at stage {empty}"
+        return Infeasible(f"no feasible continuation from stage {failed} (state {_fmt(xs[failed])}){where}; a path "
+                          f"costing big/2 = {0.5 * big:.6g} or more counts as infeasible (pass DP(..., big=) above "
+                          f"any path's cost)", failed, np.argwhere(bad(failed).reshape(self.shape)), empty)
 
     def _solution(self, x0, xs, us, costs, j_all, l_all, policy, big, levelset, box) -> Solution:
         k_n = self.n_stages
@@ -267,6 +365,31 @@ def _grid_arrays(grids) -> tuple[np.ndarray, np.ndarray]:
                     [-np.inf if g.clamp else -EDGE for g in grids],
                     [np.inf if g.clamp else g.n - 1 + EDGE for g in grids]], dtype=np.float64)
     return values, geo
+
+
+def _counts(n_controls) -> np.ndarray:
+    """``n_controls`` as int64, checked: one non-negative integer count per stage."""
+    n = np.asarray(n_controls)
+    if n.ndim != 1 or n.size < 1:
+        raise ValueError(f"n_controls is one count per stage (a 1-D sequence), not of shape {n.shape}")
+    if n.dtype.kind not in "iu" and not (n.dtype.kind == "f" and np.all(np.isfinite(n) & (n == np.floor(n)))):
+        raise ValueError(f"n_controls must be integer counts, not {n.dtype} values such as {n.flat[0]!r}")
+    n = np.ascontiguousarray(n, dtype=np.int64)
+    if n.min() < 0:
+        raise ValueError("n_controls is one non-negative count per stage")
+    return n
+
+
+def _length(seq) -> int:
+    try:
+        return len(seq)
+    except TypeError:
+        return -1
+
+
+def _is_pair(p) -> bool:
+    """``p`` is (lo, hi): two numbers."""
+    return _length(p) == 2 and all(v is not None and np.ndim(v) == 0 for v in p)
 
 
 def _fmt(x: np.ndarray) -> str:

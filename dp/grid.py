@@ -9,7 +9,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class UniformGrid:
-    """``n`` points from ``lo`` to ``hi`` inclusive.
+    """``n`` points from ``lo`` to ``hi`` inclusive (n an integer >= 2, lo < hi finite).
 
     ``clamp``: a next state beyond the grid takes the cost-to-go of the nearest edge (constant extrapolation)
     instead of being infeasible - for a slowly drifting state whose limits are far away (e.g. a battery's SOC
@@ -22,8 +22,11 @@ class UniformGrid:
     clamp: bool = False
 
     def __post_init__(self):
-        if self.n < 2 or not self.hi > self.lo:
-            raise ValueError("a grid needs n >= 2 points and hi > lo")
+        n = self.n
+        if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 2:
+            raise ValueError(f"a grid needs an integer number of points n >= 2, not {n!r}")
+        if not (np.isfinite(self.lo) and np.isfinite(self.hi) and self.hi > self.lo):
+            raise ValueError(f"a grid needs finite lo < hi, not lo = {self.lo!r}, hi = {self.hi!r}")
 
     @property
     def step(self) -> float:
