@@ -219,6 +219,7 @@ def _pool_pass(todo: list[dict], workers: int, record) -> _Broken | None:
     each result, until ``todo`` is done (None) or a worker dies (the cases it broke)."""
     import multiprocessing as mp
     from concurrent.futures import FIRST_COMPLETED, wait
+    from multiprocessing.connection import wait as mp_wait
 
     pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(todo))), mp_context=mp.get_context("fork"),
                                initializer=worker_setup, initargs=(os.getpid(),))
@@ -234,13 +235,25 @@ def _pool_pass(todo: list[dict], workers: int, record) -> _Broken | None:
                 record(fut.result())
                 del running[fut]
             if any(_broke(f) for f in done):
-                exit_status = next((p.exitcode for p in procs if p.exitcode), None)
+                dead = [p for p in procs if p.sentinel in mp_wait([p.sentinel for p in procs], timeout=0)]
                 _end_pool(pool)
-                return _Broken(list(running.values()), exit_status)
+                return _Broken(list(running.values()), _exit_status(dead))
     except BaseException:
         _end_pool(pool)
         raise
     pool.shutdown()
+    return None
+
+
+def _exit_status(dead: list) -> int | None:
+    """The exit status of the first of the ``dead`` worker processes that has one. The pool's manager thread may
+    be reaping them at the same moment (then a read finds none yet): wait up to a second for the status it
+    records."""
+    for _ in range(50):
+        status = next((p.exitcode for p in dead if p.exitcode), None)
+        if status is not None:
+            return status
+        time.sleep(0.02)
     return None
 
 
