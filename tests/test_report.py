@@ -41,7 +41,8 @@ def rendered(folder, tmp_path) -> dict:
 
 
 @pytest.mark.parametrize("make, table_rows", [
-    (lambda: Benchmark(cycles=["builtin:ece15"], soe_step_pct=0.5, start_soe_pct=20, soc_iterations=1), 17),
+    # Table 20: its 16 rows, energy per km and the hybrid against the BEV, plus the header row
+    (lambda: Benchmark(cycles=["builtin:ece15"], soe_step_pct=0.5, start_soe_pct=20, soc_iterations=1), 19),
     (lambda: Transmission(), 9),
 ])
 def test_report_renders_in_a_browser(make, table_rows, tmp_path):

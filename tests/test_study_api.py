@@ -86,6 +86,9 @@ def test_result_by_name(bench):
     t20 = bench.tables["table20"]
     assert isinstance(t20, pd.DataFrame) and list(t20.columns) == ["quantity", "ece15_base", "ece15_hv"]
     assert t20.set_index("quantity").loc["cycle_energy_Wh", "ece15_hv"] == cyc["hv"]["cycle_energy_Wh"]
+    headline = t20.set_index("quantity").loc[["energy_Wh_per_km", "hv_vs_bev_energy_pct"]]
+    assert headline["ece15_hv"].tolist() == [cyc["hv"]["energy_Wh_per_km"], cyc["hv_vs_bev_energy_pct"]]
+    assert headline["ece15_base"].iloc[0] == cyc["bev"]["energy_Wh_per_km"] and pd.isna(headline["ece15_base"].iloc[1])
     tr = bench.trajectory("ece15")
     assert list(tr.columns) == ["time_s", "speed_kph", "t_drs_nm", "t_em_nm", "t_cvt_nm", "r_cvt", "soe_pct",
                                 "soc_pct", "i_bat_a", "pack_temp_c", "mode", "clutch_a"]
@@ -277,3 +280,26 @@ def test_a_compute_process_killed_without_a_word_leaves_a_failed_run(tmp_path):
         run_supervised(study, folder, "off", quiet=True)
     run = json.loads((tmp_path / "out.incomplete" / "run.json").read_text())
     assert run["status"] == "failed" and "-9" in run["reason"]
+
+
+def test_the_report_shows_the_warnings_and_a_grid_error_that_cannot_be_estimated_warns():
+    from fwbev_ocp.study.base import Result
+    from fwbev_ocp.study.benchmark import warn_grid
+    from fwbev_ocp.study.report import render
+
+    class Study:
+        warnings = []
+
+        def warn(self, text):
+            self.warnings.append(text)
+
+    study = Study()
+    warn_grid(study, "au", {"soe_grid_error_pct": None, "soe_grid_error_note": "the hv vehicle cannot follow the "
+                            "cycle on the 20 % grid"}, 10.0)
+    assert study.warnings == ["au: the SOE grid's error cannot be estimated (the hv vehicle cannot follow the cycle "
+                              "on the 20 % grid): on 10 % steps the answer may be far from the converged one; use a "
+                              "finer --soe-step-pct"]
+    page = render(Result("benchmark", {"warnings": study.warnings + ["a <second> one"]}), [])
+    assert "<h2>Warnings</h2>" in page and "the SOE grid&#x27;s error cannot be estimated" in page
+    assert "a &lt;second&gt; one" in page
+    assert "<h2>Warnings</h2>" not in render(Result("benchmark", {"warnings": []}), [])

@@ -389,6 +389,10 @@ def warn_grid(study: Study, name: str, summary: dict, step_pct: float, option: s
     from ..benchmark import GRID_ERROR_LIMIT_PCT
 
     pct = summary.get("soe_grid_error_pct")
+    if pct is None and summary.get("soe_grid_error_note"):
+        study.warn(f"{name}: the SOE grid's error cannot be estimated ({summary['soe_grid_error_note']}): on "
+                   f"{step_pct:g} % steps the answer may be far from the converged one; use a finer {option}")
+        return
     if pct is None or abs(pct) <= GRID_ERROR_LIMIT_PCT:
         return
     study.warn(f"{name}: the benchmark's SOE grid ({step_pct:g} % steps) puts its cycle energy about "
@@ -401,11 +405,14 @@ def table20(results: dict, arch: str = "hv") -> pd.DataFrame:
     """Table 20: one row per quantity, a BEV (``_base``) and a buffered-vehicle (``_hv`` or ``_uc``) column per
     cycle (a row the BEV does not have is empty there)."""
     rows = []
-    for key in (TABLE20_ROWS if arch == "hv" else UC_TABLE20_ROWS):
+    for key in (TABLE20_ROWS if arch == "hv" else UC_TABLE20_ROWS) + ["energy_Wh_per_km"]:
         row = {"quantity": key}
         for name, r in results.items():
             row[f"{name}_base"], row[f"{name}_{arch}"] = r["bev"].get(key), r[arch][key]
         rows.append(row)
+    versus = f"{arch}_vs_bev_energy_pct"                  # the headline: in the buffered vehicle's column
+    rows.append({"quantity": versus, **{c: (results[n][versus] if c.endswith(f"_{arch}") else None)
+                                         for n in results for c in (f"{n}_base", f"{n}_{arch}")}})
     return pd.DataFrame(rows)
 
 
@@ -588,7 +595,7 @@ def economy_figure(results: dict, arch: str = "hv"):
     ax.set_xticks(x, names)
     ax.margins(y=0.12)
     ax.set_ylabel("cycle energy [Wh/km]")
-    ax.set_title(f"Fig. 81: energy economy, BEV vs {arch.upper()}")
+    ax.set_title(f"Fig. 81: energy economy, BEV vs {arch.upper()} (above the bars: {arch.upper()} vs BEV)")
     fig.tight_layout(rect=(0, 0.3 / 4.3, 1, 1))          # 0.3 in below the axes for the legend
     fig.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8, frameon=False)
     return fig

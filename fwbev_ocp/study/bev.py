@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import pandas as pd
 
 from ..models.battery import STORAGE_MODELS
+from ..ratios import shown
 from ..sweep.metrics import ANY, CYCLE
 from .base import Result, Study, cycle_ref, load_cycles
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
@@ -137,9 +138,14 @@ class BEVStudy(Study):
                     "fig42_powertrain_efficiency": figures.powertrain_efficiency(stats, results[main_model])}
             for name, fig_name in FIGURE_CYCLES.items():
                 if name in traces:
-                    figs[fig_name] = figures.em_operating_points(bev, traces[name], f"{name} ({main_model})")
+                    number = fig_name[3:5]                  # fig43_... -> "43"
+                    figs[fig_name] = figures.em_operating_points(bev, traces[name],
+                                                                 f"Fig. {number}: {name} ({main_model})")
             return figs
 
         lines = [f"0-100 km/h {accel:.2f} s ({accel_em:.2f} s with a battery that does not limit)"]
+        lines += [f"{c} ({m}): {shown(r['energy_Wh_per_km'], '.1f', 'Wh/km')} at the battery's terminals, "
+                  f"{r['cycle_energy_chem_Wh'] / r['distance_km']:.1f} Wh/km from its chemistry (Table 20's)"
+                  for m in models for c, r in results[m].items() if r.get("distance_km")]
         return Result(self.name, summary, tables, key_table="results" if not calibration else "calibration",
                       lines=lines, draw=draw)

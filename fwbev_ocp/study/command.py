@@ -65,8 +65,9 @@ def parser_for(study_cls, description: str | None = None, prog: str | None = Non
     if study_cls.architecture is not False:
         ap.add_argument("--params", default=study_cls.default_params,
                         help=f"parameter set name or YAML file (default {study_cls.default_params})")
-        ap.add_argument("--set", action="append", default=[], metavar="SET.section.key=VALUE",
-                        help="override one parameter (repeatable)")
+        ap.add_argument("--set", action="append", default=[], metavar="[SET.]section.key=VALUE",
+                        help="override one parameter, e.g. flywheel.inertia_kgm2=0.3 (the parameter set's name in "
+                             "front, hv.flywheel..., is optional; repeatable)")
         ap.add_argument("--overlay", action="append", default=[], metavar="FILE",
                         help="overlay parameter file (repeatable)")
     for kw, (flag, kind, default, text) in study_cls.PARAM_INPUTS.items():

@@ -1,7 +1,7 @@
 """``report.html``: one self-contained page per run (figures referenced relatively, beside it in the folder).
 
-The page shows the study's title, the command that reproduces the run, the key table, every figure and the
-settings, in plain HTML with a little inline CSS (no scripts, nothing fetched from elsewhere).
+The page shows the study's title, the command that reproduces the run, its printed lines and warnings, the key
+table, every figure and the settings, in plain HTML with a little inline CSS (no scripts, nothing fetched from elsewhere).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ h1{font-size:1.4em}h2{font-size:1.1em;margin-top:1.5em}code,pre{background:#f4f4
 pre{white-space:pre-wrap;padding:.6em}table{border-collapse:collapse;font-size:.85em}
 td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}th{background:#eee}
 td:first-child,th:first-child{text-align:left}figure{margin:1em 0}img{max-width:100%;border:1px solid #ddd}
-.lines{font-size:.9em}"""
+.lines{font-size:.9em}.warnings{color:#8a4b00}"""
 
 
 def _table_html(frame: pd.DataFrame, max_rows: int = 60) -> str:
@@ -40,6 +40,10 @@ def render(result, figures: list[str]) -> str:
              "<h2>Reproduce</h2>", f"<pre id='command'>{esc(result.command)}</pre>"]
     if result.lines:
         parts.append("<div class='lines'>" + "".join(f"<p>{esc(line)}</p>" for line in result.lines) + "</div>")
+    warnings = result.summary.get("warnings") if isinstance(result.summary, dict) else None
+    if warnings:
+        parts += ["<h2>Warnings</h2>", "<ul class='warnings'>" + "".join(f"<li>{esc(w)}</li>" for w in warnings)
+                  + "</ul>"]
     if result.key_table and result.key_table in result.tables:
         parts += [f"<h2>Table: {esc(result.key_table)}.csv</h2>", _table_html(result.tables[result.key_table])]
     if figures:

@@ -161,8 +161,10 @@ def read_design(path: str, cvt):
     parameter set's ratio limits, eqs 118-120's efficiencies and the basic ratio of its designs)."""
     try:
         d = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise UserError(f"--design {path}: cannot read ({exc})") from None
+    except OSError as exc:
+        raise UserError(f"--design {path}: cannot read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise UserError(f"--design {path}: not YAML ({exc})") from None
     allowed = {"configuration", "coupling", "basic_ratio", "r_min", "r_max", "v_min", "v_max", "efficiencies"}
     if not isinstance(d, dict) or set(d) - allowed:
         raise UserError(f"--design {path}: keys must be among {', '.join(sorted(allowed))}")

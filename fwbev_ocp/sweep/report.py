@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from . import metrics as mx  # noqa: E402
 from .runner import finite  # noqa: E402
@@ -149,7 +150,8 @@ def plots(sweep: Sweep, rows: list[dict]) -> dict:
             categorical = not all(isinstance(r[axis.name], (int, float)) and not isinstance(r[axis.name], bool)
                                   for r in mrows)
             series = _series(sweep, mrows, axis, names, categorical)
-            fig, ax = plt.subplots(figsize=(7.5, 4))
+            fig = Figure(figsize=(7.5, 4))           # not pyplot's: a sweep has many, none stays open
+            ax = fig.subplots()
             order = list(dict.fromkeys(str(v) for v in axis.values)) if categorical else None
             if categorical:
                 _draw_categorical(ax, series, order, others)
