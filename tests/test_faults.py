@@ -246,7 +246,8 @@ def _interrupt_sweep(tmp_path, sig: int, group: bool, *extra: str) -> tuple[Path
     assert rc == 128 + sig
     line = last_line(err)
     assert not [ln for ln in err.splitlines() if " - WARNING - " in ln or " - ERROR - " in ln], err
-    assert workers and not [w for w in workers if _alive(w)], "worker processes left behind"
+    assert workers                  # each ends with the driver (multiprocessing's resource tracker a moment later)
+    wait_for(lambda: not [w for w in workers if _alive(w)], 5, "the worker processes to end (left behind)")
     assert f"interrupted by {signal.Signals(sig).name}" in line and "--resume" in line
     kept = sorted(cases.glob("*.json"))
     assert 1 <= len(kept) < 6
