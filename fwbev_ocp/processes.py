@@ -39,10 +39,11 @@ def signals_deferred():
 
 
 @contextlib.contextmanager
-def signals_dropped():
+def signals_dropped(for_good: bool = False):
     """SIGINT and SIGTERM held during the block and dropped at its end: for the step that decides a run's outcome
-    (the commit of a finished run). A signal that arrives then is too late to stop anything; raised after the
-    commit, it would report a complete run as interrupted."""
+    (the commit of a finished run, the record of a stopped one). A signal that arrives then is too late to change
+    anything; raised after the commit, it would report a complete run as interrupted. ``for_good``: ignored from
+    then on too (a command line that only has to exit: printing, interpreter shutdown)."""
     old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
     handlers = {s: signal.getsignal(s) for s in STOP_SIGNALS}
     try:
@@ -52,7 +53,8 @@ def signals_dropped():
             signal.signal(s, signal.SIG_IGN)                  # POSIX: a pending signal set to SIG_IGN is discarded
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
         for s, handler in handlers.items():
-            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+            if not for_good:
+                signal.signal(s, signal.SIG_DFL if handler is None else handler)
 
 
 def die_with_parent(parent_pid: int | None = None) -> None:

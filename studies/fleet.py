@@ -42,7 +42,8 @@ def main(argv: list[str] | None = None) -> int:
     fleet = study_from_args(Fleet, args)
     given = sys.argv[1:] if argv is None else list(argv)
     fleet.command = " ".join(["python -m studies.fleet"] + [shlex.quote(a) for a in given])
-    result = run_resumable(fleet, folder, mode, args.resume, fleet.sweep(folder.staging, write=False).cases)
+    cases = fleet.sweep(folder.staging, write=False).cases
+    result = run_resumable(fleet, folder, mode, args.resume, cases, exiting=True)
     if not args.quiet:
         for line in result.lines:
             print(line)

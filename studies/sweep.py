@@ -52,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     folder = OutputFolder(out).check()
     log.info("sweep %s: studies.%s, %d cases (%s of %s), %s executor", spec.path.name, spec.study, len(spec.cases),
              spec.combine, ", ".join(a.name for a in spec.axes), args.executor)
-    result = run_resumable(sweep, folder, mode, args.resume, spec.cases)
+    result = run_resumable(sweep, folder, mode, args.resume, spec.cases, exiting=True)
     s = result.summary
     if not args.quiet:
         print(f"{s['n_ok']} of {s['n_cases']} cases ok; wrote {out}/summary.json, results.csv, cases.csv, "

@@ -281,13 +281,14 @@ def test_sweep_other_signals(sig, group, tmp_path):
 
 # ------------------------------------------------------------------------------------- the Dask executor
 @pytest.mark.parametrize("study", ["sweep", "fleet"])
-@pytest.mark.parametrize("address, words", [("foo", "missing port"), ("http://host:8786", "unknown address scheme"),
-                                            ("tcp://host:99999", "port outside 1-65535")])
+@pytest.mark.parametrize("address, words", [("foo", "missing port"), ("http://host:8786", "tcp://HOST:PORT"),
+                                            ("tcp://host:99999", "port outside 1-65535"), ("", "missing port"),
+                                            ("tls://host:1", "other protocols"), ("tcp://a b:1", "host with spaces")])
 def test_a_malformed_scheduler_address_is_one_line_before_anything_runs(study, address, words, tmp_path):
     args = [str(_sweep_file(tmp_path))] if study == "sweep" else []
     rc, _, err = run(f"studies.{study}", *args, "--executor", "dask", "--scheduler", address,
                      "--out", str(tmp_path / "out"))
-    assert rc == 2 and words in one_line(err) and f"--scheduler {address}" in err
+    assert rc == 2 and words in one_line(err) and f"--scheduler {address!r}" in err
     assert not list(tmp_path.glob("out*"))
 
 
@@ -321,3 +322,24 @@ def test_the_dask_executor_without_dask_installed_is_one_line(monkeypatch):
     check_executor("local", None)
     with pytest.raises(UserError, match="--scheduler needs --executor dask"):
         check_executor("local", "tcp://host:8786")
+
+
+def test_a_listener_that_is_not_a_dask_scheduler_is_one_line(tmp_path, monkeypatch):
+    """Client's timeout bounds the TCP connect only: a listener that never replies held the run forever."""
+    import socket
+
+    pytest.importorskip("dask.distributed")
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.sweep import runner
+    from fwbev_ocp.sweep.spec import load_sweep
+
+    silent = socket.socket()
+    silent.bind(("127.0.0.1", 0))
+    silent.listen(1)
+    address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT_S", 1.0)
+    t0 = time.monotonic()
+    with pytest.raises(UserError, match=f"--scheduler {address}: no Dask scheduler answered within 1 s"):
+        runner.run_sweep(load_sweep(_sweep_file(tmp_path)), tmp_path / "out", "dask", scheduler=address)
+    assert time.monotonic() - t0 < 10
+    silent.close()

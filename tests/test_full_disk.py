@@ -63,18 +63,22 @@ def test_a_stopped_run_is_recorded_even_without_room_for_a_second_copy(tmp_path,
     assert run["status"] == "failed" and run["reason"] == "the disk is full"
 
 
-@pytest.mark.parametrize("block, status, words", [("signals_dropped", 0, "committed"),
-                                                  ("signals_deferred", 143, "interrupted by SIGTERM")])
-def test_a_signal_during_the_commit_is_dropped_not_reported(block, status, words):
+@pytest.mark.parametrize("block, later, status, words", [
+    ("signals_dropped()", False, 0, "committed"), ("signals_deferred()", False, 143, "interrupted by SIGTERM"),
+    ("signals_dropped(True)", True, 0, "committed"), ("signals_dropped()", True, 143, "interrupted by SIGTERM")])
+def test_a_signal_during_the_commit_is_dropped_not_reported(block, later, status, words):
     """signals_dropped (the commit) discards a signal that came during the block; signals_deferred (other short
-    steps) delivers it afterwards: the same script, the two outcomes."""
+    steps) delivers it afterwards; signals_dropped(True) (a command line that only has to exit) ignores the ones
+    after it too: the same script, the outcomes."""
     script = textwrap.dedent(f"""
         import os, signal
         from fwbev_ocp.cli import run
-        from fwbev_ocp.processes import {block}
+        from fwbev_ocp.processes import signals_deferred, signals_dropped
 
         def main():
-            with {block}():
+            with {block}:
+                os.kill(os.getpid(), signal.SIGTERM)
+            if {later}:
                 os.kill(os.getpid(), signal.SIGTERM)
             print("committed")
 

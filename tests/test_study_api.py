@@ -124,6 +124,13 @@ def test_save_writes_a_complete_folder_and_replaces_a_previous_run(bench, tmp_pa
     assert (out / "summary.json").stat().st_mode & 0o777 == 0o666 & ~mask          # the user's umask, not 0600
 
 
+def test_output_folder_refuses_a_runs_staging_folder(tmp_path):
+    """--out X.incomplete (a live run's staging folder) let two runs mix in one complete folder."""
+    with pytest.raises(UserError, match=r"--out .*live.incomplete: a run's staging folder; name the run's own folder "
+                                        r"\(live\)"):
+        OutputFolder(tmp_path / "live.incomplete")
+
+
 def test_output_folder_refuses_what_it_must_not_replace(tmp_path):
     f = tmp_path / "file"
     f.write_text("x")

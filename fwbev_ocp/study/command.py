@@ -98,7 +98,7 @@ def main_for(study_cls, argv: list[str] | None = None, prog: str | None = None) 
     given = list(sys.argv[1:] if argv is None else argv)
     study.command = " ".join([prog or f"python -m studies.{study_cls.name}"] + [shlex.quote(a) for a in given])
     folder = OutputFolder(args.out).check()
-    run_supervised(study, folder, mode, quiet=args.quiet)
+    run_supervised(study, folder, mode, quiet=args.quiet, exiting=True)
 
 
 def _child(study, staging, mode, quiet, conn, parent_pid) -> None:
@@ -138,8 +138,10 @@ def _outcome(receive, child) -> tuple:
     return "crashed", f"the compute process ended ({child.exitcode})"
 
 
-def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool = False) -> None:
-    """Run ``study`` in a child process writing into the staging folder; commit or record the stop."""
+def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool = False,
+                   exiting: bool = False) -> None:
+    """Run ``study`` in a child process writing into the staging folder; commit or record the stop. ``exiting``
+    (a command line): once the outcome is recorded, SIGINT and SIGTERM are ignored while the process exits."""
     staging = folder.begin(study.name, study.command, strict(study.describe()))
     ctx = mp.get_context("fork")
     receive, send = ctx.Pipe(duplex=False)
@@ -150,13 +152,14 @@ def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool 
         send.close()
         child.join()
     except Interrupted as exc:
-        stop_process(child)
-        folder.stop("interrupted", str(exc))
+        with signals_dropped(exiting):         # a second Ctrl-C must not keep the stop from being recorded
+            stop_process(child)
+            folder.stop("interrupted", str(exc))
         exc.where = f"finished items kept in {staging} (run.json: interrupted)"
         raise
     kind, message = _outcome(receive, child)
     if kind == "ok":
-        with signals_dropped():                # complete now: a signal from here on changes nothing
+        with signals_dropped(exiting):         # complete now: a signal from here on changes nothing
             out = folder.commit()
         log.info("wrote %s (report.html, summary.json, tables, figures)", out)
         return
@@ -166,27 +169,20 @@ def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool 
     raise ReportedFailure("" if kind == "internal" else message)      # internal: its traceback is shown
 
 
-def run_resumable(study, folder: OutputFolder, mode: str, resume: bool, cases) -> object:
+def run_resumable(study, folder: OutputFolder, mode: str, resume: bool, cases, exiting: bool = False) -> object:
     """Run a study of many cases (a sweep, the fleet) in this process, its workers writing ``cases/<id>.json`` into
     the staging folder: with ``resume`` the staging folder of a stopped run is kept and the finished cases of a
     complete previous run in ``<out>`` are copied in first; an interruption keeps every finished case. Returns the
-    result (already written and committed)."""
-    import shutil
-
-    from ..sweep.runner import case_path, finished
-
+    result (already written and committed). ``exiting``: as :func:`run_supervised`."""
     staging = folder.begin(study.name, study.command, strict(study.describe()), keep=resume)
-    if resume:
-        for case in cases:
-            src, dst = case_path(folder.out, case.case_id), case_path(staging, case.case_id)
-            if not dst.exists() and finished(folder.out, case.case_id):
-                dst.parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(src, dst)
     try:
+        if resume:
+            _copy_finished(folder, staging, cases)
         result = study.run(progress=mode, workdir=staging)
         result.write_into(staging)
     except Interrupted as exc:
-        folder.stop("interrupted", str(exc))
+        with signals_dropped(exiting):
+            folder.stop("interrupted", str(exc))
         exc.where = f"finished cases kept in {staging}/cases (resume with --resume)"
         raise
     except BaseException as exc:
@@ -195,6 +191,17 @@ def run_resumable(study, folder: OutputFolder, mode: str, resume: bool, cases) -
         if user and user is not exc:
             raise user from None
         raise
-    with signals_dropped():
+    with signals_dropped(exiting):
         folder.commit()
     return result
+
+
+def _copy_finished(folder: OutputFolder, staging, cases) -> None:
+    """The finished cases of a complete previous run in ``<out>`` into the staging folder (each atomically)."""
+    from ..io import atomic_write
+    from ..sweep.runner import case_path, finished
+
+    for case in cases:
+        src, dst = case_path(folder.out, case.case_id), case_path(staging, case.case_id)
+        if not dst.exists() and finished(folder.out, case.case_id):
+            atomic_write(dst, lambda fh, data=src.read_bytes(): fh.write(data), mode="wb")

@@ -61,6 +61,9 @@ class OutputFolder:
         self.option = option
         if self.out.name in ("", ".", ".."):       # ".", "/", "": no sibling folder to stage in
             raise UserError(f"{option} {out}: name a folder of its own (not '.', '..' or '/')")
+        if self.out.name.endswith(".incomplete"):   # another run's staging folder: the two runs would mix
+            raise UserError(f"{option} {out}: a run's staging folder; name the run's own folder "
+                            f"({self.out.name[:-len('.incomplete')] or 'another name'})")
         self.staging = self.out.with_name(self.out.name + ".incomplete")
         self.record: dict = {}
         self.t0 = time.time()

@@ -37,7 +37,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..io import atomic_write_json, strict
-from ..processes import stop_process, worker_setup
+from ..processes import signals_deferred, stop_process, worker_setup
 from ..study.progress import Progress
 from . import metrics as mx
 from .spec import Inputs, Sweep, build
@@ -115,7 +115,7 @@ def _run_isolated(task: dict) -> tuple[dict | None, str]:
             _RUNNING.discard(proc)
     if proc.returncode != 0:
         lines = [ln for ln in stderr.strip().splitlines() if ln.strip()]
-        return None, lines[-1] if lines else f"exit status {proc.returncode}"
+        return None, lines[-1] if lines else f"its process ended ({_how(proc.returncode)})"
     return json.loads(stdout), ""
 
 
@@ -141,11 +141,15 @@ def finished(out_dir: Path, case_id: str) -> bool:
         return False
 
 
+def case_words(case: dict) -> str:
+    """``<id> (axis=value, ...)`` of a case's task or result."""
+    return f"{case['id'][:8]} ({', '.join(f'{k}={v}' for k, v in case['axes'].items())})"
+
+
 def progress_label(result: dict) -> str:
     """``<id> (axis=value, ...) ok [case time]`` (failed: with the case's error)."""
-    axes = ", ".join(f"{k}={v}" for k, v in result["axes"].items())
     extra = "" if result["status"] == "ok" else f": {result['error']}"
-    return f"{result['id'][:8]} ({axes}) {result['status']}{extra} [{result['elapsed_s']:.1f} s]"
+    return f"{case_words(result)} {result['status']}{extra} [{result['elapsed_s']:.1f} s]"
 
 
 def _tasks(sweep: Sweep, todo, isolate: bool, timeout_s: float | None) -> list[dict]:
@@ -199,7 +203,7 @@ def _run_pooled(todo: list[dict], workers: int, record) -> None:
         if broken:
             logging.getLogger("fwbev_ocp.sweep").warning(
                 "a worker process died (%s) under case%s %s: running %s again alone", _how(broken.exit_status),
-                "s"[:len(broken.tasks) - 1], ", ".join(t["id"][:8] for t in broken.tasks),
+                "s"[:len(broken.tasks) - 1], ", ".join(case_words(t) for t in broken.tasks),
                 "it" if len(broken.tasks) == 1 else "each")
         for task in broken.tasks if broken else []:
             again = _pool_pass([task], 1, record)
@@ -283,7 +287,7 @@ CONNECT_TIMEOUT_S = 10.0
 def check_executor(executor: str, scheduler: str | None) -> None:
     """``--executor`` / ``--scheduler`` checked before anything runs: a UserError naming what is wrong (the
     scheduler's address is only parsed here; whether it answers is known when the run connects)."""
-    if scheduler and executor != "dask":
+    if scheduler is not None and executor != "dask":
         raise UserError("--scheduler needs --executor dask")
     if executor != "dask":
         return
@@ -291,58 +295,102 @@ def check_executor(executor: str, scheduler: str | None) -> None:
         from distributed.comm import get_address_host_port
     except ImportError:
         raise UserError("--executor dask needs dask.distributed: pip install 'fwbev-ocp[sweep]'") from None
-    if scheduler:
-        try:
-            host, port = get_address_host_port(scheduler)
-        except ValueError as exc:
-            raise UserError(f"--scheduler {scheduler}: {exc} (give tcp://HOST:PORT)") from None
-        if not host or not 0 < port < 65536:
-            raise UserError(f"--scheduler {scheduler}: no host or a port outside 1-65535 (give tcp://HOST:PORT)")
+    if scheduler is None:
+        return
+    if "://" in scheduler and not scheduler.startswith("tcp://"):
+        raise UserError(f"--scheduler {scheduler!r}: a plain Dask scheduler's address, tcp://HOST:PORT (other "
+                        "protocols need a security setup this tool does not make)")
+    try:
+        host, port = get_address_host_port(scheduler)
+    except ValueError as exc:
+        raise UserError(f"--scheduler {scheduler!r}: {exc} (give tcp://HOST:PORT)") from None
+    if not host or any(c.isspace() for c in host) or not 0 < port < 65536:
+        raise UserError(f"--scheduler {scheduler!r}: no host, a host with spaces or a port outside 1-65535 (give "
+                        "tcp://HOST:PORT)")
 
 
 def _client(scheduler: str):
+    """A Client of the scheduler at ``scheduler``, or a UserError when nothing that speaks Dask answers within
+    CONNECT_TIMEOUT_S (Client's own timeout bounds the TCP connect only: a listener that never replies would
+    hold it forever, and a service that is not Dask can fail in any way)."""
     from dask.distributed import Client
 
-    try:
-        return Client(scheduler, timeout=CONNECT_TIMEOUT_S)
-    except OSError:
-        raise UserError(f"--scheduler {scheduler}: no Dask scheduler answered within {CONNECT_TIMEOUT_S:g} s")\
-            from None
+    made: dict = {}
+
+    def connect():
+        try:
+            made["client"] = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        except Exception as exc:                         # noqa: BLE001 (reported as one line below)
+            made["error"] = exc
+
+    thread = threading.Thread(target=connect, name="dask-connect", daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT_S + 2.0)
+    if "client" in made:
+        return made["client"]
+    exc = made.get("error")
+    why = f"no Dask scheduler answered within {CONNECT_TIMEOUT_S:g} s" if exc is None or isinstance(exc, OSError) \
+        else f"what answered is not a Dask scheduler ({type(exc).__name__})"
+    raise UserError(f"--scheduler {scheduler}: {why}") from None
 
 
-def _local_worker() -> None:
+def _local_worker() -> int:
     """Set up a worker of the driver's own LocalCluster as a pool worker (SIGINT ignored, so that Ctrl-C to the
-    process group is the driver's to handle; killed with the driver) that prints only errors."""
+    process group is the driver's to handle; killed with the driver) that prints only errors; its pid."""
     import logging
 
     worker_setup()
     logging.getLogger("distributed").setLevel(logging.ERROR)
+    return os.getpid()
 
 
-def _run_dask(tasks: list[dict], workers: int, scheduler: str | None, record) -> None:
-    from dask.distributed import Client, LocalCluster, as_completed as dask_completed
+def _local_cluster(workers: int):
+    """The driver's own LocalCluster, a Client of it and its worker processes' pids. Stop signals are held while it
+    starts (a worker that is still starting cannot ignore them yet)."""
+    from dask.distributed import Client, LocalCluster
 
-    cluster = None
-    if scheduler:
-        client = _client(scheduler)
-    else:
+    with signals_deferred():
         cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
                                dashboard_address=None)
         client = Client(cluster)
-        client.run(_local_worker)
+        pids = list(client.run(_local_worker).values())
+    return cluster, client, pids
+
+
+def _run_dask(tasks: list[dict], workers: int, scheduler: str | None, record) -> None:
+    import logging
+
+    from dask.distributed import as_completed as dask_completed
+
+    cluster, pids = None, []
+    if scheduler:
+        client = _client(scheduler)
+    else:
+        cluster, client, pids = _local_cluster(workers)
     futures = []
     try:
         futures = [client.submit(run_case, t, key=f"fwbev-case-{t['id']}", pure=False) for t in tasks]
         for fut in dask_completed(futures):
             record(fut.result())
     except BaseException:
-        if cluster is None:                  # a shared cluster must drop our cases; our own ends with its workers
+        if cluster is None:                  # a shared cluster must drop our cases
             client.cancel(futures)
+        else:                                # our own: its workers end now (a graceful close waits for the case)
+            logging.getLogger("distributed").setLevel(logging.CRITICAL)
+            for pid in pids:
+                _kill(pid)
         raise
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
 
 
 def run_sweep(sweep: Sweep, out_dir: Path, executor: str = "local", workers: int = 2, scheduler: str | None = None,
