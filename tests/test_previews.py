@@ -28,7 +28,7 @@ from fwbev_ocp.study.previews import FORECAST_NLP_DT_S, FORECAST_NLP_FEEDBACK_TA
     FORECAST_NLP_REACH_S, FORECAST_NLP_REPLAN_WAIT_S, FORECAST_NLP_REPLAN_WAIT_SHARE, Sources, \
     nlp_settings
 from fwbev_ocp.vehicles.hv import HV
-from helpers import run_cli
+from helpers import run_cli, WarningsOnly
 
 SOE0, SOC0 = 0.5, 0.9
 TRIGGERS = Triggers(threshold_mps=10 / 3.6)
@@ -431,13 +431,7 @@ def test_the_soe_credit_is_cyclic_only_and_a_credit_below_the_benchmark_is_a_war
     cyclic = value_table(results, ["dp"], ["none", "exact"], 256.0).iloc[0]
     assert cyclic["exact_energy_soe_corrected_Wh_per_km"] == pytest.approx(165.0 - 0.4 * 256.0 / 5.0)
 
-    class Study:
-        warnings = []
-
-        def warn(self, text):
-            self.warnings.append(text)
-
-    study = Study()
+    study = WarningsOnly()
     warn_credited_below(study, pd.DataFrame([cyclic]), 0.1)
     assert len(study.warnings) == 2 and study.warnings[1].startswith("trip (dp, exact): -9.67 % below the benchmark")
     study.warnings.clear()

@@ -16,6 +16,7 @@ from fwbev_ocp.study import Benchmark, BEVStudy, MPC, Transmission
 from fwbev_ocp.ratios import relative_pct
 from fwbev_ocp.study.benchmark import BenchmarkSettings, compare
 from fwbev_ocp.study.output import OutputFolder
+from helpers import WarningsOnly
 
 SMALL = dict(cycles=["builtin:ece15"], soe_step_pct=0.5, start_soe_pct=20, soc_iterations=1)
 
@@ -294,13 +295,7 @@ def test_the_report_shows_the_warnings_and_a_grid_error_that_cannot_be_estimated
     from fwbev_ocp.study.benchmark import warn_grid
     from fwbev_ocp.study.report import render
 
-    class Study:
-        warnings = []
-
-        def warn(self, text):
-            self.warnings.append(text)
-
-    study = Study()
+    study = WarningsOnly()
     warn_grid(study, "au", {"soe_grid_error_pct": None, "soe_grid_error_note": "the hv vehicle cannot follow the "
                             "cycle on the 20 % grid"}, 10.0)
     assert study.warnings == ["au: the SOE grid's error cannot be estimated (the hv vehicle cannot follow the cycle "

@@ -16,6 +16,7 @@ from fwbev_ocp.params import load
 from fwbev_ocp.powertrain import ultracap, ultracap_dp, ultracap_problem
 from fwbev_ocp.vehicles.bev import BEV
 from fwbev_ocp.vehicles.uc import UC
+from helpers import WarningsOnly
 
 
 @pytest.fixture(scope="module")
@@ -129,16 +130,9 @@ def test_charge_moved_back_and_forth_at_standstill_is_a_warning():
 
     from fwbev_ocp.study.benchmark import warn_standstill_round_trips
 
-    class Study:
-        def __init__(self):
-            self.warnings = []
-
-        def warn(self, text):
-            self.warnings.append(text)
-
     v = np.array([5.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     trace = {"v_mps": v, "dt_s": np.ones(6), "p_uc_bus_w": np.array([1e3, -2e3, 2e3, -2e3, 2e3, 0.0])}
-    study = Study()
+    study = WarningsOnly()
     warn_standstill_round_trips(study, "trip", trace, 640.0)              # 3 reversals, 6 kJ = 1.67 Wh: 0.26 %
     assert study.warnings == []
     warn_standstill_round_trips(study, "trip", {**trace, "p_uc_bus_w": 10 * trace["p_uc_bus_w"]}, 640.0)
