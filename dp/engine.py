@@ -216,9 +216,9 @@ class DP:
         x0 = np.atleast_1d(np.asarray(x0, dtype=float))
         if x0.shape != (self.ndim,):
             raise ValueError(f"x0 needs {self.ndim} values")
+        s_min, s_max = self._geo[4], self._geo[5]       # the kernels' extent in grid steps (EDGE, or any if clamped)
         for d, g in enumerate(self.grids):
-            s = (x0[d] - g.lo) / g.step
-            if not (-EDGE <= s <= g.n - 1 + EDGE or g.clamp and not np.isnan(s)):
+            if not s_min[d] <= (x0[d] - g.lo) / g.step <= s_max[d]:
                 raise ValueError(f"x0 = {x0[d]:.6g} outside the grid [{g.lo:.6g}, {g.hi:.6g}] of state {d}")
         return x0
 

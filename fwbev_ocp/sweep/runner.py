@@ -162,10 +162,16 @@ def _tasks(sweep: Sweep, todo, isolate: bool, timeout_s: float | None) -> list[d
     return tasks
 
 
+def _workers_of(pool: ProcessPoolExecutor) -> list:
+    """A process pool's worker processes (concurrent.futures has no public call for them; its ``_processes`` map
+    is stable across Python 3.8-3.13)."""
+    return list((getattr(pool, "_processes", None) or {}).values())
+
+
 def _end_pool(pool: ProcessPoolExecutor) -> None:
     """Stop a process pool now: queued cases cancelled, running workers ended (concurrent.futures has no
-    public call that ends running workers; its ``_processes`` map is stable across Python 3.8-3.13)."""
-    procs = list((getattr(pool, "_processes", None) or {}).values())      # shutdown() forgets them
+    public call that ends running workers)."""
+    procs = _workers_of(pool)                                             # shutdown() forgets them
     for proc in procs:
         if proc.is_alive():
             proc.terminate()
@@ -233,13 +239,14 @@ def _pool_pass(todo: list[dict], workers: int, record) -> _Broken | None:
             while todo and len(running) < workers:
                 task = todo.pop(0)
                 running[pool.submit(run_case, task)] = task
-            procs = list((getattr(pool, "_processes", None) or {}).values())
+            procs = _workers_of(pool)
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in [f for f in done if not _broke(f)]:
                 record(fut.result())
                 del running[fut]
             if any(_broke(f) for f in done):
-                dead = [p for p in procs if p.sentinel in mp_wait([p.sentinel for p in procs], timeout=0)]
+                ended = set(mp_wait([p.sentinel for p in procs], timeout=0))
+                dead = [p for p in procs if p.sentinel in ended]
                 _end_pool(pool)
                 return _Broken(list(running.values()), _exit_status(dead))
     except BaseException:
