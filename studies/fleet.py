@@ -24,6 +24,7 @@ from fwbev_ocp.cli import run, setup_logging
 from fwbev_ocp.study.command import parser_for, run_resumable, study_from_args
 from fwbev_ocp.study.fleet import Fleet
 from fwbev_ocp.study.output import OutputFolder
+from fwbev_ocp.sweep.runner import reach_scheduler
 
 
 def parse(argv: list[str] | None = None):
@@ -43,6 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     given = sys.argv[1:] if argv is None else list(argv)
     fleet.command = " ".join(["python -m studies.fleet"] + [shlex.quote(a) for a in given])
     cases = fleet.sweep(folder.staging, write=False).cases
+    reach_scheduler(args.scheduler)
     result = run_resumable(fleet, folder, mode, args.resume, cases, exiting=True)
     if not args.quiet:
         for line in result.lines:

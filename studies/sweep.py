@@ -27,6 +27,7 @@ from pathlib import Path
 from fwbev_ocp.cli import run, setup_logging
 from fwbev_ocp.study.command import parser_for, run_resumable, study_from_args
 from fwbev_ocp.study.output import OutputFolder
+from fwbev_ocp.sweep.runner import reach_scheduler
 from fwbev_ocp.study.sweep import Sweep, failed_case_lines
 
 log = logging.getLogger("fwbev_ocp.sweep")
@@ -52,6 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     folder = OutputFolder(out).check()
     log.info("sweep %s: studies.%s, %d cases (%s of %s), %s executor", spec.path.name, spec.study, len(spec.cases),
              spec.combine, ", ".join(a.name for a in spec.axes), args.executor)
+    reach_scheduler(args.scheduler)
     result = run_resumable(sweep, folder, mode, args.resume, spec.cases, exiting=True)
     s = result.summary
     if not args.quiet:

@@ -303,6 +303,24 @@ def test_a_scheduler_that_does_not_answer_is_one_line(tmp_path, monkeypatch):
         runner.run_sweep(load_sweep(_sweep_file(tmp_path)), tmp_path / "out", "dask", scheduler="tcp://127.0.0.1:9")
 
 
+@pytest.mark.parametrize("study", ["sweep", "fleet"])
+def test_a_scheduler_that_does_not_answer_leaves_no_output_folder(study, tmp_path, monkeypatch):
+    """The command lines try the scheduler before they make DIR.incomplete (it was left behind, failed)."""
+    import importlib
+
+    pytest.importorskip("dask.distributed")
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.sweep import runner
+
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT_S", 1.0)
+    args = [str(_sweep_file(tmp_path))] if study == "sweep" else []
+    main = importlib.import_module(f"studies.{study}").main
+    with pytest.raises(UserError, match="--scheduler tcp://127.0.0.1:9: no Dask scheduler answered within 1 s"):
+        main([*args, "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "out"),
+              "--quiet"])
+    assert not list(tmp_path.glob("out*"))
+
+
 @pytest.mark.slow   # a LocalCluster's start and the numba kernels in its workers: 10-20 s
 def test_ctrl_c_to_a_dask_sweep_stops_it_quietly(tmp_path):
     """SIGINT to the whole group (Ctrl-C): the LocalCluster's workers ignore it (the driver ends them), so no worker

@@ -305,3 +305,12 @@ def test_the_report_shows_the_warnings_and_a_grid_error_that_cannot_be_estimated
     assert "<h2>Warnings</h2>" in page and "the SOE grid&#x27;s error cannot be estimated" in page
     assert "a &lt;second&gt; one" in page
     assert "<h2>Warnings</h2>" not in render(Result("benchmark", {"warnings": []}), [])
+
+
+def test_run_json_and_the_report_name_the_soe_step_the_benchmark_uses():
+    """--soe-step-pct left out means the architecture's default: the recorded settings say which (were null)."""
+    from fwbev_ocp.study.benchmark import DEFAULT_SOE_STEP_PCT
+
+    assert Benchmark(cycles=["builtin:ece15"]).describe()["soe_step_pct"] == DEFAULT_SOE_STEP_PCT["hv"] == 0.005
+    assert Benchmark(params="uc", cycles=["builtin:ece15"]).describe()["soe_step_pct"] == DEFAULT_SOE_STEP_PCT["uc"]
+    assert Benchmark(cycles=["builtin:ece15"], soe_step_pct=0.5).describe()["soe_step_pct"] == 0.5

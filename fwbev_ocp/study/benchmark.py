@@ -172,6 +172,10 @@ class Benchmark(Study):
     def resolved_params(self) -> dict:
         return {"params": self.params.values, "bev_params": self.bev_params.values}
 
+    def describe(self) -> dict:
+        """The settings with the SOE grid step the run uses (the option's default depends on the architecture)."""
+        return {**super().describe(), "soe_step_pct": self.settings.step_pct(self.params.architecture)}
+
     def _stages(self, cycle) -> int:
         return int(round(cycle.duration_s / self.settings.dt_s)) + 1
 

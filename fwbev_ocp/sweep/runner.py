@@ -341,6 +341,13 @@ def _client(scheduler: str):
     raise UserError(f"--scheduler {scheduler}: {why}") from None
 
 
+def reach_scheduler(scheduler: str | None) -> None:
+    """A UserError now when ``--scheduler`` names a scheduler that does not answer (the command lines call it
+    before they make the output folder, which would otherwise be left behind as a failed run)."""
+    if scheduler:
+        _client(scheduler).close()
+
+
 def _local_worker() -> int:
     """Set up a worker of the driver's own LocalCluster as a pool worker (SIGINT ignored, so that Ctrl-C to the
     process group is the driver's to handle; killed with the driver) that prints only errors; its pid."""
