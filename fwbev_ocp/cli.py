@@ -10,6 +10,7 @@ output went away (``... | head``: no BrokenPipeError traceback).
 from __future__ import annotations
 
 import argparse
+import difflib
 import logging
 import os
 import sys
@@ -28,7 +29,18 @@ class ArgumentParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> None:  # noqa: D102 (argparse API)
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {message}{self._suggestion(message)}\n")
+
+    def _suggestion(self, message: str) -> str:
+        """ " (did you mean --x?)" for the first unrecognised option that is close to one of the parser's."""
+        if not message.startswith("unrecognized arguments:"):
+            return ""
+        known = [o for o in self._option_string_actions if o.startswith("--")]
+        for word in message.split(":", 1)[1].split():
+            close = difflib.get_close_matches(word.split("=")[0], known, n=1, cutoff=0.75)
+            if word.startswith("--") and close:
+                return f" (did you mean {close[0]}?)"
+        return ""
 
 
 def stdout_gone() -> None:

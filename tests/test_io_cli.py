@@ -45,3 +45,19 @@ def test_out_naming_the_current_folder_is_one_line_and_exit_2(tmp_path, argv):
         r = run_cli(*argv, "--out", out, cwd=tmp_path)
         assert r.returncode == 2 and r.stderr.startswith("error: ") and r.stderr.count("\n") == 1, r.stderr
         assert "name a folder of its own" in r.stderr and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("given, suggested", [("--soe-stp-pct", "--soe-step-pct"), ("--cycle", "--cycles"),
+                                              ("--tranmission", "--transmission"), ("--zzz", None)])
+def test_a_misspelled_option_is_one_line_naming_the_close_one(given, suggested, capsys):
+    from fwbev_ocp.cli import ArgumentParser
+
+    ap = ArgumentParser(prog="p")
+    for flag in ("--soe-step-pct", "--cycles", "--transmission", "--out"):
+        ap.add_argument(flag)
+    with pytest.raises(SystemExit) as stop:
+        ap.parse_args([given, "1"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.count("\n") == 1
+    assert err.startswith(f"p: error: unrecognized arguments: {given} 1")
+    assert (f"(did you mean {suggested}?)" in err) if suggested else "did you mean" not in err
