@@ -56,3 +56,6 @@ def test_report_renders_in_a_browser(make, table_rows, tmp_path):
     assert sorted(src for src, *_ in page["imgs"]) == figures and len(figures) >= 3
     for src, complete, width, height in page["imgs"]:
         assert complete and width > 200 and height > 150, (src, width, height)
+    captions = re.findall(r"<figcaption>(.*?) \(<a href='(.*?)'>", (folder / "report.html").read_text())
+    assert sorted(name for _, name in captions) == figures         # every figure says what it shows, then its file
+    assert all(words and words != name for words, name in captions)

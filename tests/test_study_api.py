@@ -314,3 +314,20 @@ def test_run_json_and_the_report_name_the_soe_step_the_benchmark_uses():
     assert Benchmark(cycles=["builtin:ece15"]).describe()["soe_step_pct"] == DEFAULT_SOE_STEP_PCT["hv"] == 0.005
     assert Benchmark(params="uc", cycles=["builtin:ece15"]).describe()["soe_step_pct"] == DEFAULT_SOE_STEP_PCT["uc"]
     assert Benchmark(cycles=["builtin:ece15"], soe_step_pct=0.5).describe()["soe_step_pct"] == 0.5
+
+
+def test_a_report_figure_is_captioned_by_its_title():
+    from matplotlib.figure import Figure
+
+    from fwbev_ocp.study.base import Result
+    from fwbev_ocp.study.report import caption, render
+
+    fig = Figure()
+    fig.add_subplot(1, 2, 1).set_title("speed")
+    fig.add_subplot(1, 2, 2).set_title("SOE")
+    assert caption(fig) == "speed; SOE"
+    fig.suptitle("Fig. 79: vehicle\nspeed and SOE")
+    assert caption(fig) == "Fig. 79: vehicle speed and SOE" and caption(Figure()) == ""
+    page = render(Result("benchmark", {}), ["a.png", "b.png"], {"a.png": "Fig. 79 <x>"})
+    assert "<figcaption>Fig. 79 &lt;x&gt; (<a href='a.png'>a.png</a>)</figcaption>" in page
+    assert "<figcaption>b.png</figcaption>" in page

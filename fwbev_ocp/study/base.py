@@ -95,18 +95,19 @@ class Result:
             atomic_write_frame(folder / f"{name}.csv", frame)
         for cycle, frame in self.trajectories.items():
             atomic_write_frame(folder / f"trajectory_{safe_name(cycle)}.csv", frame)
-        figures = []
+        figures, captions = [], {}
         self._copy_items(folder)
         for name, text in self.cycles_made_in_code.items():
             (folder / "cycles").mkdir(exist_ok=True)
             atomic_write_text(folder / "cycles" / f"{safe_name(name)}.csv", text)
+        from .report import caption, write_report
+
         for name, fig in self.plot().items():
             atomic_savefig(fig, folder / f"{name}.png")
+            captions[f"{name}.png"] = caption(fig)
             plt.close(fig)
             figures.append(f"{name}.png")
-        from .report import write_report
-
-        write_report(folder, self, figures)
+        write_report(folder, self, figures, captions)
         return figures
 
     def _copy_items(self, folder: Path) -> None:

@@ -31,8 +31,16 @@ def _table_html(frame: pd.DataFrame, max_rows: int = 60) -> str:
     return text
 
 
-def render(result, figures: list[str]) -> str:
-    """The page's HTML for ``result`` with the figure files ``figures`` (names relative to the page)."""
+def caption(fig) -> str:
+    """A figure's caption for the page: its suptitle, else its axes' titles (the file name when it has none)."""
+    suptitle = fig._suptitle.get_text() if getattr(fig, "_suptitle", None) is not None else ""
+    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
+    return " ".join((suptitle or "; ".join(dict.fromkeys(titles))).split())
+
+
+def render(result, figures: list[str], captions: dict | None = None) -> str:
+    """The page's HTML for ``result`` with the figure files ``figures`` (names relative to the page), each
+    captioned by ``captions[name]`` and its file name."""
     esc = html.escape
     title = result.title or result.study
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{esc(title)}</title>",
@@ -49,8 +57,10 @@ def render(result, figures: list[str]) -> str:
     if figures:
         parts.append("<h2>Figures</h2>")
         for name in figures:
-            parts.append(f"<figure><img src='{esc(name)}' alt='{esc(name)}'><figcaption>{esc(name)}</figcaption>"
-                         "</figure>")
+            words = (captions or {}).get(name, "")
+            text = f"{esc(words)} (<a href='{esc(name)}'>{esc(name)}</a>)" if words else esc(name)
+            parts.append(f"<figure><img src='{esc(name)}' alt='{esc(words or name)}'><figcaption>{text}"
+                         "</figcaption></figure>")
     others = [n for n in result.tables if n != result.key_table]
     files = [f"{n}.csv" for n in others] + [f"trajectory_{safe_name(c)}.csv" for c in result.trajectories]
     if files:
@@ -61,5 +71,5 @@ def render(result, figures: list[str]) -> str:
     return "\n".join(parts) + "\n"
 
 
-def write_report(folder: Path, result, figures: list[str]) -> Path:
-    return atomic_write_text(Path(folder) / "report.html", render(result, figures))
+def write_report(folder: Path, result, figures: list[str], captions: dict | None = None) -> Path:
+    return atomic_write_text(Path(folder) / "report.html", render(result, figures, captions))
