@@ -475,3 +475,21 @@ def test_a_design_file_takes_what_it_leaves_out_from_the_parameter_set(tmp_path)
     assert d.eff == Efficiencies(pgs=0.97, variator=0.8, fixed_gear=0.99)
     assert (d.req.r_min, d.req.r_max, d.req.v_max) == (cvt.limits["r_min"], cvt.limits["r_max"], 2.6)
     assert d.basic_ratio == cvt.design.basic_ratio
+
+
+@pytest.mark.parametrize("kind", ["oc3", "ic3", "ic2dd"])
+def test_the_vehicle_cvt_efficiency_does_not_depend_on_the_basic_ratio(kind):
+    """Why R = 0.25 (Table 10) is a design constant and not a vehicle parameter: the vehicle CVT's efficiency over
+    its ratio range is the same for every valid basic ratio (only the gear layout changes)."""
+    from fwbev_ocp.transmission.vehicle_cvt import PSCVT
+
+    p = load("hv")
+    c = p["cvt"]
+    r = np.linspace(0.034, 0.69, 60)
+
+    def eff(basic_ratio):
+        cvt = PSCVT(c, p["flywheel"], p["electric_machine"], kind, basic_ratio, Efficiencies.of(c))
+        return np.concatenate([cvt.efficiency(r, "forward"), cvt.efficiency(r, "reverse")])
+
+    for other in (0.2, 0.75, 4.0, -0.33, 1.33):
+        np.testing.assert_allclose(eff(other), eff(0.25), rtol=0, atol=1e-12)
