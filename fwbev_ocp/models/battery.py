@@ -30,8 +30,14 @@ def source_current(v_source, r_series, p_terminal_w):
     """Current a source of internal voltage V and series resistance R carries to give terminal power P (eq 125
     solved for i: P = V i - R i^2, the numerically stable root i = 2 P / (V + sqrt(V^2 - 4 R P))), and whether P
     is deliverable at all (V^2 >= 4 R P; beyond it the current is the clamped root, finite, never NaN)."""
-    disc = v_source**2 - 4.0 * r_series * p_terminal_w
+    disc = deliverable_margin(v_source, r_series, p_terminal_w)
     return 2.0 * p_terminal_w / (v_source + sqrt(fmax(disc, 0.0))), disc >= 0
+
+
+def deliverable_margin(v_source, r_series, p_terminal_w):
+    """V^2 - 4 R P: non-negative where a source of internal voltage V and series resistance R can give terminal
+    power P (eq 125's discriminant, :func:`source_current`)."""
+    return v_source**2 - 4.0 * r_series * p_terminal_w
 
 
 def rc_branch_next_v(v_v, r_ohm, tau_s, i_a, dt_s):

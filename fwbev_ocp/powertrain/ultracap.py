@@ -25,7 +25,7 @@ import numpy as np
 from ..ageing import surrogate
 from ..cycles import DriveCycle
 from ..models import dcdc, ultracap
-from ..models.battery import source_current
+from ..models.battery import deliverable_margin, source_current
 from ..models.ops import fmax, logic_and, where
 from ..vehicles.uc import UC
 from .bev import em_torques
@@ -117,13 +117,12 @@ def nlp_terms(uc: UC, storage, soe, p_discharge, p_charge, p_bus_w, soc, active,
     needs V^2 >= 4 R P (``disc``, a constraint)."""
     c = constants(uc, dt_s)
     s = state_terms(soe, c)
-    eta = c.dcdc_efficiency
-    p_term = p_discharge / eta - eta * p_charge
+    p_term = dcdc.terminal_power_split_w(p_discharge, p_charge, c.dcdc_efficiency)
     i, _ = source_current(s["v_oc_v"], c.resistance_ohm, p_term)
     e_next = ultracap.energy_next_j(s["e_j"], s["v_oc_v"], i, active * dt_s)
     bat = battery_terms(storage, p_bus_w, p_discharge - p_charge, soc, dt_s)
     return {"soe_next": (e_next - c.e_min_j) / c.e_cap_j, "i_uc_a": i,
-            "disc": s["v_oc_v"] ** 2 - 4.0 * c.resistance_ohm * p_term, **bat}
+            "disc": deliverable_margin(s["v_oc_v"], c.resistance_ohm, p_term), **bat}
 
 
 # ---------------------------------------------------------------------------------------- stages of a drive cycle
