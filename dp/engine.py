@@ -87,6 +87,13 @@ class Solution:
     active: np.ndarray        # grid-index box evaluated per stage and dimension, shape (K, N, 2)
     level_set: np.ndarray | None = None   # L_k on the grid (level-set mode), shape (K+1, *grid shape)
     control_values: np.ndarray | None = None   # per-input control values (control grids with values)
+    state_names: tuple = ()   # the states' names, in grid order (DP's ``state_names``; "x0", "x1", ... if not given)
+
+    def state(self, name: str) -> np.ndarray:
+        """The trajectory x_0..x_K of the state called ``name``."""
+        if name not in self.state_names:
+            raise KeyError(f"no state {name!r}; the states are {', '.join(self.state_names)}")
+        return self.x[:, self.state_names.index(name)]
 
 
 class Infeasible(Exception):
@@ -115,14 +122,18 @@ class DP:
     path's cost whatever the cost's unit (1.0 if that scale is 0). The samples can miss a steep cost; a path
     costing big/2 or more counts as infeasible, so when the default leaves the problem infeasible, :meth:`solve`
     solves once more with ``BIG_RETRY`` (1e6) x that big and returns that solution if it is feasible. A given
-    ``big`` (finite, > 0) is used as it is.
+    ``big`` (finite, > 0) is used as it is. ``state_names``: one per grid, for :meth:`Solution.state`.
     """
 
     def __init__(self, grids, transition, n_controls, data, params, store: str = "float64", *,
-                 controls=None, big: float | None = None, parallel: bool | None = None):
+                 controls=None, big: float | None = None, parallel: bool | None = None, state_names=None):
         self.grids = (grids,) if isinstance(grids, UniformGrid) else tuple(grids)
         if not 1 <= len(self.grids) <= 3 or not all(isinstance(g, UniformGrid) for g in self.grids):
             raise ValueError("the state grid is a tuple of 1 to 3 UniformGrid")
+        names = tuple(f"x{d}" for d in range(len(self.grids))) if state_names is None else tuple(state_names)
+        if len(names) != len(self.grids) or len(set(names)) != len(names):
+            raise ValueError(f"state_names {names!r}: one distinct name per state grid ({len(self.grids)})")
+        self.state_names = names
         if store not in ("float64", "float32"):
             raise ValueError(f"store must be 'float64' or 'float32', not {store!r}")
         self.ndim = len(self.grids)
@@ -350,7 +361,7 @@ class DP:
         values = controls.value(us) if controls and any(v is not None for v in controls.values) else None
         return Solution(xs, us, u_inputs, costs, stage_sum, terminal, stage_sum + terminal, j0,
                         j_all.reshape((k_n + 1,) + self.shape), policy.reshape((k_n,) + self.shape), big, box,
-                        l_all.reshape((k_n + 1,) + self.shape) if levelset else None, values)
+                        l_all.reshape((k_n + 1,) + self.shape) if levelset else None, values, self.state_names)
 
 
 def _grid_arrays(grids) -> tuple[np.ndarray, np.ndarray]:

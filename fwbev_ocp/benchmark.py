@@ -132,7 +132,7 @@ def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, setting
         problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings, temp_c, wear_as_per_as,
                                                             heat_as_per_j)
     dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, settings.store,
-            big=DP_BIG)
+            big=DP_BIG, state_names=problem.state_names)
     j_terminal = terminal_cost(grid, soe0, settings)
     bounds = problem.soe_bounds(soe0, lo) if settings.prune else None
     return dp.solve(soe0, j_terminal, bounds), problem
@@ -163,10 +163,10 @@ def solve_soc_state(vehicle, cycle: DriveCycle, soe0: float, soc0: float, soc_es
     soe_grid = _grid(settings.soe_step_pct, lo)
     soc_grid = UniformGrid(float(nodes[0]), float(nodes[-1]), nodes.size, clamp=True)   # clamped beyond
     dp = DP((soe_grid, soc_grid), problem.transition, problem.n_controls, problem.data, problem.constants,
-            settings.store, big=DP_BIG)
+            settings.store, big=DP_BIG, state_names=problem.state_names)
     j_terminal = terminal_cost(soe_grid, soe0, settings)[:, None] * np.ones(nodes.size)
     sol = dp.solve((soe0, soc0), j_terminal, problem.bounds(soe0, soc0, lo) if settings.prune else None)
-    return sol, arch.build(vehicle, cycle, sol.x[:-1, 1], settings)
+    return sol, arch.build(vehicle, cycle, sol.state("soc")[:-1], settings)
 
 
 def describe_hv(hv: HV, cycle: DriveCycle, settings, k: int) -> str:
@@ -293,17 +293,17 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
         soe0, sweep, solved = start_soe_sweep(vehicle, cycle, path, settings, sweep_step_pct)
         if iterations > 1 or state:   # the sweep's solve at the chosen start SOE: the first SOC trajectory
             sol, problem = solved[soe0]
-            path = path.following(vehicle, settings, arch.replay(problem, sol.x[:, 0], sol.u, soc0))
+            path = path.following(vehicle, settings, arch.replay(problem, sol.state("soe"), sol.u, soc0))
             iterations -= 1
     if state:
         try:
             if not solved:           # the SOC range of a coarse solve at constant SOC places the SOC nodes
                 sol, problem = path.solve(vehicle, cycle, soe0, settings, max(settings.soe_step_pct, 0.05))
-                path = path.following(vehicle, settings, arch.replay(problem, sol.x[:, 0], sol.u, soc0))
+                path = path.following(vehicle, settings, arch.replay(problem, sol.state("soe"), sol.u, soc0))
             sol, problem = solve_soc_state(vehicle, cycle, soe0, soc0, path.soc, settings)
         except Infeasible as exc:
             raise UserError(f"{cycle.name}: {arch.describe(vehicle, cycle, settings, exc.stage)}")
-        trace = arch.replay(problem, sol.x[:, 0], sol.u, soc0)
+        trace = arch.replay(problem, sol.state("soe"), sol.u, soc0)
         used, path = path, path.following(vehicle, settings, trace)
         iterations = 0
     for it in range(iterations):
@@ -313,7 +313,7 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
             sol, problem = path.solve(vehicle, cycle, soe0, settings, step)
         except Infeasible as exc:
             raise UserError(f"{cycle.name}: {arch.describe(vehicle, cycle, settings, exc.stage)}")
-        trace = arch.replay(problem, sol.x[:, 0], sol.u, soc0)
+        trace = arch.replay(problem, sol.state("soe"), sol.u, soc0)
         used, path = path, path.following(vehicle, settings, trace)
     audit = arch.audit(trace)
     summary = arch.summary(trace, soc0, soe0)
@@ -398,7 +398,7 @@ def soe_grid_error(vehicle, cycle: DriveCycle, soe0: float, path: BatteryPath, s
             return {"soe_grid_error_Wh": None, "soe_grid_error_pct": None, "soe_grid_error_method": method,
                     "soe_grid_error_note": f"the {vehicle.architecture} vehicle cannot follow the cycle on the "
                                            f"{step:g} % grid"}
-    coarse_trace = ARCHITECTURES[vehicle.architecture].replay(problem, sol.x[:, 0], sol.u, soc0)
+    coarse_trace = ARCHITECTURES[vehicle.architecture].replay(problem, sol.state("soe"), sol.u, soc0)
     e_coarse = float(np.sum(coarse_trace["p_chem_w"] * coarse_trace["dt_s"]) / 3600.0)
     error = (e_coarse - summary["cycle_energy_Wh"]) * h / (step - h)
     pct = 100 * net_or_gross_share(error, summary["cycle_energy_Wh"], summary["battery_throughput_Wh"])

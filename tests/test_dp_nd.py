@@ -163,6 +163,17 @@ def test_two_state_lq_with_two_inputs_is_bracketed_by_riccati_and_its_rounded_tr
     assert np.array_equal(ControlGrids.of((LQ_U, LQ_U)).flat(sol.u_inputs[:, 0], sol.u_inputs[:, 1]), sol.u)
 
 
+def test_the_states_are_read_by_name(lq_solution):
+    np.testing.assert_array_equal(lq_solution.state("x1"), lq_solution.x[:, 1])     # default names x0, x1
+    named = lq_problem(state_names=("position", "speed")).solve(LQ_X0, np.zeros(81 * 81))
+    np.testing.assert_array_equal(named.state("speed"), lq_solution.x[:, 1])
+    with pytest.raises(KeyError, match="no state 'soe'; the states are position, speed"):
+        named.state("soe")
+    for bad in (("a",), ("a", "a"), ("a", "b", "c")):
+        with pytest.raises(ValueError, match="one distinct name per state grid"):
+            lq_problem(state_names=bad)
+
+
 def test_pruned_optimum_equals_the_unpruned_one_in_2d(lq_solution):
     k = np.arange(LQ_STAGES)[:, None]
     step = LQ_U[-1]

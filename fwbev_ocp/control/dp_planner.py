@@ -73,7 +73,7 @@ class DPPlanner:
         """The plan of a solution of :meth:`solution` (also the NLP planner's answer when Ipopt runs out of
         iterations: its seed)."""
         return PolicyPlan(pv.window.start_s, self.s.dt_s, plan_time_s, sol.policy, self.grid_for(soe0).values,
-                          problem, soe=sol.x[:, 0])
+                          problem, soe=sol.state("soe"))
 
     def solution(self, pv: Preview, soe0: float, soc0: float, terminal: Terminal):
         """The DP solution of the window and its problem (``hybrid_problem.build``)."""
@@ -82,7 +82,7 @@ class DPPlanner:
         problem = self.form.dp_problem(pv, soc0, s.dt_s, s.soe_step_pct, step)
         grid = self.grid_for(soe0)
         dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, "float64",
-                big=DP_BIG)
+                big=DP_BIG, state_names=problem.state_names)
         try:
             sol = dp.solve(soe0, terminal.cost(grid.values))
         except Infeasible as exc:

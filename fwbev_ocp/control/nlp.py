@@ -167,7 +167,7 @@ class NLPPlanner:
             sol, problem = self.seeder.solution(pv, soe0, soc0, terminal)
         except PlanFailed:
             return None
-        soe = sol.x[:, 0]
+        soe = sol.state("soe")
         steps = [problem.step(k, soe[k], sol.u[k]) for k in range(pv.n)]
         charge = np.array([s.cost_as if np.isfinite(s.cost_as) else 0.0 for s in steps])
         soc = soc0 + self.vehicle.pack.soc_change(np.concatenate([[0.0], np.cumsum(charge)[:-1]]))  # As: dt 1
