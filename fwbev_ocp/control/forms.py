@@ -21,7 +21,7 @@ from ..plants.battery_run import run_battery
 from ..powertrain import hybrid, hybrid_problem, ultracap, ultracap_problem
 from ..powertrain.hybrid import MODE_MOTORING, MODE_STANDSTILL
 from ..powertrain.hybrid_problem import EM_ALL, Command
-from .plan import BufferPlan, TrajectoryPlan
+from .plan import BufferPlan, TrajectoryPlan, soe_feedback_w
 from .smooth import SmoothEfficiency
 
 T_SCALE = 100.0        # the hybrid's decision torques in units of 100 Nm
@@ -32,8 +32,10 @@ class HybridForm:
     """The flywheel hybrid for the controllers (see the module docstring)."""
 
     nu = 3                  # T_EM, T_p (CVT delivering), T_n (CVT absorbing)
-    n_par = 6               # omega_drs, T_drs, active, EM on, X (slip allowance), SOC
-    soc_row = 5
+    #: the rows of the NLP's stage parameters p (X: the slip allowance)
+    par_names = ("omega_drs", "t_drs", "active", "slip_allowance", "soc")
+    n_par = len(par_names)
+    soc_row = par_names.index("soc")
     safe_command = Command(EM_ALL, 0.0)          # the EM supplies all it can, the flywheel idles
 
     def __init__(self, hv):
@@ -63,7 +65,7 @@ class HybridForm:
 
     # ------------------------------------------------------------------ the NLP
     def step_function(self, s) -> ca.Function:
-        """One step of the smooth model: (u[3], soe, p[6]) -> soe_next, inequalities, charge.
+        """One step of the smooth model: (u[3], soe, p[5]) -> soe_next, inequalities, charge.
 
         The flows are :func:`fwbev_ocp.powertrain.hybrid.nlp_terms`; this adds the NLP's formulation of the
         discrete choices: the torque balance as an inequality (friction takes a braking surplus), clutch A's
@@ -75,7 +77,8 @@ class HybridForm:
             self._eta = SmoothEfficiency(hv.cvt, "forward"), SmoothEfficiency(hv.cvt, "reverse")
         clutch, e_cap, dt = hv.clutch_a_max_nm, self.e_cap_j, s.dt_s
         u, soe, p = ca.SX.sym("u", self.nu), ca.SX.sym("soe"), ca.SX.sym("p", self.n_par)
-        w, t_drs, act, on, excess, soc = (p[i] for i in range(self.n_par))
+        q = {name: p[i] for i, name in enumerate(self.par_names)}
+        w, t_drs, act, excess, soc = (q[n] for n in ("omega_drs", "t_drs", "active", "slip_allowance", "soc"))
         t_em, t_p, t_n = (T_SCALE * u[i] for i in range(self.nu))
         f = hybrid.nlp_terms(hv, hv.storage("rint"), soe, t_em, t_p, t_n, w, soc, act, dt, self._eta[0].sx,
                              self._eta[1].sx, s.speed_eps_rad_s)
@@ -97,14 +100,14 @@ class HybridForm:
         """Parameters and the upper bounds of the controls (scaled) of a window, padded to n steps."""
         m, st = pv.n, pv.stages
         par = np.zeros((self.n_par, n))
+        row = dict(zip(self.par_names, par))                   # views of par's rows
         motoring = st.mode == MODE_MOTORING
-        par[0, :m] = st.w_drs
-        par[1, :m] = st.t_drs
-        par[2, :m] = 1.0
-        par[3, :m] = st.w_drs > 0
-        par[4, :m] = np.where(motoring, np.maximum(st.t_drs - pv.t_max_nm, 0.0), 0.0)
-        par[5, :] = np.asarray(soc, dtype=float).ravel()[-1]
-        par[5, :m] = soc
+        row["omega_drs"][:m] = st.w_drs
+        row["t_drs"][:m] = st.t_drs
+        row["active"][:m] = 1.0
+        row["slip_allowance"][:m] = np.where(motoring, np.maximum(st.t_drs - pv.t_max_nm, 0.0), 0.0)
+        row["soc"][:] = np.asarray(soc, dtype=float).ravel()[-1]
+        row["soc"][:m] = soc
         ub = np.zeros((self.nu, n))
         clutch = self.vehicle.clutch_a_max_nm
         ub[0, :m] = np.where(motoring, pv.t_max_nm, 0.0)
@@ -140,7 +143,7 @@ class HybridForm:
             return Command(EM_ALL, 1.0)
         if omega_drs_rad_s <= 1.0:
             return Command(EM_ALL, 1.0)
-        rate = (soe - target) * self.e_cap_j / tau_s
+        rate = soe_feedback_w(soe, target, self.e_cap_j, tau_s)
         if rate < 0.0:
             rate *= charge
         if rate == 0.0:
@@ -173,8 +176,9 @@ class UltracapForm:
     """The battery + ultracapacitor vehicle for the controllers (see the module docstring)."""
 
     nu = 2                  # buffer bus power discharging, charging (10 kW units)
-    n_par = 3               # bus demand, active, SOC
-    soc_row = 2
+    par_names = ("p_bus", "active", "soc")                     # the rows of the NLP's stage parameters p
+    n_par = len(par_names)
+    soc_row = par_names.index("soc")
     safe_command = 0.0                           # the battery alone
 
     def __init__(self, uc):
@@ -210,7 +214,8 @@ class UltracapForm:
         current limit), charge; :func:`fwbev_ocp.powertrain.ultracap.nlp_terms`."""
         uc = self.vehicle
         u, soe, p = ca.SX.sym("u", self.nu), ca.SX.sym("soe"), ca.SX.sym("p", self.n_par)
-        p_bus, act, soc = p[0], p[1], p[2]
+        q = {name: p[i] for i, name in enumerate(self.par_names)}
+        p_bus, act, soc = q["p_bus"], q["active"], q["soc"]
         p_dis, p_chg = P_SCALE * u[0], P_SCALE * u[1]
         f = ultracap.nlp_terms(uc, uc.storage("rint"), soe, p_dis, p_chg, p_bus, soc, act, s.dt_s)
         i_lim = uc.bank.current_limit_a
@@ -222,10 +227,11 @@ class UltracapForm:
     def arrays(self, pv, soc, n: int):
         m = pv.n
         par = np.zeros((self.n_par, n))
-        par[0, :m] = pv.stages.p_bus
-        par[1, :m] = 1.0
-        par[2, :] = np.asarray(soc, dtype=float).ravel()[-1]
-        par[2, :m] = soc
+        row = dict(zip(self.par_names, par))                   # views of par's rows
+        row["p_bus"][:m] = pv.stages.p_bus
+        row["active"][:m] = 1.0
+        row["soc"][:] = np.asarray(soc, dtype=float).ravel()[-1]
+        row["soc"][:m] = soc
         ub = np.zeros((self.nu, n))
         ub[:, :m] = self.vehicle.dcdc["rated_power_kw"] * 1e3
         return par, ub / P_SCALE
@@ -247,7 +253,7 @@ class UltracapForm:
         below the target)."""
         if p_bus_w < 0.0:
             return p_bus_w
-        rate = (soe - target) * self.e_cap_j / tau_s
+        rate = soe_feedback_w(soe, target, self.e_cap_j, tau_s)
         return min(rate, p_bus_w) if rate >= 0.0 else charge * rate
 
     def battery_power_w(self, problem, k: int, out) -> float:

@@ -110,6 +110,12 @@ class ReservePlan(Plan):
         return guarded
 
 
+def soe_feedback_w(soe: float, target: float, e_cap_j: float, tau_s: float) -> float:
+    """The buffer's power that takes its SOE from ``soe`` to ``target`` in ``tau_s`` seconds,
+    (SOE - target) E_cap / tau_s (positive: the buffer delivers; the plans' feedback and the rule's rate)."""
+    return (soe - target) * e_cap_j / tau_s
+
+
 class TrajectoryPlan(Plan):
     """Open-loop trajectories of the NLP with SOE feedback (see module docstring)."""
 
@@ -128,7 +134,7 @@ class TrajectoryPlan(Plan):
         j = self.step_index(t_s)
         t_em = self.t_em_nm[j]
         if math.isfinite(t_em) and omega_drs_rad_s > 1.0:
-            t_em += (self.planned_soe(t_s) - soe) * self.e_cap_j / (self.tau_s * omega_drs_rad_s)
+            t_em += soe_feedback_w(self.planned_soe(t_s), soe, self.e_cap_j, self.tau_s) / omega_drs_rad_s
         return Command(max(t_em, 0.0), float(self.absorb[j]))
 
 
@@ -144,7 +150,7 @@ class BufferPlan(TrajectoryPlan):
 
     def command(self, t_s, soe, omega_drs_rad_s, demand=None, v_mps=None):
         j = self.step_index(t_s)
-        return float(self.p_uc_bus_w[j] + (soe - self.planned_soe(t_s)) * self.e_cap_j / self.tau_s)
+        return float(self.p_uc_bus_w[j] + soe_feedback_w(soe, self.planned_soe(t_s), self.e_cap_j, self.tau_s))
 
 
 class PolicyPlan(Plan):
