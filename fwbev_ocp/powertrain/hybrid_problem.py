@@ -152,9 +152,10 @@ class HybridProblem:
         if u < 0 or mode == MODE_STANDSTILL:
             return Command(EM_ALL, 1.0)
         if mode == MODE_MOTORING:
-            return Command(EM_ALL if u == 0 else min((u - 1) * d["em_step_nm"], d["t_max_nm"]), 1.0)
+            return Command(EM_ALL if u == 0 else hybrid_dp.engaged_em_torque(u, d["em_step_nm"], d["t_max_nm"]), 1.0)
         demand = -d["t_drs_nm"]
-        return Command(EM_ALL, min(u * d["em_step_nm"], demand) / demand if demand > 0 else 0.0)
+        absorbed = -hybrid_dp.absorbed_cvt_torque(u, d["em_step_nm"], d["t_drs_nm"])
+        return Command(EM_ALL, absorbed / demand if demand > 0 else 0.0)
 
     def control_for(self, k: int, soe: float, command: Command):
         """(u, step): the control of stage k nearest to ``command`` that the step model accepts from ``soe`` and that

@@ -66,7 +66,7 @@ class UltracapProblem:
     def command_of(self, k: int, u: int) -> float:
         """The buffer's bus power [W] control u stands for (0 for none: the battery alone)."""
         d = self.data[k]
-        return 0.0 if u < 0 else float(d["p_lowest_w"] + u * d["p_step_w"])
+        return 0.0 if u < 0 else float(ultracap_dp.level_w(d, u))
 
     def control_for(self, k: int, soe: float, p_uc_bus_w: float):
         """(u, step): the level nearest to the commanded bus power that the step model accepts from ``soe`` and
