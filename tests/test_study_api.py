@@ -76,6 +76,11 @@ def test_the_bev_baseline_carries_the_hybrids_battery():
     from fwbev_ocp.params import load
 
     assert plain.bev_params.values == load("bev").values          # the shipped sets share their battery already
+    with pytest.raises(UserError, match=r"^--bev-set 'flywheel.inertia_kgm2=0.3': unknown section 'flywheel'"):
+        Benchmark(bev_sets=["flywheel.inertia_kgm2=0.3"], **SMALL)       # named --set before
+    with pytest.raises(UserError, match=r"^--bev-set vehicle.kerb_mass_kg=1: vehicle.kerb_mass_kg = 1 is outside"):
+        Benchmark(bev_sets=["vehicle.kerb_mass_kg=1"], **SMALL)
+    assert own.bev_params.source("battery.resistance_scale") == "override: --bev-set battery.resistance_scale"
 
 
 def test_result_by_name(bench):

@@ -88,8 +88,10 @@ class ParamSet:
         return {"name": self.name, "architecture": self.architecture, "description": self.description,
                 "values": copy.deepcopy(self.values), "sources": copy.deepcopy(self.sources), "files": list(self.files)}
 
-    def override(self, sets: Iterable[str] = (), overlays: Iterable[str | os.PathLike] = ()) -> "ParamSet":
-        """A new validated set with overlay files applied first, then ``--set`` strings."""
+    def override(self, sets: Iterable[str] = (), overlays: Iterable[str | os.PathLike] = (),
+                 option: str = "--set") -> "ParamSet":
+        """A new validated set with overlay files applied first, then ``--set`` strings (``option``: the command
+        line's name for them, in messages and sources)."""
         raw = {s: {k: {"value": v, "source": self.sources[s][k]} for k, v in sec.items()}
                for s, sec in self.values.items()}
         files = list(self.files)
@@ -101,7 +103,7 @@ class ParamSet:
             _merge(raw, data, path, default_source=f"override: {path.name}", sections=_schema(self.architecture))
             files.append(str(path))
         for text in sets:
-            _apply_set(raw, text, self.name, self.architecture)
+            _apply_set(raw, text, self.name, self.architecture, option)
         values, sources = _validate(raw, self.architecture, "+".join(files) or self.name)
         return ParamSet(self.name, self.architecture, self.description, values, sources, files, self.origin,
                         self.overlays + [str(o) for o in overlays], self.sets + list(sets))
@@ -120,26 +122,29 @@ def _split_key(dotted: str, set_name: str | None = None) -> tuple[str, str]:
     return parts[0], parts[1]
 
 
-def _apply_set(raw: dict, text: str, set_name: str, architecture: str) -> None:
+def _apply_set(raw: dict, text: str, set_name: str, architecture: str, option: str = "--set") -> None:
+    """One ``SET.section.key=VALUE`` string into ``raw``; ``option`` names it in messages and sources."""
     if "=" not in text:
-        raise UserError(f"--set {text!r}: expected SET.section.key=VALUE, e.g. hv.flywheel.inertia_kgm2=0.3")
+        raise UserError(f"{option} {text!r}: expected SET.section.key=VALUE, e.g. hv.flywheel.inertia_kgm2=0.3")
     dotted, value_text = text.split("=", 1)
     parts = dotted.strip().split(".")
     if len(parts) == 3:
         if parts[0] != set_name:
-            raise UserError(f"--set {text!r}: names parameter set {parts[0]!r}, but the set in use is {set_name!r}")
+            raise UserError(f"{option} {text!r}: names parameter set {parts[0]!r}, but the set in use is "
+                            f"{set_name!r}")
         parts = parts[1:]
     if len(parts) != 2:
-        raise UserError(f"--set {text!r}: expected SET.section.key=VALUE, e.g. hv.flywheel.inertia_kgm2=0.3")
+        raise UserError(f"{option} {text!r}: expected SET.section.key=VALUE, e.g. hv.flywheel.inertia_kgm2=0.3")
     section, key = parts
     sections = _schema(architecture)
     if section not in sections:
-        raise UserError(f"--set {text!r}: unknown section {section!r}; allowed: {', '.join(sections)}")
+        raise UserError(f"{option} {text!r}: unknown section {section!r}; allowed: {', '.join(sections)}")
     if key not in sections[section]:
-        raise UserError(f"--set {text!r}: unknown key {section}.{_shown(key)}; allowed: {', '.join(sections[section])}")
+        raise UserError(f"{option} {text!r}: unknown key {section}.{_shown(key)}; allowed: "
+                        f"{', '.join(sections[section])}")
     value = strict_yaml.scalar(value_text)
-    raw[section][key] = {"value": value, "source": f"override: --set {dotted.strip()}",
-                         "where": f"--set {text}" if text.isprintable() else f"--set {text!r}"}
+    raw[section][key] = {"value": value, "source": f"override: {option} {dotted.strip()}",
+                         "where": f"{option} {text}" if text.isprintable() else f"{option} {text!r}"}
 
 
 def _merge(raw: dict, data: dict, path: Path, default_source: str | None, sections: dict) -> None:

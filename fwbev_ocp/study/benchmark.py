@@ -167,7 +167,8 @@ class Benchmark(Study):
         values = {**own.values, **{k: dict(self.params.values[k]) for k in SHARED_SECTIONS}}
         sources = {**own.sources, **{k: dict(self.params.sources[k]) for k in SHARED_SECTIONS}}
         shared = dataclasses.replace(own, values=values, sources=sources)
-        return shared.override(list(self.inputs["bev_sets"])) if self.inputs["bev_sets"] else shared
+        return shared.override(list(self.inputs["bev_sets"]), option="--bev-set") if self.inputs["bev_sets"] \
+            else shared
 
     def resolved_params(self) -> dict:
         return {"params": self.params.values, "bev_params": self.bev_params.values}
