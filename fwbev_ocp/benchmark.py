@@ -330,6 +330,9 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
     if grid_error:         # the SOE grid's discretisation error (the sweep's solve at the chosen start SOE, if any)
         coarse = (*solved[soe0], sweep_step_pct) if sweep else None
         summary.update(soe_grid_error(vehicle, cycle, soe0, used, soc0, settings, summary, coarse))
+    else:
+        summary.update({"soe_grid_error_Wh": None, "soe_grid_error_pct": None, "soe_grid_error_method": None,
+                        "soe_grid_error_note": "not estimated (grid_error off: --no-grid-error)"})
     return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
 
 

@@ -10,6 +10,7 @@ holds J omega_min^2 / 2 = 85.33 Wh (eq 4, 0.249 kgm2).
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -176,6 +177,9 @@ def test_trip_end_energy_is_lost_unless_discharged(hv, cold):
     # a cyclic optimum at 60 % (ends at 60 %) replayed as a parked trip
     cyc = run_benchmark(hv, synthetic_trip(), 0.9, 0.6, settings(), grid_error=False)
     assert cyc.summary["parked_loss_Wh"] == 0.0
+    assert {k: cyc.summary[k] for k in ("soe_grid_error_Wh", "soe_grid_error_pct", "soe_grid_error_method")} == \
+        dict.fromkeys(("soe_grid_error_Wh", "soe_grid_error_pct", "soe_grid_error_method"))    # null, not absent
+    assert cyc.summary["soe_grid_error_note"] == "not estimated (grid_error off: --no-grid-error)"
     problem = hybrid_problem.build(hv, synthetic_trip(), np.full(cyc.trace["soe"].size, 0.9),
                                    settings(boundary="cold-start"))
     tr = replay(problem, np.append(cyc.trace["soe"], cyc.trace["soe_next"][-1]),
@@ -258,3 +262,22 @@ def test_a_parked_start_reports_the_comparison_with_its_start_energy_counted():
     assert f"counting the {start:.0f} Wh the flywheel starts with" in res.lines[0]
     cold = Benchmark(cycles=["builtin:ece15"], dt_s=1.0, soe_step_pct=0.5, boundary="cold-start").run()
     assert "hv_vs_bev_energy_counting_start_pct" not in cold.summary["cycles"]["ece15"]
+
+
+@pytest.mark.parametrize("params, given, words", [
+    ("uc", {"transmission": "ic3"}, "--transmission ic3: an option of architecture 'hv' only; --params uc is "
+                                    "architecture 'uc'"),
+    ("uc", {"launch": "flywheel"}, "--launch flywheel: an option of architecture 'hv' only"),
+    ("uc", {"em_torque_step_nm": 5.0}, "--em-torque-step-nm 5.0: an option of architecture 'hv' only"),
+    ("hv", {"buffer_power_step_kw": 5.0}, "--buffer-power-step-kw 5.0: an option of architecture 'uc' only")])
+def test_an_option_of_the_other_architecture_is_refused(params, given, words):
+    """Recorded in run.json and ignored before (the uc vehicle has no transmission to choose)."""
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.study import MPC, Benchmark
+
+    with pytest.raises(UserError, match=re.escape(words)):
+        Benchmark(params=params, cycles=["builtin:ece15"], **given).prepare()
+    if "transmission" in given:
+        with pytest.raises(UserError, match=re.escape(words)):
+            MPC(params=params, cycles=["builtin:ece15"], **given).prepare()
+    Benchmark(params=params, cycles=["builtin:ece15"]).prepare()          # the defaults are no choice

@@ -29,8 +29,8 @@ from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KE
 from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
-from .boundary import boundary_option, check_boundary, check_boundary_options, parked_from_option, parked_min_option, \
-    plant_settings
+from .boundary import boundary_option, check_architecture_options, check_boundary, check_boundary_options, \
+    parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 from .trajectory import trajectory_frame
 
@@ -147,6 +147,7 @@ class Benchmark(Study):
     def prepare(self) -> None:
         s = self.settings
         check_boundary(s, self.params.architecture, self.params.name)
+        check_architecture_options(s, self.params.architecture, self.params.name)
         if self.params.architecture != "hv" and s.soc_model != "fixed-point":
             raise UserError(f"--soc-model {s.soc_model} is implemented for the flywheel hybrid (--params "
                             f"{self.params.name} is architecture '{self.params.architecture}')")
@@ -394,6 +395,8 @@ def warn_grid(study: Study, name: str, summary: dict, step_pct: float, option: s
     from ..benchmark import GRID_ERROR_LIMIT_PCT
 
     pct = summary.get("soe_grid_error_pct")
+    if pct is None and summary.get("soe_grid_error_method") is None:
+        return                                          # not estimated: asked for (--no-grid-error)
     if pct is None and summary.get("soe_grid_error_note"):
         study.warn(f"{name}: the SOE grid's error cannot be estimated ({summary['soe_grid_error_note']}): on "
                    f"{step_pct:g} % steps the answer may be far from the converged one; use a finer {option}")

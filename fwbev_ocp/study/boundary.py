@@ -11,13 +11,14 @@ shared by the benchmark and the controller studies, and the start state of a con
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
 from ..benchmark import (ARCHITECTURES, HVResult, cold_start_soe, controller_settings, cyclic_start_soe,
                          run_benchmark, start_soc, start_state)
 from ..errors import UserError
-from .options import option
+from .options import flag_of, option
 
 BOUNDARY_CHOICES = ("cyclic", "cold-start")
 
@@ -62,6 +63,19 @@ def check_boundary(settings, architecture: str, params_name: str) -> None:
     if architecture != "hv" and settings.boundary == "cold-start":
         raise UserError("--boundary cold-start is the flywheel's (spin-up through clutch A); --params "
                         f"{params_name} is architecture '{architecture}'")
+
+
+#: options that only one architecture reads (the others would record them and ignore them)
+ARCHITECTURE_OPTIONS = {"transmission": "hv", "launch": "hv", "em_torque_step_nm": "hv", "buffer_power_step_kw": "uc"}
+
+
+def check_architecture_options(settings, architecture: str, params_name: str) -> None:
+    """An option of another architecture given a value other than its default: exit 2 naming it."""
+    for f in dataclasses.fields(settings):
+        owner = ARCHITECTURE_OPTIONS.get(f.name)
+        if owner not in (None, architecture) and getattr(settings, f.name) != f.default:
+            raise UserError(f"{flag_of(f)} {getattr(settings, f.name)}: an option of architecture '{owner}' "
+                            f"only; --params {params_name} is architecture '{architecture}'")
 
 
 def plant_settings(settings, architecture: str, **extra):

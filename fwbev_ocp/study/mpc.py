@@ -29,8 +29,8 @@ from ..vehicles.metrics import BATTERY_STRESS_KEYS
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_benchmark
-from .boundary import boundary_option, check_boundary, check_boundary_options, controller_start, parked_from_option, \
-    parked_min_option, plant_settings
+from .boundary import boundary_option, check_architecture_options, check_boundary, check_boundary_options, \
+    controller_start, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, cycles_dir_option, option
 from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
     preview_option, reserve_option, run_colour, run_label, run_name, sources, start_soe, threshold_option, triggers, \
@@ -157,6 +157,7 @@ class MPC(Study):
 
     def prepare(self) -> None:
         check_boundary(self.settings, self.params.architecture, self.params.name)
+        check_architecture_options(self.settings, self.params.architecture, self.params.name)
         self.cycles = load_cycles(self.settings.cycles, self.settings.cycles_dir)
 
     def plan(self) -> list[tuple[str, float]]:
