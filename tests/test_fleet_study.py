@@ -189,3 +189,12 @@ def test_the_trips_not_finished_are_named_in_the_printed_lines():
     assert lines[0] == "not finished: t0 (cold-start): too slow 0"
     assert len(lines) == 6 and lines[-1].startswith("... and 2 more")
     assert failed_lines([]) == []
+
+
+def test_limit_and_trip_together_are_refused():
+    """--limit was dropped silently when --trip named the trips (and recorded in run.json)."""
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.study.fleet import FleetSettings
+
+    with pytest.raises(UserError, match="--limit and --trip: give one of them"):
+        FleetSettings(limit=1, trip=("4033363_3-trip002",)).check()

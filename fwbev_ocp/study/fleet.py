@@ -85,6 +85,8 @@ class FleetSettings(StudySettings):
 
     def check(self) -> None:
         check_boundary_options(self)
+        if self.limit is not None and self.trip:
+            raise UserError("--limit and --trip: give one of them (--trip names the trips, --limit takes the first N)")
         from ..sweep.runner import check_executor
 
         check_executor(self.executor, self.scheduler)
