@@ -111,6 +111,14 @@ def test_study_cli_reports_and_skips_malformed_files(tmp_path, cmap):
     assert s2["has_grade"] is True and s2["n_trips_kept"] == 1
     bad = run_cli("studies.road_data", "--trips", str(tmp_path / "nope"), "--out", str(out))
     assert bad.returncode == 2 and "not a directory" in bad.stderr
+    for name in ("x.csv", "y.csv"):                                   # no file gives a trip: one line, not one each
+        (tmp_path / "junk" / name).parent.mkdir(exist_ok=True)
+        (tmp_path / "junk" / name).write_text("a,b\n1,2\n")
+    junk = run_cli("studies.road_data", "--trips", str(tmp_path / "junk"), "--format", "generic", "--out",
+                   str(tmp_path / "o3"))
+    assert junk.returncode == 2 and junk.stderr.count("\n") == 1, junk.stderr
+    assert "none of its 2 trip sources (files or vehicle folders) could be read as --format generic (the first: " \
+           in junk.stderr and "x.csv: line 1: missing columns" in junk.stderr
 
 
 def test_generic_reader_names_the_bad_line(tmp_path):

@@ -74,6 +74,8 @@ class RoadData(Study):
         hv = HV(self.params)
         mass = test_mass_kg(self.params["vehicle"])
         fleet = load_fleet(self.root, s.format, s.min_trip_km, progress.done)
+        if fleet.n_raw == 0:
+            raise UserError(no_trip_read(self.root, s.format, fleet.skipped))
         for message in fleet.skipped:
             log.warning("skipped: %s", message)
         rows, events, event_rows = [], [], []
@@ -98,6 +100,14 @@ class RoadData(Study):
                  f"{summary['total_distance_km']:.0f} km"]
         return Result(self.name, summary, {"trips": pd.DataFrame(rows), "braking_events": events_table},
                       key_table="trips", lines=lines, draw=lambda: figures(rows, events_wh, summary))
+
+
+def no_trip_read(root, fmt: str, skipped: list[str]) -> str:
+    """The one line for a trips folder of which no file gave a trip."""
+    if not skipped:
+        return f"--trips {root}: no trip file (CSV, --format {fmt}) in it"
+    return (f"--trips {root}: none of its {len(skipped)} trip sources (files or vehicle folders) could be read as "
+            f"--format {fmt} (the first: {skipped[0]})")
 
 
 def figures(rows: list[dict], events: np.ndarray, summary: dict) -> dict:
