@@ -5,6 +5,7 @@ study: benchmark
 description: battery resistance 0.25x-2x, HV vs BEV energy and battery stress (DP benchmark at 0.1 % SOE)
 options:
   soe-step-pct: 0.1
+  allow-shortfall: true      # above 1x the BEV cannot follow US06 (traction_shortfall_Wh): reported, not an error
 axes:
   - name: resistance_scale
     param: battery.resistance_scale
