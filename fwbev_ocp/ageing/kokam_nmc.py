@@ -37,9 +37,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import UserError
+from ..models.thermal import KELVIN
 
-#: normalising constants of the published rate equations (BLAST-Lite: 35 degC, U_a at about 50 % SOC, 55 degC)
-T_NORM_K = 273.15 + 35.0
+#: normalising constants of the published rate equations (BLAST-Lite: 35 degC, U_a at about 50 % SOC, 55 degC).
+#: They are part of the equations' form, not fitted values: BLAST-Lite writes them into the rate code of each cell
+#: model (other cells normalise to 45 or 55 degC), and the fitted coefficients of the ``ageing`` section
+#: (q1_1, q1_2, q3_1, q5_1) hold only with them, so they are not parameters of the set.
+T_NORM_K = KELVIN + 35.0
 UA_NORM_V = 0.123
 LAM_T_C = 55.0
 LAM_SOC = 0.6
@@ -107,16 +111,28 @@ def _time_mean(t_s: np.ndarray, values: np.ndarray) -> float:
     return float(np.trapezoid(values, x=t_s) / (t_s[-1] - t_s[0]))
 
 
+def normalised_temperature(temp_c):
+    """T_N = T / 308.15 K of the rate equations (module docstring), from the cell temperature [degC]."""
+    return (np.asarray(temp_c, float) + KELVIN) / T_NORM_K
+
+
+def cycle_rate_q3(ageing: dict, temp_c, dod: float):
+    """The cycling LLI rate q3 = q3_0 exp(q3_1 / T_N) exp(q3_2 exp(DOD^2)) [1/EFC^q4] at the cell temperature
+    ``temp_c`` [degC] (array) and the window's depth of discharge ``dod`` (module docstring), per sample."""
+    t_n = normalised_temperature(temp_c)
+    return ageing["cycle_q3_0"] * np.exp(ageing["cycle_q3_1"] / t_n) * np.exp(ageing["cycle_q3_2"] * np.exp(dod**2))
+
+
 def rates(ageing: dict, window: Window) -> Rates:
     """The rate equations of the module docstring, averaged over the window."""
     a = ageing
     if window.t_s.size < 2 or window.t_s[-1] <= window.t_s[0]:
         raise UserError("ageing window: needs at least two samples spanning a positive time")
-    t_n = (window.temp_c + 273.15) / T_NORM_K
+    t_n = normalised_temperature(window.temp_c)
     u_n = anode_potential_v(window.soc) / UA_NORM_V
     dod = window.dod
     q1 = a["calendar_q1_0"] * np.exp(a["calendar_q1_1"] / t_n) * np.exp(a["calendar_q1_2"] * u_n / t_n)
-    q3 = a["cycle_q3_0"] * np.exp(a["cycle_q3_1"] / t_n) * np.exp(a["cycle_q3_2"] * np.exp(dod**2))
+    q3 = cycle_rate_q3(a, window.temp_c, dod)
     q5 = a["lam_q5_0_efc"] + a["lam_q5_1_efc_per_k"] * (window.temp_c - LAM_T_C) * dod * (np.mean(window.soc) / LAM_SOC)
     out = Rates(_time_mean(window.t_s, q1), _time_mean(window.t_s, q3), _time_mean(window.t_s, q5))
     if out.q5 <= 0:

@@ -37,14 +37,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..models.ops import fmax
-from .kokam_nmc import T_NORM_K
+from ..models.thermal import KELVIN
+from .kokam_nmc import T_NORM_K, cycle_rate_q3
 
 
 def fade_per_efc(ageing: dict, temp_c, dod: float):
     """Slope of the cycling capacity loss per EFC at the reference aged state, at cell temperature ``temp_c``
     [degC] (array) and window depth of discharge ``dod``."""
-    t_n = (np.asarray(temp_c, float) + 273.15) / T_NORM_K
-    q3 = ageing["cycle_q3_0"] * np.exp(ageing["cycle_q3_1"] / t_n) * np.exp(ageing["cycle_q3_2"] * np.exp(dod**2))
+    q3 = cycle_rate_q3(ageing, temp_c, dod)
     q4 = ageing["cycle_q4"]
     return ageing["rate_scale"] * q4 * q3 * ageing["surrogate_reference_efc"] ** (q4 - 1.0)
 
@@ -69,7 +69,7 @@ def stage_cost_as(charge_as, i_bat_a, p_loss_w, dt_s, wear, heat, weight):
 
 def wear_slope_per_k(ageing: dict, wear, temp_c):
     """dw/dT [As per As per K] at the cell temperature (w from :func:`wear_as_per_as` at that temperature)."""
-    t_k = np.asarray(temp_c, float) + 273.15
+    t_k = np.asarray(temp_c, float) + KELVIN
     return wear * (-ageing["cycle_q3_1"]) * T_NORM_K / t_k**2
 
 
