@@ -31,8 +31,8 @@ import casadi as ca
 from .base import ScalarModel, sym
 from .battery import EnergyStorage, Pack, rc_branch_next_v, register_storage, source_current
 from .ops import fmax, fmin
+from .thermal import GAS_CONSTANT_J_MOLK, KELVIN
 
-GAS_CONSTANT_J_MOLK = 8.314462618
 FARADAY_C_MOL = 96485.33212
 #: Newton iterations of the current solve (converged to round-off for i0 down to 0.1 A, tests/test_butler_volmer)
 NEWTON_ITERATIONS = 12
@@ -56,7 +56,7 @@ class CellKinetics:
                                                                               "bv_r2_mohm"))
         self.tau1_s, self.tau2_s = battery["bv_tau1_s"], battery["bv_tau2_s"]
         self.i0_a = battery["bv_exchange_current_a"] * n_p / scale
-        t_k = battery["bv_temperature_c"] + 273.15
+        t_k = battery["bv_temperature_c"] + KELVIN
         self.b_v = n_s * 2.0 * GAS_CONSTANT_J_MOLK * t_k / FARADAY_C_MOL
 
     def overpotential_v(self, i_a):

@@ -30,6 +30,7 @@ from .base import ScalarModel, sym
 
 #: molar gas constant [J/(mol K)] (CODATA 2018, exact)
 GAS_CONSTANT_J_MOLK = 8.314462618
+#: 0 degC in kelvin
 KELVIN = 273.15
 
 

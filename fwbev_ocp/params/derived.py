@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from ..models import flywheel, vehicle
 from ..models.battery import Pack
 from ..models.cvt import ratio_limits
@@ -15,10 +17,10 @@ def derived(p: ParamSet) -> dict[str, float]:
     out = {
         "test_mass_kg": vehicle.test_mass_kg(p["vehicle"]),
         "equivalent_mass_kg (wheels + EM rotor)": vehicle.equivalent_mass_kg(p["vehicle"], fd, em["inertia_kgm2"]),
-        "pack_nominal_voltage_v": 3.7 * pack.n_s,
+        "pack_nominal_voltage_v": p["battery"]["cell_nominal_voltage_v"] * pack.n_s,
         "pack_capacity_ah": pack.capacity_ah,
         "pack_energy_kwh (capacity x mean OCV)": pack.nominal_energy_wh() / 1e3,
-        "em_base_speed_rpm": em["max_power_kw"] * 1e3 / em["max_torque_nm"] * 30 / 3.141592653589793,
+        "em_base_speed_rpm": em["max_power_kw"] * 1e3 / em["max_torque_nm"] * 30 / math.pi,
     }
     if "flywheel" in p:
         fw = p["flywheel"]

@@ -27,7 +27,8 @@ from scipy.optimize import least_squares
 
 from ..cli import ArgumentParser, run
 from ..errors import UserError
-from ..models.butler_volmer import FARADAY_C_MOL, GAS_CONSTANT_J_MOLK
+from ..models.butler_volmer import FARADAY_C_MOL
+from ..models.thermal import GAS_CONSTANT_J_MOLK, KELVIN
 from ..params import load
 from ..vehicles.bev import BEV
 from ..vehicles.thesis_tables import TABLE20
@@ -128,7 +129,7 @@ def fit(bounds: str = "wide", base: str = "bev", cycles_dir=None, max_iterations
     values = to_values(sol.x)
     result = targets(build(sol.x), MODEL, cycles_dir)
     k_ohm = params["battery"]["n_series"] / params["battery"]["n_parallel"] * 1e-3
-    t_k = params["battery"]["bv_temperature_c"] + 273.15
+    t_k = params["battery"]["bv_temperature_c"] + KELVIN
     return {"bounds": bounds, "box": {k: list(v) for k, v in box.items()}, "values": values,
             "at_bound": [k for k in KEYS if np.isclose(values[k], box[k][0], rtol=1e-3)
                          or np.isclose(values[k], box[k][1], rtol=1e-3)],

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .layout import Efficiencies
+
 
 def pscvt_stage1(v, r):
     return v / (v * r - r + 1)                                        # eq 158
@@ -55,8 +57,10 @@ def curves(v_min: float = 0.4, v_max: float = 2.4, basic_ratio: float = 0.25, n:
 
 
 def efficiency_curves(v_min: float = 0.4, v_max: float = 2.4, basic_ratio: float = 0.25, n: int = 100,
-                      eta_pgs: float = 0.98, eta_v: float = 0.9, eta_fg: float = 0.99):
-    """(r, efficiency, P_v/P_i) of both stages of both designs, Table 24 (forward power flow)."""
+                      eta_pgs: float = Efficiencies.pgs, eta_v: float = Efficiencies.variator,
+                      eta_fg: float = Efficiencies.fixed_gear):
+    """(r, efficiency, P_v/P_i) of both stages of both designs, Table 24 (forward power flow); the efficiencies
+    default to the thesis's (:class:`~fwbev_ocp.transmission.layout.Efficiencies`)."""
     big_r = basic_ratio
     r_min = float(pscvt_stage1(v_min, big_r))
     v = np.linspace(v_min, v_max, n)

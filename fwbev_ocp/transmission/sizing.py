@@ -5,8 +5,8 @@ from :mod:`accel_target`), for the eight designs of Table 19 (:data:`TABLE19_KIN
 
 :func:`size_flywheel`: the hybrid (Table 8 vehicle, its equivalent mass) follows the BEV's full-load 0-100 km/h
 speed profile; the positive wheel energy is the energy the flywheel must supply, divided by the system efficiency
-(75 %) it is the capacity, which at 15,000-30,000 rpm fixes the inertia (eq 8); the peak input power is the
-peak wheel power over the same efficiency.
+(:data:`SYSTEM_EFFICIENCY`, 75 %) it is the capacity, which at 15,000-30,000 rpm fixes the inertia (eq 8); the peak
+input power is the peak wheel power over the same efficiency.
 
 :func:`flywheel_launch`: the same profile driven by the flywheel alone through a PSCVT, from full speed: each
 10 ms step takes the driveshaft power through the CVT at r = omega_drs / omega_FW (the clutch slips at r_min
@@ -29,6 +29,10 @@ from ..models.vehicle import driveshaft_power_w
 from .layout import Efficiencies
 from .vehicle_cvt import make_design
 
+#: flywheel-to-wheel efficiency the flywheel is sized with: thesis 4.1's conservative 75 % (a design margin of the
+#: sizing, not a vehicle parameter: the vehicle's own efficiencies are its ``cvt`` and ``flywheel`` sections)
+SYSTEM_EFFICIENCY = 0.75
+
 #: Table 19's rows and the transmission names of :data:`fwbev_ocp.transmission.vehicle_cvt.TRANSMISSIONS`; the
 #: two-regime rows name their stages in the order the 0-100 km/h run passes through them
 #: (:meth:`~fwbev_ocp.transmission.layout.LayoutDesign.acceleration_stages`)
@@ -48,7 +52,7 @@ def wheel_power_w(hv, v_profile_mps: np.ndarray, dt_s: float) -> tuple[np.ndarra
     return v_mid, hv.road_load.named(v_mps=v_mid, a_mps2=a, grade_pct=0.0 * v_mid)["p_whl_w"]
 
 
-def size_flywheel(hv, v_profile_mps: np.ndarray, dt_s: float, system_efficiency: float = 0.75) -> dict:
+def size_flywheel(hv, v_profile_mps: np.ndarray, dt_s: float, system_efficiency: float = SYSTEM_EFFICIENCY) -> dict:
     p = wheel_power_w(hv, v_profile_mps, dt_s)[1]
     energy_kwh = float(np.sum(np.maximum(p, 0.0)) * dt_s / 3.6e6)
     capacity_kwh = energy_kwh / system_efficiency

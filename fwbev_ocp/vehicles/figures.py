@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..models.vehicle import G_M_S2  # noqa: E402
 from .bev import BEV  # noqa: E402
 
 
@@ -77,7 +78,7 @@ def powertrain_efficiency(stats: dict[str, dict], results: dict[str, dict]):
     for c, r in results.items():
         if r["powertrain_eff_motoring_pct"] is None:
             continue
-        size = 600 * stats[c]["rms_accel_mps2"] / 9.81 * 10
+        size = 600 * stats[c]["rms_accel_mps2"] / G_M_S2 * 10
         ax.scatter(stats[c]["avg_speed_kph"], r["powertrain_eff_motoring_pct"], s=size, alpha=0.5)
         ax.annotate(c, (stats[c]["avg_speed_kph"], r["powertrain_eff_motoring_pct"]), fontsize=7)
     ax.set_xlabel("average speed [km/h]")

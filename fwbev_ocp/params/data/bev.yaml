@@ -46,6 +46,7 @@ battery:
   cell_capacity_ah: {value: 53, source: "thesis 3.4; datasheet kokam_slpb120216216_family_datasheet.csv"}
   cell_voltage_max_v: {value: 4.2, source: "datasheet kokam_slpb120216216_family_datasheet.csv (charge_V)"}
   cell_voltage_min_v: {value: 2.7, source: "datasheet kokam_slpb120216216_family_datasheet.csv (cutoff_V)"}
+  cell_nominal_voltage_v: {value: 3.7, source: "datasheet kokam_slpb120216216_family_datasheet.csv (nominal_V); thesis 3.4 (362.6 V nominal = 98 x 3.7 V)"}
   discharge_current_limit_a: {value: 260, source: "thesis 3.4 (peak pulse discharge limit)"}
   charge_current_limit_a: {value: 260, source: "assumption: no charge-pulse figure for this cell; symmetric to the discharge pulse so that regeneration is bounded by the EM, as in the thesis"}
   soc_points: {value: [0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0], source: "assumption: table breakpoints, denser near the ends where OCV and R0 bend"}
