@@ -140,3 +140,23 @@ def test_charge_moved_back_and_forth_at_standstill_is_a_warning():
     driving = {**trace, "v_mps": np.full(6, 5.0), "p_uc_bus_w": 10 * trace["p_uc_bus_w"]}
     warn_standstill_round_trips(study, "trip", driving, 640.0)          # while driving the sign may change
     assert len(study.warnings) == 1
+
+
+def test_uc_audit_residual_is_meaningful_when_the_net_chemistry_energy_is_zero():
+    """A cycle whose battery gives back what it takes (the bank and regeneration carried it) has a zero net
+    chemistry energy: the audit's residual is then taken relative to the gross throughput, as the hybrid's
+    (``metrics.audit_residual_rel``), not divided by the zero net."""
+    from fwbev_ocp.plants.hybrid_replay import hv_audit
+    from fwbev_ocp.plants.ultracap_replay import uc_audit
+
+    n, zero = 4, np.zeros(4)
+    trace = {"dt_s": np.ones(n), "p_chem_w": np.array([3600.0, -3600.0, 3600.0, -3600.0]),   # 2 Wh out, 2 Wh in
+             "p_whl_w": zero, "p_gear_loss_w": zero, "p_em_loss_w": zero, "p_bat_loss_w": zero, "p_uc_loss_w": zero,
+             "p_dcdc_loss_w": zero, "p_friction_w": zero, "p_aux_w": np.full(n, 36.0),               # 0.04 Wh
+             "e_uc_start_j": np.array(0.0), "e_uc_end_j": np.array(0.0)}
+    audit = uc_audit(trace)
+    assert audit["chemistry_Wh"] == 0.0 and audit["sum_Wh"] == pytest.approx(0.04)
+    assert audit["residual_rel"] == pytest.approx(-0.04 / 4.0)                 # relative to the 4 Wh throughput
+    hv_trace = {**trace, "p_cvt_loss_w": zero, "p_fw_loss_w": zero, "p_slip_w": zero,
+                "e_fw_start_j": np.array(0.0), "e_fw_end_j": np.array(0.0)}
+    assert hv_audit(hv_trace)["residual_rel"] == audit["residual_rel"]         # the hybrid's rule

@@ -13,7 +13,7 @@ from ..cycles import DriveCycle
 from ..vehicles.bev import BEV
 from ..ratios import put, relative_pct
 from ..models.thermal import PackThermal
-from ..vehicles.metrics import battery_temperature, energy_audit, round_trip_pct, summary
+from ..vehicles.metrics import battery_temperature, energy_audit, energy_wh, round_trip_pct, summary
 from .backward import simulate_backward
 from .battery_run import run_battery
 from .forward import simulate_forward, tracking_error
@@ -40,8 +40,8 @@ def rt_efficiency_at_constant_power(bev: BEV, p_w: float | None, duration_s: flo
         return None, "the average battery power is not positive: the battery delivers nothing at it"
     n = max(1, int(round(duration_s / dt_s)))
     out = run_battery(bev.storage(battery_model), np.full(n, p_w), dt_s, soc0)
-    e_term, e_loss = float(np.sum(out["p_bat_w"])) * dt_s / 3600, float(np.sum(out["p_bat_loss_w"])) * dt_s / 3600
-    return round_trip_pct(e_term, e_loss, float(np.sum(np.abs(out["p_chem_w"]))) * dt_s / 3600)
+    e_term, e_loss = energy_wh(out["p_bat_w"], dt_s), energy_wh(out["p_bat_loss_w"], dt_s)
+    return round_trip_pct(e_term, e_loss, energy_wh(np.abs(out["p_chem_w"]), dt_s))
 
 
 def evaluate_cycle(bev: BEV, cycle: DriveCycle, model: str, soc0: float = 0.9, dt_s: float | None = None,

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import UserError
+from ..vehicles.metrics import energy_wh
 
 #: traction not delivered, in % of the cycle's traction demand, above which a run did not follow its cycle
 SHORTFALL_LIMIT_PCT = 5.0
@@ -44,8 +45,8 @@ def shortfall_problem(vehicle, trace: dict, limit_pct: float = SHORTFALL_LIMIT_P
     if "p_shortfall_w" not in trace:
         return None
     dt = trace["dt_s"]
-    short_wh = float(np.sum(trace["p_shortfall_w"] * dt) / 3600.0)
-    demand_wh = float(np.sum(np.maximum(trace["p_whl_w"], 0.0) * dt) / 3600.0)
+    short_wh = energy_wh(trace["p_shortfall_w"], dt)
+    demand_wh = energy_wh(np.maximum(trace["p_whl_w"], 0.0), dt)
     if demand_wh <= 0 or short_wh <= limit_pct / 100 * demand_wh:
         return None
     k = int(np.argmax(trace["p_shortfall_w"]))

@@ -13,7 +13,7 @@ import numpy as np
 from ..models.vehicle import driveshaft_power_w, wheel_power_w
 from ..powertrain.hybrid import ENGAGED, MODE_MOTORING
 from ..powertrain.hybrid_problem import HybridProblem
-from ..vehicles.metrics import audit_residual_rel, chemistry_throughput_wh, wheel_net_wh
+from ..vehicles.metrics import audit_residual_rel, chemistry_throughput_wh, energy_wh, wheel_net_wh
 from .battery_run import run_battery
 
 #: what the step model gives per step, copied into the trace
@@ -80,7 +80,7 @@ def hv_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     dt = trace["dt_s"]
 
     def wh(p):
-        return float(np.sum(p * dt) / 3600.0)
+        return energy_wh(p, dt)
 
     spin = trace["spinning_up"] > 0 if "spinning_up" in trace else np.zeros(dt.size, dtype=bool)
     parked = float(trace.get("parked_loss_j", 0.0))

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..powertrain.ultracap_problem import UltracapProblem
-from ..vehicles.metrics import wheel_net_wh
+from ..vehicles.metrics import audit_residual_rel, chemistry_throughput_wh, energy_wh, wheel_net_wh
 from .battery_run import run_battery
 
 STEP_COLUMNS = ("soe_next", "p_uc_bus_w", "i_uc_a", "p_term_w", "p_uc_loss_w", "p_dcdc_loss_w")
@@ -52,7 +52,7 @@ def uc_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     dt = trace["dt_s"]
 
     def wh(p):
-        return float(np.sum(p * dt) / 3600.0)
+        return energy_wh(p, dt)
 
     terms = {"wheel_net_Wh": wheel_net_wh(trace), "gear_Wh": wh(trace["p_gear_loss_w"]),
              "em_Wh": wh(trace["p_em_loss_w"]), "battery_Wh": wh(trace["p_bat_loss_w"]),
@@ -61,4 +61,5 @@ def uc_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
              "uc_energy_change_Wh": float(trace["e_uc_end_j"] - trace["e_uc_start_j"]) / 3600.0}
     chem = wh(trace["p_chem_w"])
     total = sum(terms.values())
-    return {"chemistry_Wh": chem, **terms, "sum_Wh": total, "residual_rel": (chem - total) / abs(chem)}
+    return {"chemistry_Wh": chem, **terms, "sum_Wh": total,
+            "residual_rel": audit_residual_rel(chem, total, chemistry_throughput_wh(trace))}

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..vehicles.metrics import energy_wh
 from .grade import grade_from_elevation
 from .trips import Trip, cumulative_distance_m
 
@@ -47,7 +48,7 @@ def trip_metrics(trip: Trip, road_load, mass_kg: float) -> tuple[dict, np.ndarra
     braking = p < 0
     edges = np.flatnonzero(np.diff(np.concatenate([[0], braking.astype(int), [0]])))
     starts, ends = edges[::2], edges[1::2]
-    event_wh = np.array([-np.sum(p[s:e] * dt[s:e]) / 3600 for s, e in zip(starts, ends)])
+    event_wh = np.array([-energy_wh(p[s:e], dt[s:e]) for s, e in zip(starts, ends)])
     duration = float(trip.time_s[-1] - trip.time_s[0])
     e_net = float(np.sum(p * dt))
     out = {

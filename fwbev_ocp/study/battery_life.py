@@ -156,13 +156,12 @@ class BatteryLife(Benchmark):
     def _bev(self, bev, cycle, soc0: float, lam: float):
         from ..benchmark import trace_ageing_as
         from ..plants.bev_ageing import ageing_optimal_backward
+        from ..vehicles.metrics import battery_stress, battery_temperature, energy_wh
 
         s = self.settings
         trace = ageing_optimal_backward(bev, cycle, s.dt_s, soc0, lam, bev.pack_thermal(s.ambient_c, s.start_temp_c))
-        energy = float(np.sum(trace["p_chem_w"] * trace["dt_s"]) / 3600.0)
+        energy = energy_wh(trace["p_chem_w"], trace["dt_s"])
         dp = s.dp(architecture="hv")
-        from ..vehicles.metrics import battery_stress, battery_temperature
-
         stress = {**battery_stress(trace, bev.pack.capacity_ah), **battery_temperature(trace)}
         row = front_row(lam, energy, trace_ageing_as(bev, dp, trace), stress)
         row["regen_withheld_steps"] = int(np.sum(trace["regen_withheld"]))
@@ -180,14 +179,14 @@ class BatteryLife(Benchmark):
     def _per_cycle(self, vehicle, trace: dict, soc0: float, front: dict) -> dict:
         from ..ageing import costs, kokam_nmc
         from ..ageing.surrogate import reference_state
-        from ..vehicles.metrics import battery_temperature
+        from ..vehicles.metrics import battery_temperature, energy_wh
 
         p = vehicle.params
         km = float(np.sum(trace["v_mps"] * trace["dt_s"]) / 1e3)
         temp = np.append(trace["temp_c"], float(trace["temp_end_c"]))
         window = kokam_nmc.window_from_current(trace["dt_s"], trace["i_bat_a"], temp, soc0, vehicle.pack.capacity_ah)
         fade = kokam_nmc.trace_fade(p["ageing"], window, reference_state(p["ageing"]))["fade"]
-        chem_wh = float(np.sum(trace["p_chem_w"] * trace["dt_s"]) / 3600.0)
+        chem_wh = energy_wh(trace["p_chem_w"], trace["dt_s"])
         pack_kwh = vehicle.pack.nominal_energy_wh() / 1e3
         out = {"distance_km": km, "energy_Wh_per_km": chem_wh / km, **battery_temperature(trace),
                "efc_per_100km": 100 * window.efc / km, "fade_per_1000km_pct": 100 * 1000 * fade / km,

@@ -28,16 +28,16 @@ import numpy as np
 
 from ..ratios import net_or_gross_share, per_unit, put, ratio, share_pct
 
-WH = 1 / 3600.0
 
-
-def _wh(p_w: np.ndarray, dt: np.ndarray) -> float:
-    return float(np.sum(p_w * dt) * WH)
+def energy_wh(p_w, dt_s) -> float:
+    """Energy [Wh] of a power trace [W] held over each step [s] (array or scalar): sum(p dt) / 3600, the rectangle
+    rule of every energy figure of a trace."""
+    return float(np.sum(p_w * dt_s) / 3600.0)
 
 
 def chemistry_throughput_wh(trace: dict[str, np.ndarray]) -> float:
     """Gross energy through the cell chemistry, out and in (the flow the cycle energy is the net of)."""
-    return _wh(np.abs(trace["p_chem_w"]), trace["dt_s"])
+    return energy_wh(np.abs(trace["p_chem_w"]), trace["dt_s"])
 
 
 def round_trip_pct(e_term_wh: float, e_loss_wh: float, throughput_wh: float) -> tuple:
@@ -51,8 +51,8 @@ def round_trip_pct(e_term_wh: float, e_loss_wh: float, throughput_wh: float) -> 
 def em_efficiency_pct(p_mech_w: np.ndarray, p_em_w: np.ndarray, p_loss_w: np.ndarray, dt: np.ndarray) -> tuple:
     """EM efficiency over the cycle: energy out / (out + losses), out = shaft energy when motoring + electric
     energy when generating (null when the EM carried no energy)."""
-    out = _wh(np.where(p_mech_w > 0, p_mech_w, 0.0), dt) + _wh(np.where(p_mech_w < 0, -p_em_w, 0.0), dt)
-    return share_pct(out, out + _wh(p_loss_w, dt), "the EM's gross energy", bounded=True)
+    out = energy_wh(np.where(p_mech_w > 0, p_mech_w, 0.0), dt) + energy_wh(np.where(p_mech_w < 0, -p_em_w, 0.0), dt)
+    return share_pct(out, out + energy_wh(p_loss_w, dt), "the EM's gross energy", bounded=True)
 
 
 def distance_km(trace: dict[str, np.ndarray]) -> float:
@@ -66,14 +66,14 @@ def summary(trace: dict[str, np.ndarray]) -> dict:
     duration = float(np.sum(dt))
     distance = distance_km(trace)
     p_whl, p_em, p_mech = trace["p_whl_w"], trace["p_em_w"], trace["p_em_mech_w"]
-    e_term = _wh(trace["p_bat_w"], dt)
-    e_loss = _wh(trace["p_bat_loss_w"], dt)
+    e_term = energy_wh(trace["p_bat_w"], dt)
+    e_loss = energy_wh(trace["p_bat_loss_w"], dt)
     throughput = chemistry_throughput_wh(trace)
-    traction = _wh(np.maximum(p_whl, 0.0), dt)
-    drawn_motoring = _wh(np.where(p_whl > 0, p_em, 0.0), dt)
+    traction = energy_wh(np.maximum(p_whl, 0.0), dt)
+    drawn_motoring = energy_wh(np.where(p_whl > 0, p_em, 0.0), dt)
     regen_steps = trace["regen_active"]
-    braking_demand_regen = _wh(np.where(regen_steps, -np.minimum(p_whl, 0.0), 0.0), dt)
-    returned = _wh(np.where(regen_steps, -np.minimum(p_em, 0.0), 0.0), dt)
+    braking_demand_regen = energy_wh(np.where(regen_steps, -np.minimum(p_whl, 0.0), 0.0), dt)
+    returned = energy_wh(np.where(regen_steps, -np.minimum(p_em, 0.0), 0.0), dt)
     peak_power_kw = float(np.max(np.abs(trace["p_bat_w"])) / 1e3)
     avg_power = per_unit(e_term / 1e3, duration / 3600.0, "the cycle's duration")
     gross_power_kw = throughput / 1e3 / (duration / 3600.0) if duration > 0 else None
@@ -87,15 +87,15 @@ def summary(trace: dict[str, np.ndarray]) -> dict:
         ratio(peak_power_kw, avg_power[0], "the average battery power", gross_power_kw))
     out.update({
         "motoring_energy_Wh": traction,
-        "braking_energy_Wh": _wh(np.maximum(-p_whl, 0.0), dt),
+        "braking_energy_Wh": energy_wh(np.maximum(-p_whl, 0.0), dt),
         "battery_losses_Wh": e_loss,
-        "em_losses_Wh": _wh(trace["p_em_loss_w"], dt),
+        "em_losses_Wh": energy_wh(trace["p_em_loss_w"], dt),
     })
     put(out, "em_efficiency_pct", em_efficiency_pct(p_mech, p_em, trace["p_em_loss_w"], dt))
     out.update({
-        "gear_losses_Wh": _wh(trace["p_gear_loss_w"], dt),
-        "aux_losses_Wh": _wh(trace["p_aux_w"], dt),
-        "friction_brake_Wh": -_wh(trace["p_friction_w"], dt),
+        "gear_losses_Wh": energy_wh(trace["p_gear_loss_w"], dt),
+        "aux_losses_Wh": energy_wh(trace["p_aux_w"], dt),
+        "friction_brake_Wh": -energy_wh(trace["p_friction_w"], dt),
         "peak_current_A": float(np.max(np.abs(trace["i_bat_a"]))),
         "peak_battery_power_kW": peak_power_kw,
     })
@@ -107,7 +107,7 @@ def summary(trace: dict[str, np.ndarray]) -> dict:
         "soc_start": float(trace["soc"][0]),
         "soc_end": float(trace["soc_end"]),
         "n_steps_em_limited": int(np.sum(trace["em_limited"])),
-        "shortfall_Wh": _wh(trace.get("p_shortfall_w", np.zeros_like(dt)), dt),
+        "shortfall_Wh": energy_wh(trace.get("p_shortfall_w", np.zeros_like(dt)), dt),
         "n_steps_battery_infeasible": int(np.sum(trace["feasible"] == 0)),
     })
     return out
@@ -145,8 +145,8 @@ def wheel_net_wh(trace: dict[str, np.ndarray]) -> float:
     forward trace, with ``p_road_w`` and ``kinetic_Wh``: the wheel energy from physics, not from the powertrain)."""
     dt = trace["dt_s"]
     if "p_road_w" in trace:
-        return _wh(trace["p_road_w"], dt) + float(trace["kinetic_Wh"])
-    return _wh(trace["p_whl_w"] - trace.get("p_shortfall_w", 0.0), dt)
+        return energy_wh(trace["p_road_w"], dt) + float(trace["kinetic_Wh"])
+    return energy_wh(trace["p_whl_w"] - trace.get("p_shortfall_w", 0.0), dt)
 
 
 def energy_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
@@ -160,14 +160,14 @@ def energy_audit(trace: dict[str, np.ndarray]) -> dict[str, float]:
     Returns the terms and the residual (:func:`audit_residual_rel`).
     """
     dt = trace["dt_s"]
-    chem = _wh(trace["p_chem_w"], dt)
+    chem = energy_wh(trace["p_chem_w"], dt)
     terms = {
         "wheel_net_Wh": wheel_net_wh(trace),
-        "gear_Wh": _wh(trace["p_gear_loss_w"], dt),
-        "em_Wh": _wh(trace["p_em_loss_w"], dt),
-        "battery_Wh": _wh(trace["p_bat_loss_w"], dt),
-        "friction_Wh": -_wh(trace["p_friction_w"], dt),
-        "aux_Wh": _wh(trace["p_aux_w"], dt),
+        "gear_Wh": energy_wh(trace["p_gear_loss_w"], dt),
+        "em_Wh": energy_wh(trace["p_em_loss_w"], dt),
+        "battery_Wh": energy_wh(trace["p_bat_loss_w"], dt),
+        "friction_Wh": -energy_wh(trace["p_friction_w"], dt),
+        "aux_Wh": energy_wh(trace["p_aux_w"], dt),
     }
     total = sum(terms.values())
     return {"chemistry_Wh": chem, **terms, "sum_Wh": total,
