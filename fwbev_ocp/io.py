@@ -85,22 +85,6 @@ def atomic_savefig(fig, path: str | os.PathLike, dpi: int = 120) -> Path:
     return atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=dpi, bbox_inches="tight"), mode="wb")
 
 
-def atomic_write_csv(path: str | os.PathLike, rows: list[dict]) -> Path:
-    """Write a list of flat dicts as CSV (columns in first-seen order) atomically."""
-    import csv
-
-    columns: list[str] = []
-    for row in rows:
-        columns.extend(k for k in row if k not in columns)
-
-    def write(fh):
-        writer = csv.DictWriter(fh, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
-
-    return atomic_write(path, write)
-
-
 def atomic_write_frame(path: str | os.PathLike, frame) -> Path:
     """Write a pandas DataFrame as CSV (no index) atomically."""
     return atomic_write(path, lambda fh: frame.to_csv(fh, index=False, lineterminator="\n"))

@@ -6,7 +6,7 @@ import pytest
 from fwbev_ocp.params import load
 from fwbev_ocp.transmission.design import THESIS, DesignError, Requirement, single_regime, three_regime, \
     two_regime, two_regime_negative
-from fwbev_ocp.transmission.pgs import basic_ratios, efficiency_case1, equilibrium_torques, speed_3
+from fwbev_ocp.transmission.pgs import basic_ratios, efficiency_case1, efficiency_case2, equilibrium_torques, speed_3
 from fwbev_ocp.transmission.three_regime import Efficiencies, ThreeRegimePSCVT
 from fwbev_ocp.transmission.vehicle_cvt import PSCVT
 from fwbev_ocp.vehicles.hv import HV
@@ -68,6 +68,7 @@ def test_lossless_pgs_balances_power():
         assert t1 + t2 + 50.0 == pytest.approx(0)                         # eq 19
         assert t1 * n1 + t2 * n2 + 50.0 * n3 == pytest.approx(0, abs=1e-6)   # eq 20
         assert efficiency_case1(r, n1, n2, n3, 1.0, 1.0) == pytest.approx(1.0)
+        assert efficiency_case2(r, n1, n2, n3, 1.0, 1.0) == pytest.approx(1.0)          # eq 89
 
 
 @pytest.mark.parametrize("case", range(6))

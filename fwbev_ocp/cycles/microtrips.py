@@ -33,9 +33,6 @@ class MicroTrip:
     end_s: float
     distance_km: float
 
-    def as_dict(self) -> dict:
-        return {"index": self.index, "start_s": self.start_s, "end_s": self.end_s, "distance_km": self.distance_km}
-
 
 def moves(cycle: DriveCycle) -> list[tuple[int, int]]:
     """(first, last) sample indices of each move, bounds included (standstill samples or the cycle's ends)."""

@@ -135,10 +135,6 @@ def run_name(planner: str, source: str) -> str:
     return planner if source == "exact" else f"{planner}_{source}"
 
 
-def run_names(planners, preview: str) -> list[str]:
-    return list(dict.fromkeys(run_name(p, src) for src in sources(preview) for p in planners))
-
-
 #: every run name a study can write (the METRICS patterns of studies.sweep)
 ALL_RUNS = tuple(run_name(p, s) for s in ORDER for p in ("nlp", "dp"))
 #: one colour per run, the same in every figure of the controller studies (Figs. 83-84 and 87-88, the value of

@@ -53,10 +53,3 @@ class Progress:
         if self.bar is not None:
             self.bar.close()
             self.bar = None
-
-
-class Silent(Progress):
-    """No output (library calls by default)."""
-
-    def __init__(self, items=(), what: str = ""):
-        super().__init__(list(items), what, mode="off")

@@ -116,8 +116,3 @@ def two_regime_negative(req: Requirement, r: float) -> dict[str, float]:
     g_m = (1 - r) * req.v_t * (req.r_max - req.r_min) / (r * (req.v_t - req.r_t))
     g_star = req.v_max * g_v / (req.v_max * g_v * (1 - r) + r * g_m)
     return {"G_v": float(g_v), "G_m": float(g_m), "G_star": float(g_star)}
-
-
-def ratio_text(g: float, digits: int = 3) -> str:
-    """A gear ratio printed the thesis's way: 'x:1' when |g| >= 1, else '1:x'."""
-    return f"{g:.{digits}g}:1" if abs(g) >= 1 else f"1:{1 / g:.{digits}g}"

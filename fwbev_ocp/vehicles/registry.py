@@ -10,8 +10,6 @@ from .uc import UC
 
 #: architecture name -> assembly class (the sections each needs: ``params.schema.ARCHITECTURE_SECTIONS``)
 ARCHITECTURES = {"bev": BEV, "hv": HV, "uc": UC}
-#: the architectures with an energy buffer beside the battery, whose energy management the DP benchmark optimises
-BUFFERED = ("hv", "uc")
 
 
 def build_vehicle(params: ParamSet, **options):
