@@ -52,6 +52,16 @@ def torque_envelope_nm(em: dict, omega):
     return ca.fmin(em["max_torque_nm"], em["max_power_kw"] * 1e3 / ca.fmax(omega, 1e-6))
 
 
+def base_speed_rad_s(em: dict) -> float:
+    """Corner speed of the envelope, where constant torque turns into constant power: P_max / T_max."""
+    return em["max_power_kw"] * 1e3 / em["max_torque_nm"]
+
+
+def within_top_speed_nm(t_max_nm, omega_em_rad_s, max_speed_rad_s):
+    """The envelope ``t_max_nm`` (eq 141) at ``omega_em_rad_s``, zero above the machine's top speed."""
+    return where(omega_em_rad_s > max_speed_rad_s, 0.0, t_max_nm)
+
+
 def read_efficiency_map(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Read an efficiency map CSV: first row torques [Nm], first column speeds [rpm], cells efficiency [%]."""
     path = Path(path)
@@ -183,7 +193,12 @@ class ElectricMachine:
         """Largest torque at each speed (eq 141), zero above the machine's top speed."""
         omega = np.asarray(omega_em_rad_s, dtype=float)
         t_max = self.model.named(t_em_nm=0.0 * omega, omega_em_rad_s=omega)["t_max_nm"]
-        return np.where(omega > self.max_speed_rad_s, 0.0, t_max)
+        return within_top_speed_nm(t_max, omega, self.max_speed_rad_s)
+
+    def envelope_scalar_nm(self, omega_em_rad_s: float) -> float:
+        """:meth:`envelope_nm` at one speed (floats; generated scalar code)."""
+        t_max = self.model.scalar(0.0, omega_em_rad_s).t_max_nm
+        return within_top_speed_nm(float(t_max), omega_em_rad_s, self.max_speed_rad_s)
 
     def electric_power_scalar_w(self, t_em_nm: float, omega_em_rad_s: float) -> float:
         """Electric power drawn at one operating point (floats; generated scalar code)."""

@@ -31,7 +31,26 @@ def equivalent_mass_kg(vehicle: dict, final_drive: dict, driveshaft_inertia_kgm2
     """
     r = vehicle["wheel_radius_m"]
     return (test_mass_kg(vehicle) + vehicle["wheel_inertia_kgm2"] / r**2
-            + driveshaft_inertia_kgm2 * (final_drive["ratio"] / r) ** 2)
+            + reflected_mass_kg(driveshaft_inertia_kgm2, vehicle, final_drive))
+
+
+def reflected_mass_kg(driveshaft_inertia_kgm2, vehicle: dict, final_drive: dict):
+    """The translating mass of eq 134 that an inertia turning with the driveshaft adds: J (r_FD / r_dyn)^2."""
+    return driveshaft_inertia_kgm2 * (final_drive["ratio"] / vehicle["wheel_radius_m"]) ** 2
+
+
+def acceleration_mps2(f_wheel_n: float, f_road_n: float, m_kg: float, v_mps: float) -> tuple[float, bool]:
+    """Eq 134 solved for the acceleration, a = (F_whl - F_road) / m, and whether the brakes hold the car: at
+    standstill (v <= 0) a force that would push it backwards gives a = 0 (held, True) instead."""
+    a = (f_wheel_n - f_road_n) / m_kg
+    if v_mps <= 0.0 and a < 0.0:
+        return 0.0, True
+    return a, False
+
+
+def kinetic_energy_j(inertia, speed):
+    """0.5 m v^2 of a mass at speed v, or 0.5 J omega^2 of an inertia at omega (eq 4 for the flywheel)."""
+    return 0.5 * inertia * speed**2
 
 
 def road_load_model(vehicle: dict, m_equivalent_kg: float) -> ScalarModel:
@@ -84,6 +103,11 @@ def wheel_power_w(p_drs_w, final_drive: dict, ops=EXACT):
 def driveshaft_speed_rad_s(v_mps, vehicle: dict, final_drive: dict):
     """Speed of the driveshaft (and of the EM behind the single-speed final drive): v / r_dyn r_FD."""
     return v_mps / vehicle["wheel_radius_m"] * final_drive["ratio"]
+
+
+def vehicle_speed_mps(omega_drs_rad_s, vehicle: dict, final_drive: dict):
+    """The inverse of :func:`driveshaft_speed_rad_s`: the vehicle speed at a driveshaft speed, omega / r_FD r_dyn."""
+    return omega_drs_rad_s / final_drive["ratio"] * vehicle["wheel_radius_m"]
 
 
 def front_brake_limit_model(vehicle: dict) -> ScalarModel:

@@ -25,8 +25,8 @@ import math
 import numpy as np
 
 from ..cycles import DriveCycle
-from ..models.electric_machine import drawn_power_w
-from ..models.vehicle import G_M_S2, driveshaft_torque_nm, wheel_torque_nm
+from ..models.electric_machine import ElectricMachine, drawn_power_w
+from ..models.vehicle import G_M_S2, acceleration_mps2, driveshaft_torque_nm, kinetic_energy_j, wheel_torque_nm
 from ..vehicles.bev import BEV, em_torque_for_power
 from ..models.thermal import PackThermal
 from .battery_run import StorageStepper, ThermalStepper
@@ -58,19 +58,26 @@ def em_request(bev: BEV, f_cmd: float, v: float, t_max: float, soc: float, grade
     return 0.0, demand, False, False
 
 
-def battery_limited(bev: BEV, battery: StorageStepper, t_em: float, omega: float, e, dt_s: float, temp: float):
-    """Step 4 with the battery management's limit: (EM torque, EM evaluation, battery power, battery step, power-
-    limited); above the battery's maximum power the EM torque falls to what it can supply."""
-    em, p_aux = bev.em.scalar, bev.p_aux_w
-    p_em, p_em_loss = drawn_power_w(bev.machine.params, t_em, omega, e.p_em_w, e.p_loss_w)
-    out = battery.evaluate(p_em + p_aux, dt_s, temp)
-    if p_em + p_aux <= out.p_max_w:
-        return t_em, p_em, p_em_loss, p_em + p_aux, out, False
-    p_bat = out.p_max_w * (1 - 1e-9)
-    t_em = float(em_torque_for_power(lambda t: em(float(t), omega).p_em_w, p_bat - p_aux, t_em))
-    e = em(t_em, omega)
-    p_bat = e.p_em_w + p_aux
-    return t_em, e.p_em_w, e.p_loss_w, p_bat, battery.evaluate(p_bat, dt_s, temp), True
+def battery_limited(machine: ElectricMachine, battery: StorageStepper, t_em: float, omega: float, p_aux_w: float,
+                    dt_s: float, temp_c: float | None = None):
+    """The battery management system's limit, in every forward plant: (EM torque, EM electric power, EM loss,
+    battery step, power-limited) for EM torque ``t_em`` at ``omega`` with the auxiliary load ``p_aux_w``. Above
+    the battery's maximum power the EM torque falls to what it can supply; the EM draws by
+    :func:`~fwbev_ocp.models.electric_machine.drawn_power_w` (the zero-torque rule) either way."""
+    em = machine.model.scalar
+
+    def drawn(t: float):
+        e = em(t, omega)
+        return drawn_power_w(machine.params, t, omega, e.p_em_w, e.p_loss_w)
+
+    p_em, p_em_loss = drawn(t_em)
+    out = battery.evaluate(p_em + p_aux_w, dt_s, temp_c)
+    if p_em + p_aux_w <= out.p_max_w:
+        return t_em, p_em, p_em_loss, out, False
+    t_em = float(em_torque_for_power(lambda t: em(float(t), omega).p_em_w,
+                                     out.p_max_w * (1 - 1e-9) - p_aux_w, t_em))
+    p_em, p_em_loss = drawn(t_em)
+    return t_em, p_em, p_em_loss, battery.evaluate(p_em + p_aux_w, dt_s, temp_c), True
 
 
 def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: float = 0.9,
@@ -84,7 +91,7 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
     reference = CycleReference(cycle)
     n = int(round((cycle.duration_s if t_end_s is None else t_end_s) / dt_s))
     r, fd, m_eq = bev.wheel_radius_m, bev.final_drive, bev.m_equivalent_kg
-    road, em, t_top = bev.road_load.scalar, bev.em.scalar, bev.machine.max_speed_rad_s
+    road = bev.road_load.scalar
     battery = StorageStepper(bev.storage(battery_model), soc0)
     heat = ThermalStepper(thermal, battery.storage.pack.ref_temp_c)
     rec = {k: [0.0] * n for k in KEYS}
@@ -93,21 +100,21 @@ def simulate_forward(bev: BEV, cycle: DriveCycle, dt_s: float = 0.01, soc0: floa
         t = k * dt_s
         v_ref, slope, grade = reference.at(t)
         omega = bev.omega_em_rad_s(v)
-        em0 = em(0.0, omega)
-        t_max = em0.t_max_nm if omega <= t_top else 0.0
+        t_max = bev.machine.envelope_scalar_nm(omega)
         f_road = road(v, 0.0, grade).f_whl_n            # aero + rolling + grade at the actual speed
         error = v_ref - v
         f_cmd = math.inf if full_load else driver.command_n(road(v_ref, slope, grade).f_whl_n, error)
         soc, temp = battery.soc, heat.temp_c
         t_em, f_friction, regen, limited = em_request(bev, f_cmd, v, t_max, soc, grade)
-        e = em(t_em, omega) if t_em != 0.0 else em0
-        t_em, p_em, p_em_loss, p_bat, out, power_limited = battery_limited(bev, battery, t_em, omega, e, dt_s, temp)
+        t_em, p_em, p_em_loss, out, power_limited = battery_limited(bev.machine, battery, t_em, omega, bev.p_aux_w,
+                                                                     dt_s, temp)
+        p_bat = p_em + bev.p_aux_w
         # wheel force delivered by the powertrain (the inverse of eqs 135-136)
         f_em = wheel_torque_nm(t_em, fd) / r
         f_wheel = f_em - f_friction
-        a = (f_wheel - f_road) / m_eq
-        if v <= 0.0 and a < 0.0:                        # brakes hold the car at standstill
-            a, f_friction = 0.0, 0.0
+        a, held = acceleration_mps2(f_wheel, f_road, m_eq, v)
+        if held:                                        # brakes hold the car at standstill
+            f_friction = 0.0
             f_wheel = f_road if f_em <= f_road else f_wheel
         driver.integrate(error, dt_s, saturated=limited or power_limited)
         row = {"t_s": t, "v_mps": v, "v_ref_mps": v_ref, "a_mps2": a, "grade_pct": grade, "p_whl_w": f_wheel * v,
@@ -138,7 +145,7 @@ def finished_trace(rec: dict, bev: BEV, battery: StorageStepper, heat: ThermalSt
     trace["soc_end"] = np.array(battery.soc)
     trace["temp_end_c"] = np.array(heat.temp_c)
     trace["v_end_mps"] = np.array(v)
-    ke = 0.5 * bev.m_equivalent_kg * np.append(trace["v_mps"], v) ** 2
+    ke = kinetic_energy_j(bev.m_equivalent_kg, np.append(trace["v_mps"], v))
     trace["kinetic_Wh"] = np.array((ke[-1] - ke[0]) / 3600.0)
     return trace
 

@@ -36,12 +36,11 @@ import math
 from dataclasses import dataclass
 
 from ..models import clutch, cvt, flywheel, vehicle
-from ..models.electric_machine import drawn_power_w
 from ..powertrain.hybrid import ENGAGED, OMEGA_REST_RAD_S, OPEN, SLIP, SPINUP, constants
 from ..powertrain.hybrid_dp import eta_at
-from ..vehicles.bev import em_torque_for_power
 from ..vehicles.hv import HV
 from .battery_run import StorageStepper
+from .forward import battery_limited
 
 RECORD_KEYS = ("t_s", "v_mps", "v_ref_mps", "a_mps2", "grade_pct", "p_whl_w", "p_road_w", "p_friction_w",
                "t_em_nm", "t_cvt_nm", "clutch_a", "omega_em_rad_s", "omega_fw_rad_s", "omega_out_rad_s", "r_cvt",
@@ -87,10 +86,11 @@ class HVForwardPlant:
         self.rate = hv.ratio_rate_per_s
         self.j_fw = hv.flywheel.inertia_kgm2
         self.j_out = hv.cvt.output_inertia_kgm2
-        self.k_drs = hv.fd_ratio / hv.wheel_radius_m                 # omega_drs per unit speed
-        self.m_base_kg = hv.m_equivalent_kg - self.j_out * self.k_drs**2
+        self.k_drs = vehicle.driveshaft_speed_rad_s(1.0, hv.vehicle_params, hv.final_drive)   # per unit speed
+        self.m_out_kg = vehicle.reflected_mass_kg(self.j_out, hv.vehicle_params, hv.final_drive)
+        self.m_base_kg = hv.m_equivalent_kg - self.m_out_kg            # clutch A open: without the CVT output
         self.sync_tolerance = sync_tolerance
-        self._em, self._fw = hv.em.scalar, hv.flywheel.model.scalar
+        self._fw = hv.flywheel.model.scalar
         self.battery = StorageStepper(hv.storage(battery_model), soc0)
         self._road = hv.road_load.scalar
         # state
@@ -112,13 +112,13 @@ class HVForwardPlant:
 
     def kinetic_j(self) -> float:
         """Kinetic energy of the vehicle (with wheels and EM) and of the CVT output shaft."""
-        return 0.5 * self.m_base_kg * self.v**2 + 0.5 * self.j_out * self.omega_out**2
+        return vehicle.kinetic_energy_j(self.m_base_kg, self.v) + vehicle.kinetic_energy_j(self.j_out, self.omega_out)
 
     def soe(self) -> float:
         return self.hv.flywheel.soe_from_energy(self.energy_fw_j())
 
     def t_max_nm(self, omega_drs: float) -> float:
-        return 0.0 if omega_drs > self.hv.em_max_speed_rad_s else float(self._em(0.0, omega_drs).t_max_nm)
+        return self.hv.machine.envelope_scalar_nm(omega_drs)
 
     def measure(self, t_s: float) -> Measurement:
         w_drs = self.v * self.k_drs
@@ -131,24 +131,6 @@ class HVForwardPlant:
         return Measurement(t_s, self.v, w_drs, self.omega_fw, self.soe(), self.soc, engageable,
                            self.t_max_nm(w_drs))
 
-    def _electric(self, t_em: float, w_drs: float):
-        """EM and battery for EM torque ``t_em``, with the battery management system's power limit: above the
-        pack's maximum power the EM torque is reduced to what the battery can give."""
-        hv, dt = self.hv, self.dt
-        p_em, p_em_loss = self._em_power(t_em, w_drs)
-        out = self.battery.evaluate(p_em + hv.p_aux_w, dt)
-        limited = p_em + hv.p_aux_w > out.p_max_w
-        if limited:
-            t_em = float(em_torque_for_power(lambda t: self._em(float(t), w_drs).p_em_w,
-                                             out.p_max_w * (1 - 1e-9) - hv.p_aux_w, t_em))
-            p_em, p_em_loss = self._em_power(t_em, w_drs)
-            out = self.battery.evaluate(p_em + hv.p_aux_w, dt)
-        return t_em, p_em, p_em_loss, out, limited
-
-    def _em_power(self, t_em: float, w_drs: float):
-        e = self._em(t_em, w_drs)
-        return drawn_power_w(self.hv.machine.params, t_em, w_drs, e.p_em_w, e.p_loss_w)
-
     # --------------------------------------------------------------- one step
     def step(self, act: Actuation, grade_pct: float, rec: dict, k: int) -> bool:
         """Advance one step under ``act``; writes the step's flows into ``rec[key][k]``. Returns True when the
@@ -157,7 +139,8 @@ class HVForwardPlant:
         v, w_fw = self.v, max(self.omega_fw, OMEGA_REST_RAD_S)          # no 1/0 for a flywheel at rest
         w_drs = v * self.k_drs
         soe = self.soe()
-        t_em, p_em, p_em_loss, bat, power_limited = self._electric(act.t_em_nm, w_drs)
+        t_em, p_em, p_em_loss, bat, power_limited = battery_limited(hv.machine, self.battery, act.t_em_nm, w_drs,
+                                                                     hv.p_aux_w, dt)
         p_bat = p_em + hv.p_aux_w
         # clutch A, CVT output shaft and the power the flywheel gives the CVT
         clutch_a, t_cvt = act.clutch_a, act.t_cvt_nm
@@ -195,11 +178,11 @@ class HVForwardPlant:
         f_pt = vehicle.wheel_torque_nm(t_sum, hv.final_drive) / hv.wheel_radius_m
         f_road = self._road(v, 0.0, grade_pct).f_whl_n
         engaged_now = clutch_a == ENGAGED
-        m_eff = self.m_base_kg + (self.j_out * self.k_drs**2 if engaged_now else 0.0)
+        m_eff = self.m_base_kg + (self.m_out_kg if engaged_now else 0.0)
         f_fric = act.f_friction_n if v > 0 else 0.0
-        a = (f_pt - f_fric - f_road) / m_eff
-        if v <= 0.0 and a < 0.0:                        # the brakes hold the car at standstill
-            a, f_fric = 0.0, 0.0
+        a, held = vehicle.acceleration_mps2(f_pt - f_fric, f_road, m_eff, v)
+        if held:                                        # the brakes hold the car at standstill
+            f_fric = 0.0
         values = {"v_mps": v, "a_mps2": a, "grade_pct": grade_pct, "p_whl_w": (f_pt - f_fric) * v,
                   "p_road_w": f_road * v, "p_friction_w": -f_fric * v, "t_em_nm": t_em,
                   "t_cvt_nm": t_drs_cvt + t_engage,

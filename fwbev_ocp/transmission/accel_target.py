@@ -21,7 +21,8 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from ..models.vehicle import wheel_torque_nm
+from ..models.electric_machine import base_speed_rad_s
+from ..models.vehicle import G_M_S2, acceleration_mps2, vehicle_speed_mps, wheel_torque_nm
 
 #: bracket of the EM scale factor k searched by :func:`profile_for_time`
 SCALE_BRACKET = (0.2, 10.0)
@@ -42,7 +43,7 @@ def full_load_run(bev, em_scale: float = 1.0, dt_s: float = 0.01, v_target_kph: 
     for _ in range(int(round(t_max_s / dt_s))):
         t_em = em_scale * em(0.0, bev.omega_em_rad_s(v)).t_max_nm
         f_trac = wheel_torque_nm(t_em, bev.final_drive) / r
-        a = (f_trac - road(v, 0.0, 0.0).f_whl_n) / m_eq
+        a, _ = acceleration_mps2(f_trac, road(v, 0.0, 0.0).f_whl_n, m_eq, v)
         v = max(0.0, v + a * dt_s)
         speeds.append(v)
         accels.append(a)
@@ -69,7 +70,6 @@ def profile_for_time(bev, t_target_s: float, dt_s: float = 0.01, v_target_kph: f
                          f"{t_target_s:g} s")
     k = brentq(excess, lo, hi, xtol=1e-6, rtol=1e-9)
     run = full_load_run(bev, k, dt_s, v_target_kph, t_cap)
-    em = bev.params["electric_machine"]
-    base_omega = em["max_power_kw"] * 1e3 / em["max_torque_nm"]
-    return {**run, "em_scale": float(k), "max_accel_g": float(run["a_mps2"].max() / 9.81),
-            "base_speed_kph": float(base_omega / bev.fd_ratio * bev.wheel_radius_m * 3.6)}
+    base_omega = base_speed_rad_s(bev.params["electric_machine"])
+    return {**run, "em_scale": float(k), "max_accel_g": float(run["a_mps2"].max() / G_M_S2),
+            "base_speed_kph": float(vehicle_speed_mps(base_omega, bev.vehicle_params, bev.final_drive) * 3.6)}
