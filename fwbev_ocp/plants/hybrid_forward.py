@@ -166,7 +166,8 @@ class HVForwardPlant:
             p_slip = clutch.slip_power_w(t_clutch, self.omega_out, w_drs)
             r = r_out
             # speeding up or slowing the output inertia, plus what the slipping clutch transmits
-            p_out = 0.5 * self.j_out * (w_out_next**2 - self.omega_out**2) / dt + t_clutch * self.omega_out
+            e_out, e_out_next = (vehicle.kinetic_energy_j(self.j_out, w) for w in (self.omega_out, w_out_next))
+            p_out = (e_out_next - e_out) / dt + t_clutch * self.omega_out
             t_drs_cvt = t_clutch
         eta_f = eta_at(self.eta_forward, r, self.r_min, self.r_max)
         eta_r = eta_at(self.eta_reverse, r, self.r_min, self.r_max)
