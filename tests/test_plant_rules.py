@@ -83,3 +83,18 @@ def test_final_drive_reflections_and_base_speed():
     assert float(electric_machine.torque_envelope_nm(em, w_base)) == pytest.approx(em["max_torque_nm"], rel=1e-12)
     assert vehicle.kinetic_energy_j(p["flywheel"]["inertia_kgm2"], 1000.0) == pytest.approx(
         0.5 * p["flywheel"]["inertia_kgm2"] * 1e6, rel=1e-15)
+
+
+def test_full_load_run_stops_at_the_em_top_speed_as_the_forward_model():
+    """accel_target's full-load run uses the envelope rule with the top speed: it used to keep the constant-power
+    envelope beyond 10390 rpm (148.7 km/h) and reached 170 km/h in 42.5 s."""
+    from fwbev_ocp.transmission.accel_target import full_load_run
+
+    bev = BEV(load("bev"))
+    v_top = vehicle.vehicle_speed_mps(bev.machine.max_speed_rad_s, bev.vehicle_params, bev.final_drive)
+    run = full_load_run(bev, 1.0, v_target_kph=170.0, t_max_s=90.0)
+    assert run["t_target_s"] == float("inf")
+    assert v_top < run["v_mps"].max() < v_top * 1.001
+    flat = DriveCycle("full_load", np.array([0.0, 90.0]), np.array([0.0, 0.0]))
+    forward = simulate_forward(BEV(load("bev")), flat, full_load=True)
+    assert forward["v_mps"].max() == pytest.approx(run["v_mps"].max(), rel=1e-3)

@@ -10,7 +10,8 @@ scaled to 72 kW); with a battery that limits nothing and k = 1 the run is exactl
 run (:func:`fwbev_ocp.plants.forward.acceleration_time_s` with an ideal battery; a test checks it).
 
 Each 10 ms step (explicit, as the forward model): m_eq dv/dt = k T_max(omega) r_FD eta_FD / r - F_road(v), with
-F_road the road load at zero acceleration (eq 134) and omega = v r_FD / r; no tyre-adhesion limit (none in the
+F_road the road load at zero acceleration (eq 134) and omega = v r_FD / r; the envelope is zero above the EM's top
+speed and the brakes hold the car at standstill, as in the forward model; no tyre-adhesion limit (none in the
 forward model either). The time to the target speed is interpolated between steps.
 """
 
@@ -36,12 +37,12 @@ def full_load_run(bev, em_scale: float = 1.0, dt_s: float = 0.01, v_target_kph: 
     (from standstill to the first step at or above the target), ``a_mps2`` per step, ``t_target_s`` (interpolated;
     ``inf`` if not reached) and ``dt_s``.
     """
-    road, em = bev.road_load.scalar, bev.em.scalar
+    road = bev.road_load.scalar
     r, m_eq = bev.wheel_radius_m, bev.m_equivalent_kg
     v_target = v_target_kph / 3.6
     v, speeds, accels = 0.0, [0.0], []
     for _ in range(int(round(t_max_s / dt_s))):
-        t_em = em_scale * em(0.0, bev.omega_em_rad_s(v)).t_max_nm
+        t_em = em_scale * bev.machine.envelope_scalar_nm(bev.omega_em_rad_s(v))
         f_trac = wheel_torque_nm(t_em, bev.final_drive) / r
         a, _ = acceleration_mps2(f_trac, road(v, 0.0, 0.0).f_whl_n, m_eq, v)
         v = max(0.0, v + a * dt_s)
