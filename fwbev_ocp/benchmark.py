@@ -47,7 +47,7 @@ from .vehicles.hv import HV
 from .ratios import net_or_gross_share, note_key, per_unit, put, share_pct
 from .ageing.surrogate import ageing_as, path_weights
 from .vehicles.metrics import (battery_stress, battery_temperature, chemistry_throughput_wh, em_efficiency_pct,
-                               round_trip_pct)
+                               energy_wh, round_trip_pct)
 from .vehicles.thesis_tables import TABLE20
 
 #: the keys every vehicle's summary has (:func:`common_summary`), in the order written
@@ -402,7 +402,7 @@ def soe_grid_error(vehicle, cycle: DriveCycle, soe0: float, path: BatteryPath, s
                     "soe_grid_error_note": f"the {vehicle.architecture} vehicle cannot follow the cycle on the "
                                            f"{step:g} % grid"}
     coarse_trace = ARCHITECTURES[vehicle.architecture].replay(problem, sol.state("soe"), sol.u, soc0)
-    e_coarse = float(np.sum(coarse_trace["p_chem_w"] * coarse_trace["dt_s"]) / 3600.0)
+    e_coarse = energy_wh(coarse_trace["p_chem_w"], coarse_trace["dt_s"])
     error = (e_coarse - summary["cycle_energy_Wh"]) * h / (step - h)
     pct = 100 * net_or_gross_share(error, summary["cycle_energy_Wh"], summary["battery_throughput_Wh"])
     return {"soe_grid_error_Wh": error, "soe_grid_error_pct": pct, "soe_grid_error_method": method}
@@ -430,7 +430,7 @@ def start_state(vehicle, cycle: DriveCycle, soe_step_pct: float = 0.05, soc0: fl
 
 
 def _wh(trace: dict, p) -> float:
-    return float(np.sum(p * trace["dt_s"]) / 3600.0)
+    return energy_wh(p, trace["dt_s"])
 
 
 def common_summary(trace: dict, soc0: float, soe0: float) -> dict:

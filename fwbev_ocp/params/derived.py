@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from ..models import flywheel, vehicle
+from ..models import electric_machine, flywheel, vehicle
 from ..models.battery import Pack
 from ..models.cvt import ratio_limits
 from .loader import ParamSet
@@ -20,7 +20,7 @@ def derived(p: ParamSet) -> dict[str, float]:
         "pack_nominal_voltage_v": p["battery"]["cell_nominal_voltage_v"] * pack.n_s,
         "pack_capacity_ah": pack.capacity_ah,
         "pack_energy_kwh (capacity x mean OCV)": pack.nominal_energy_wh() / 1e3,
-        "em_base_speed_rpm": em["max_power_kw"] * 1e3 / em["max_torque_nm"] * 30 / math.pi,
+        "em_base_speed_rpm": electric_machine.base_speed_rad_s(em) * 30 / math.pi,
     }
     if "flywheel" in p:
         fw = p["flywheel"]

@@ -26,7 +26,7 @@ from ..errors import UserError
 from ..sweep.metrics import ANY, CYCLE
 from ..transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS
 from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS, check_soc_model
-from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS
+from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS, energy_wh
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
 from .boundary import boundary_option, check_architecture_options, check_boundary, check_boundary_options, \
@@ -369,7 +369,7 @@ def warn_standstill_round_trips(study: Study, name: str, trace: dict, cycle_ener
     still = (trace["v_mps"][1:] <= 0.01) & (trace["v_mps"][:-1] <= 0.01)
     p = trace["p_uc_bus_w"]
     flips = still & (p[1:] * p[:-1] < 0)
-    moved_wh = float(np.sum(np.abs(p[1:][flips]) * trace["dt_s"][1:][flips]) / 3600.0)
+    moved_wh = energy_wh(np.abs(p[1:][flips]), trace["dt_s"][1:][flips])
     if cycle_energy_wh > 0 and 100 * moved_wh / cycle_energy_wh > ROUND_TRIP_LIMIT_PCT:
         study.warn(f"{name}: at standstill the DP moves charge back and forth between battery and bank "
                    f"({int(flips.sum())} reversals, {moved_wh:.1f} Wh through the bank): an artefact of the DC/DC "
