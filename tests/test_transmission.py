@@ -494,3 +494,14 @@ def test_the_vehicle_cvt_efficiency_does_not_depend_on_the_basic_ratio(kind):
 
     for other in (0.2, 0.75, 4.0, -0.33, 1.33):
         np.testing.assert_allclose(eff(other), eff(0.25), rtol=0, atol=1e-12)
+
+
+def test_the_own_bev_sizing_run_is_the_bev_studys_acceleration():
+    """One run, one time: studies.transmission reported the first step above 100 km/h (13.61 s), studies.bev the
+    interpolated time (13.60 s) of the same full-load run."""
+    from fwbev_ocp.plants.forward import acceleration_time_s
+    from fwbev_ocp.study import Transmission
+    from fwbev_ocp.vehicles.bev import BEV
+
+    own = Transmission().run().summary["sizing_own_bev"]["accel_0_100_s"]
+    assert own == acceleration_time_s(BEV(load("bev"))) == pytest.approx(13.604, abs=1e-3)

@@ -156,15 +156,22 @@ def tracking_error(trace: dict[str, np.ndarray]) -> dict[str, float]:
     return {"tracking_rms_kph": float(np.sqrt(np.mean(err**2))), "tracking_max_kph": float(np.max(np.abs(err)))}
 
 
-def acceleration_time_s(bev: BEV, v_target_kph: float = 100.0, soc0: float = 0.9, dt_s: float = 0.01,
-                        battery_model: str = "two_rc", t_max_s: float = 60.0) -> float:
-    """Full-load acceleration time from standstill to ``v_target_kph`` (interpolated between steps)."""
+def full_load_profile(bev: BEV, v_target_kph: float = 100.0, soc0: float = 0.9, dt_s: float = 0.01,
+                      battery_model: str = "two_rc", t_max_s: float = 60.0) -> tuple[np.ndarray, float]:
+    """The full-load run from standstill: its speeds [m/s] up to the first step at or above ``v_target_kph`` and
+    the time it reaches that speed (interpolated between the steps; ``inf`` and the whole run if it does not)."""
     flat = DriveCycle("full_load", np.array([0.0, t_max_s]), np.array([0.0, 0.0]))
     trace = simulate_forward(bev, flat, dt_s, soc0, battery_model, full_load=True)
     v = trace["v_mps"] * 3.6
     above = np.flatnonzero(v >= v_target_kph)
     if above.size == 0:
-        return float("inf")
+        return trace["v_mps"], float("inf")
     k = above[0]
     t0, t1, v0, v1 = trace["t_s"][k - 1], trace["t_s"][k], v[k - 1], v[k]
-    return float(t0 + (v_target_kph - v0) / (v1 - v0) * (t1 - t0))
+    return trace["v_mps"][: k + 1], float(t0 + (v_target_kph - v0) / (v1 - v0) * (t1 - t0))
+
+
+def acceleration_time_s(bev: BEV, v_target_kph: float = 100.0, soc0: float = 0.9, dt_s: float = 0.01,
+                        battery_model: str = "two_rc", t_max_s: float = 60.0) -> float:
+    """Full-load acceleration time from standstill to ``v_target_kph`` (interpolated between steps)."""
+    return full_load_profile(bev, v_target_kph, soc0, dt_s, battery_model, t_max_s)[1]

@@ -22,7 +22,6 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import yaml  # noqa: E402
 
-from ..cycles import DriveCycle  # noqa: E402
 from ..errors import UserError  # noqa: E402
 from ..sweep.metrics import ANY  # noqa: E402
 from ..transmission import dual_mode  # noqa: E402
@@ -35,7 +34,7 @@ from ..transmission.sizing import TABLE19_KINDS, size_and_predict, table19_desig
 from ..transmission.three_regime import Efficiencies, ThreeRegimePSCVT  # noqa: E402
 from ..transmission.two_regime import TwoRegimeNegativePSCVT  # noqa: E402
 from ..vehicles.bev import BEV  # noqa: E402
-from ..plants.forward import simulate_forward  # noqa: E402
+from ..plants.forward import full_load_profile  # noqa: E402
 from ..vehicles.hv import HV  # noqa: E402
 from .base import Result, Study, load_params  # noqa: E402
 from .options import StudySettings, option  # noqa: E402
@@ -96,7 +95,7 @@ class Transmission(Study):
             gear["table14"][key] = two_regime_negative(THESIS, r)
         progress.done("gear ratios")
         bev = BEV(self.bev_params)
-        v_own, t_own = bev_profile(bev, DT_S)
+        v_own, t_own = full_load_profile(bev, dt_s=DT_S)          # the run and the time of studies.bev
         try:
             target = profile_for_time(bev, self.settings.accel_target_s, DT_S)
         except ValueError as exc:
@@ -146,14 +145,6 @@ class Transmission(Study):
         return Result(self.name, summary, {"curves": pd.DataFrame(rows), "table19": t19}, key_table="table19",
                       lines=lines, draw=lambda: {**figures(designs, r, req, hv.cvt.design.eff),
                                                  "fig_sizing_profiles": profile_figure(hv, profiles, DT_S)})
-
-
-def bev_profile(bev: BEV, dt: float) -> tuple[np.ndarray, float]:
-    flat = DriveCycle("full_load", np.array([0.0, 60.0]), np.array([0.0, 0.0]))
-    tr = simulate_forward(bev, flat, dt, 0.9, "two_rc", full_load=True)
-    v = tr["v_mps"]
-    k = int(np.flatnonzero(v * 3.6 >= 100.0)[0])
-    return v[: k + 1], k * dt
 
 
 def read_design(path: str, cvt):
