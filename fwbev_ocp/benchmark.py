@@ -332,8 +332,12 @@ def run_benchmark(vehicle, cycle: DriveCycle, soc0: float, soe0: float | None, s
         summary.update(soe_grid_error(vehicle, cycle, soe0, used, soc0, settings, summary, coarse))
     else:
         summary.update({"soe_grid_error_Wh": None, "soe_grid_error_pct": None, "soe_grid_error_method": None,
-                        "soe_grid_error_note": "not estimated (grid_error off: --no-grid-error)"})
+                        "soe_grid_error_note": GRID_ERROR_NOT_ESTIMATED})
     return HVResult(summary, trace, audit, sweep, time.perf_counter() - t0)
+
+
+#: ``soe_grid_error_note`` of a run that did not estimate the SOE grid's error (``grid_error=False``)
+GRID_ERROR_NOT_ESTIMATED = "not estimated (grid_error off: --no-grid-error)"
 
 
 #: the start SOEs the sweep tries

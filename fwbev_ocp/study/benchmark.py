@@ -392,11 +392,11 @@ def warn_cyclic_end(study: Study, name: str, summary: dict, step_pct: float) -> 
 def warn_grid(study: Study, name: str, summary: dict, step_pct: float, option: str = "--soe-step-pct") -> None:
     """``study`` warns when the benchmark's estimated SOE-grid error exceeds GRID_ERROR_LIMIT_PCT of the cycle
     energy: the answer depends on the grid, and a coarse benchmark is no longer a lower bound."""
-    from ..benchmark import GRID_ERROR_LIMIT_PCT
+    from ..benchmark import GRID_ERROR_LIMIT_PCT, GRID_ERROR_NOT_ESTIMATED
 
     pct = summary.get("soe_grid_error_pct")
-    if pct is None and summary.get("soe_grid_error_method") is None:
-        return                                          # not estimated: asked for (--no-grid-error)
+    if summary.get("soe_grid_error_note") == GRID_ERROR_NOT_ESTIMATED:
+        return                                          # as asked (--no-grid-error)
     if pct is None and summary.get("soe_grid_error_note"):
         study.warn(f"{name}: the SOE grid's error cannot be estimated ({summary['soe_grid_error_note']}): on "
                    f"{step_pct:g} % steps the answer may be far from the converged one; use a finer {option}")

@@ -33,7 +33,7 @@ def _table_html(frame: pd.DataFrame, max_rows: int = 60) -> str:
 
 def caption(fig) -> str:
     """A figure's caption for the page: its suptitle, else its axes' titles (the file name when it has none)."""
-    suptitle = fig._suptitle.get_text() if getattr(fig, "_suptitle", None) is not None else ""
+    suptitle = fig.get_suptitle()
     titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
     return " ".join((suptitle or "; ".join(dict.fromkeys(titles))).split())
 
