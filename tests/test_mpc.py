@@ -20,6 +20,7 @@ from fwbev_ocp.powertrain import hybrid_problem
 from fwbev_ocp.powertrain.hybrid import MODE_BRAKING, MODE_MOTORING, MODE_STANDSTILL
 from fwbev_ocp.powertrain.hybrid_problem import EM_ALL, Settings, nearest_brake_level
 from fwbev_ocp.vehicles.hv import HV
+from fwbev_ocp.study.mpc import GAP_KEYS
 from helpers import run_cli
 
 US06_SOE0, US06_SOC0 = 0.5, 0.863
@@ -263,7 +264,12 @@ def test_mpc_cli_contract(tmp_path, cycles_dir):
                 "max_plan_time_s", "n_microtrips", "n_fallbacks", "rms_current_A", "charge_throughput_Ah",
                 "peak_c_rate", "time_above_2c_s"):
         assert key in row
-    assert set(row) == set(LOOP_KEYS) | {"gap_to_benchmark_pct"}       # what studies.sweep validates against
+    assert set(row) == set(LOOP_KEYS) | set(GAP_KEYS)       # what studies.sweep validates against
+    # the printed gap says it is uncredited, and gives the credited one beside it (value_of_information's)
+    assert f"{row['gap_to_benchmark_pct']:+.2f} % uncredited, {row['gap_to_benchmark_soe_credited_pct']:+.2f} % " \
+        "with the SOE change credited" in r.stdout
+    quantities = (out / "table22.csv").read_text()
+    assert "gap_to_benchmark_pct" in quantities and "gap_to_benchmark_soe_credited_pct" in quantities
     assert len(s["resolution_sweep"]["us06"]) == 2
     for f in ("table21.csv", "table22.csv", "plans_us06_dp.csv", "fig82_resolution_vs_time_and_energy.png",
               "fig83_soe_vs_benchmark.png", "fig84_em_torque_vs_benchmark.png"):

@@ -4,10 +4,13 @@ for the flywheel hybrid (``params="hv"``) or the battery + ultracapacitor vehicl
 ``MPC(cycles=["us06"], planner="dp").run()``: for each cycle the DP benchmark (chapter 5, for the start SOE and
 the reference energy), then the closed loop of each planner in the benchmark's 0.1 s backward plant. The
 result's ``summary["cycles"][cycle][planner|"benchmark"][key]`` has the benchmark's keys plus
-``delta_fw_soe_pct, gap_to_benchmark_pct, compute_time_s, max_plan_time_s, setup_time_s, n_microtrips, n_plans,
-n_fallbacks``; ``summary["resolution_sweep"][cycle]`` for Fig. 82; ``summary["warnings"]``. Tables ``table21``
+``delta_fw_soe_pct`` (the buffer's SOE change: the flywheel's, or the ultracapacitor bank's), ``gap_to_benchmark_pct``
+(uncredited), ``gap_to_benchmark_soe_credited_pct`` (the SOE change credited, :func:`credited_gap`),
+``compute_time_s, max_plan_time_s, setup_time_s, n_microtrips, n_plans, n_fallbacks``;
+``summary["resolution_sweep"][cycle]`` for Fig. 82; ``summary["warnings"]``. Tables ``table21``
 (compute time), ``table22`` (planner vs benchmark), ``plans_<cycle>_<planner>`` (one row per plan); trajectories
-per cycle (one block of rows per run: ``run`` = benchmark, nlp, dp); Figs. 82-84.
+per cycle (one block of rows per run: ``run`` = benchmark, nlp, dp); Figs. 82-84 (83: the buffer's SOE; 84: the
+controller's decision, the hybrid's EM torque or the ultracapacitor's bus power).
 
 ``preview`` (issue 21, :mod:`.previews`): what the planners see ahead (``exact``, ``route``, ``learned``) or the
 rule without preview (``none``); runs are named ``nlp``, ``dp`` (exact), ``nlp_route``, ``dp_learned``, ...,
@@ -26,26 +29,28 @@ from ..sweep.metrics import CYCLE
 from ..transmission.vehicle_cvt import TRANSMISSIONS
 from ..benchmark import BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS
 from ..vehicles.metrics import BATTERY_STRESS_KEYS
-from ..ratios import put, relative_pct, shown
+from ..ratios import note_key, put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_benchmark
 from .boundary import boundary_option, check_boundary, check_boundary_options, controller_start, parked_from_option, \
     parked_min_option, plant_settings
 from .options import StudySettings, cycles_dir_option, option
-from .previews import ALL_RUNS, Sources, check_forecast_dt, every_option, forecast_dt_option, nlp_settings, \
-    preview_option, reserve_option, run_colour, run_label, run_name, sources, start_soe, threshold_option, triggers, \
-    value_figure, value_table, warn_credited_below
+from .previews import ALL_RUNS, Sources, check_forecast_dt, corrected_gap_pct, every_option, forecast_dt_option, \
+    nlp_settings, preview_option, reserve_option, run_colour, run_label, run_name, soe_corrected, sources, start_soe, \
+    threshold_option, triggers, value_figure, value_table, warn_credited_below
 from .trajectory import trajectory_frame
 
 
 TABLE22_ROWS = ["start_soc_pct", "start_soe_pct", "delta_fw_soe_pct", "energy_Wh_per_km", "gap_to_benchmark_pct",
-                "battery_losses_Wh", "rt_battery_efficiency_pct", "em_losses_Wh", "em_efficiency_pct",
-                "cvt_losses_Wh", "cvt_efficiency_pct", "fw_losses_Wh", "peak_current_A", "peak_battery_power_kW",
-                "rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s"]
+                "gap_to_benchmark_soe_credited_pct", "battery_losses_Wh", "rt_battery_efficiency_pct", "em_losses_Wh",
+                "em_efficiency_pct", "cvt_losses_Wh", "cvt_efficiency_pct", "fw_losses_Wh", "peak_current_A",
+                "peak_battery_power_kW", "rms_current_A", "charge_throughput_Ah", "peak_c_rate", "time_above_2c_s"]
 DEFAULT_SWEEP = (0.35, 0.5, 0.7, 1.0, 1.4, 2.0)
 #: a planner "beating" the benchmark by more than this [%] means the benchmark's grid is too coarse
 LOWER_BOUND_SLACK_PCT = 0.1
 NLP_UNITS_PER_STEP = 300.0           # an NLP closed loop per 0.1 s plant step, in DP state-stages
+#: the gaps each run's summary gets (uncredited, SOE change credited), besides the loop's keys
+GAP_KEYS = ("gap_to_benchmark_pct", "gap_to_benchmark_soe_credited_pct")
 
 
 def benchmark_units(n_stages: int, step_pct: float) -> float:
@@ -136,6 +141,27 @@ def gap_to_benchmark(summary: dict, bench: dict) -> tuple[float | None, str | No
     return relative_pct(summary["energy_Wh_per_km"], base, gross, "the benchmark's energy per km")
 
 
+def credited_gap(summary: dict, bench: dict, e_cap_wh: float, cyclic: bool) -> tuple[float | None, str | None]:
+    """The gap to the benchmark with the run's SOE change credited at par, as value_of_information's
+    ``<source>_gap_soe_corrected_pct`` (:func:`.previews.soe_corrected`, :func:`.previews.corrected_gap_pct`);
+    null with the reason from a cold start (nothing is credited: the trip ends parked) or without an uncredited gap
+    (``summary`` has ``gap_to_benchmark_pct``)."""
+    if not cyclic:
+        return None, "cold start: the trip ends parked and the SOE change is not credited (docs/previews.md)"
+    if summary["gap_to_benchmark_pct"] is None:
+        return None, summary.get(note_key("gap_to_benchmark_pct"))
+    gap = corrected_gap_pct(soe_corrected(summary, e_cap_wh), bench["energy_Wh_per_km"])
+    return (gap, None) if gap is not None else (None, "no energy per km or distance to credit the SOE change over")
+
+
+def gap_words(summary: dict) -> str:
+    """'+8.23 % uncredited, +5.91 % with the SOE change credited' (or why the credited gap is n/a)."""
+    credited = summary.get("gap_to_benchmark_soe_credited_pct")
+    return (f"{shown(summary['gap_to_benchmark_pct'], '+.2f', '%')} uncredited, " +
+            (f"{credited:+.2f} % with the SOE change credited" if credited is not None else
+             f"SOE-credited n/a: {summary.get(note_key('gap_to_benchmark_soe_credited_pct'))}"))
+
+
 def stacked(runs: dict) -> pd.DataFrame:
     """The trajectories of several runs on one cycle, one block of rows per run (column ``run`` first)."""
     frames = [trajectory_frame(tr).assign(run=who) for who, tr in runs.items()]
@@ -149,7 +175,7 @@ class MPC(Study):
              "Tables 21-22)")
     Settings = MPCSettings
     architecture = ("hv", "uc")
-    METRICS = [("cycles", CYCLE, ALL_RUNS, LOOP_KEYS + ("gap_to_benchmark_pct",)),
+    METRICS = [("cycles", CYCLE, ALL_RUNS, LOOP_KEYS + GAP_KEYS),
                ("cycles", CYCLE, ALL_RUNS, UC_SUMMARY_KEYS),
                ("cycles", CYCLE, "benchmark", SUMMARY_KEYS + BOUNDARY_KEYS + UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS
                 + BENCHMARK_KEYS),
@@ -199,9 +225,9 @@ class MPC(Study):
                                  bench.summary)
                 results[name][run], traces[name][run] = res.summary, res.trace
                 plan_rows[(name, run)] = res.plans
-                gap = shown(res.summary["gap_to_benchmark_pct"], "+.2f", "%")
-                progress.done(f"{name} {run}: {gap} vs benchmark, compute {res.summary['compute_time_s']:.2f} s, "
-                              f"{res.summary['n_fallbacks']} fallbacks, {res.summary['n_replans']} re-plans")
+                progress.done(f"{name} {run}: vs benchmark {gap_words(res.summary)}; compute "
+                              f"{res.summary['compute_time_s']:.2f} s, {res.summary['n_fallbacks']} fallbacks, "
+                              f"{res.summary['n_replans']} re-plans")
             rows = []
             for step in s.sweep_steps():
                 res = self._loop(hv, cycle, step, soe0, soc0, replace(loop, target_soe=start.target_soe),
@@ -224,7 +250,7 @@ class MPC(Study):
         runs = [r[0] for r in s.runs()]
         lines = [f"{name}: benchmark {shown(r['benchmark']['energy_Wh_per_km'], '.1f', 'Wh/km')}; " + ", ".join(
                  f"{p} {shown(r[p]['energy_Wh_per_km'], '.1f', 'Wh/km')} "
-                 f"({shown(r[p]['gap_to_benchmark_pct'], '+.2f', '%')}, "
+                 f"({gap_words(r[p])}, "
                  f"{r[p]['compute_time_s']:.2f} s)" for p in runs) for name, r in results.items()]
         tables = self._tables(results, plan_rows)
         if len(sources(s.preview)) > 1:
@@ -241,14 +267,14 @@ class MPC(Study):
                     "learned, exact")
             styles = {run: {"color": run_colour(p, src), "label": run_label(p, src)} for run, p, src in s.runs()}
             figs.update(trace_figures.soe_and_em_torque(traces, (83, 84), "benchmark vs predictive controller",
-                                                        "vs_benchmark", "benchmark", styles=styles))
+                                                        "vs_benchmark", "benchmark", arch, styles=styles))
             return figs
 
         return Result(self.name, summary, tables, trajectories, key_table="table22", lines=lines, draw=draw)
 
     def _loop(self, hv, cycle, planner, soe0: float, soc0: float, loop, bench: dict):
-        """One closed loop: ``planner`` is "nlp", "dp" or a DP planner's SOE step [%]; the summary gets its gap to
-        the benchmark (null with ``gap_to_benchmark_note``); a planner below the benchmark adds a warning."""
+        """One closed loop: ``planner`` is "nlp", "dp" or a DP planner's SOE step [%]; the summary gets its gaps to
+        the benchmark, :data:`GAP_KEYS` (null with ``..._note``); a planner below the benchmark adds a warning."""
         from ..control.closed_loop import run as run_loop
         from ..control.dp_planner import DPPlanner, DPPlannerSettings
 
@@ -263,6 +289,8 @@ class MPC(Study):
             made = DPPlanner(hv, DPPlannerSettings(soe_step_pct=planner))
         res = run_loop(hv, cycle, made, soe0, soc0, loop)
         gap = put(res.summary, "gap_to_benchmark_pct", gap_to_benchmark(res.summary, bench))["gap_to_benchmark_pct"]
+        put(res.summary, "gap_to_benchmark_soe_credited_pct",
+            credited_gap(res.summary, bench, hv_capacity_wh(hv), s.boundary == "cyclic"))
         if gap is not None and gap < -LOWER_BOUND_SLACK_PCT and isinstance(planner, str) and planner != "rule":
             self.warn(f"{cycle.name}: the {planner} planner is {-gap:.2f} % below the benchmark: the benchmark at "
                       f"{s.benchmark_soe_step_pct:g} % SOE steps is not a lower bound here; use a finer "

@@ -203,6 +203,12 @@ def soe_corrected(summary: dict, e_cap_wh: float, credit: bool = True) -> float 
     return e - (summary["delta_fw_soe_pct"] / 100.0 * e_cap_wh / summary["distance_km"] if credit else 0.0)
 
 
+def corrected_gap_pct(corrected: float | None, bench: float | None) -> float | None:
+    """The gap [%] of an energy per km with the SOE change credited (:func:`soe_corrected`) to the benchmark's
+    (``value_of_information``'s ``<source>_gap_soe_corrected_pct``); None without either."""
+    return None if corrected is None or not bench else 100 * (corrected / bench - 1)
+
+
 def warn_credited_below(study, table: pd.DataFrame, slack_pct: float) -> None:
     """A warning of ``study`` for each run that the SOE credit puts more than ``slack_pct`` below the benchmark
     (which no controller can beat): the first-order credit overstates the stored energy's worth there."""
@@ -251,8 +257,7 @@ def value_table(results: dict, planners, present: list[str], e_cap_wh: float, ke
             if bench is not None:
                 row["benchmark_energy_Wh_per_km"] = bench
                 for src, (_, corrected) in energy.items():
-                    row[f"{src}_gap_soe_corrected_pct"] = None if corrected is None or not bench else \
-                        100 * (corrected / bench - 1)
+                    row[f"{src}_gap_soe_corrected_pct"] = corrected_gap_pct(corrected, bench)
             steps = [s for s in ORDER if s in energy]
             for lo, hi in zip(steps, steps[1:]):
                 for j, tag in ((0, ""), (1, "_soe_corrected")):

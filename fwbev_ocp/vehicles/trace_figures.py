@@ -1,4 +1,4 @@
-"""One figure type shared by the hybrid's studies: a trace quantity against time, one panel per cycle, one line
+"""One figure type shared by the controller studies: a trace quantity against time, one panel per cycle, one line
 per run, and under it a panel of differences between runs (Figs. 83-84: each planner minus the benchmark; Figs.
 87-88: forward minus backward of the same preview), so that runs that nearly coincide can still be told apart."""
 
@@ -11,8 +11,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+#: the factor from a trace's unit to the figure's: SOE in %, power in kW
+SCALE = {"soe": 100.0, "p_uc_bus_w": 1e-3}
+
+
 def _values(tr: dict, key: str) -> np.ndarray:
-    return 100 * tr[key] if key == "soe" else tr[key]
+    return SCALE.get(key, 1.0) * tr[key]
 
 
 def _style(who: str, j: int, reference: str | None, styles: dict) -> dict:
@@ -25,11 +29,12 @@ def _style(who: str, j: int, reference: str | None, styles: dict) -> dict:
 
 def compare_traces(traces: dict[str, dict[str, dict]], key: str, label: str, title: str, reference: str | None,
                    styles: dict | None = None, pairs: list | None = None, diff_name: str | None = None):
-    """``traces[cycle][run]`` are traces with ``t_s`` and ``key`` (SOE shown in %). Each cycle has a panel of the
-    runs and one of differences ``run - base`` for each ``(run, base)`` of ``pairs`` (default: each other run minus
-    ``reference``), on the base's time steps (a run at a finer step is interpolated onto them); the difference
-    axis is labelled ``diff_name`` (default ``run - <reference>``) with the unit. ``styles[run]``: matplotlib line
-    keywords of a run (colour, line style, legend label; default: ``reference`` black, the others C1, C2, ...).
+    """``traces[cycle][run]`` are traces with ``t_s`` and ``key`` (shown in the unit of :data:`SCALE`). Each cycle
+    has a panel of the runs and one of differences ``run - base`` for each ``(run, base)`` of ``pairs`` (default:
+    each other run minus ``reference``), on the base's time steps (a run at a finer step is interpolated onto them);
+    the difference axis is labelled ``diff_name`` (default ``run - <reference>``) with the unit. ``styles[run]``:
+    matplotlib line keywords of a run (colour, line style, legend label; default: ``reference`` black, the others
+    C1, C2, ...).
     Returns the figure."""
     styles = styles or {}
     n = len(traces)
@@ -63,16 +68,24 @@ def compare_traces(traces: dict[str, dict[str, dict]], key: str, label: str, tit
     return fig
 
 
-#: the pair of trace figures each hybrid study draws: (trace key, axis label, file name part)
-SOE_AND_EM_TORQUE = (("soe", "flywheel SOE [%]", "soe"), ("t_em_nm", "EM torque [Nm]", "em_torque"))
+#: the pair of trace figures each controller study draws, by architecture: (trace key, axis label, file name part,
+#: the quantity in the title). The hybrid's controller decides the EM (and so the CVT) torque; the ultracapacitor
+#: vehicle's EM follows the BEV's rules and its controller decides the bank's power on the DC bus (the DC/DC
+#: converter's bus side, the quantity of studies.benchmark's fig80_bus_power_split)
+TRACE_PAIRS = {"hv": (("soe", "flywheel SOE [%]", "soe", "flywheel SOE"),
+                      ("t_em_nm", "EM torque [Nm]", "em_torque", "EM torque")),
+               "uc": (("soe", "ultracapacitor SOE [%]", "soe", "ultracapacitor SOE"),
+                      ("p_uc_bus_w", "DC/DC bus power [kW]", "bus_power",
+                       "ultracapacitor bus power (DC/DC converter, bus side)"))}
 
 
 def soe_and_em_torque(traces: dict[str, dict[str, dict]], fig_numbers: tuple[int, int], comparison: str,
-                      file_suffix: str, reference: str | None, **how) -> dict:
-    """Figs. ``fig_numbers`` (SOE, EM torque) by file stem ``fig<N>_<quantity>_<file_suffix>``, titled
+                      file_suffix: str, reference: str | None, arch: str = "hv", **how) -> dict:
+    """Figs. ``fig_numbers`` (SOE and the controller's decision of :data:`TRACE_PAIRS` ``[arch]``: the hybrid's EM
+    torque, the ultracapacitor vehicle's bus power) by file stem ``fig<N>_<quantity>_<file_suffix>``, titled
     ``Fig. N: <comparison>, <quantity>``; ``how``: the ``styles``, ``pairs`` and ``diff_name`` of
     :func:`compare_traces`."""
     return {f"fig{fig_no}_{stem}_{file_suffix}": compare_traces(traces, key, label,
-                                                               f"Fig. {fig_no}: {comparison}, {label.split(' [')[0]}",
+                                                               f"Fig. {fig_no}: {comparison}, {quantity}",
                                                                reference, **how)
-            for fig_no, (key, label, stem) in zip(fig_numbers, SOE_AND_EM_TORQUE)}
+            for fig_no, (key, label, stem, quantity) in zip(fig_numbers, TRACE_PAIRS[arch])}
