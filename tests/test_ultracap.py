@@ -160,3 +160,17 @@ def test_uc_audit_residual_is_meaningful_when_the_net_chemistry_energy_is_zero()
     hv_trace = {**trace, "p_cvt_loss_w": zero, "p_fw_loss_w": zero, "p_slip_w": zero,
                 "e_fw_start_j": np.array(0.0), "e_fw_end_j": np.array(0.0)}
     assert hv_audit(hv_trace)["residual_rel"] == audit["residual_rel"]         # the hybrid's rule
+
+
+def test_the_trajectory_table_carries_the_bus_power():
+    """The ultracapacitor's decision (its DC/DC bus power, Fig. 80 and the mpc study's Fig. 84) is in
+    trajectory_<cycle>.csv, so the figures can be redrawn from the tables."""
+    from fwbev_ocp.study import Benchmark
+
+    res = Benchmark(params="uc", cycles=["builtin:ece15"], soe_step_pct=1.0, start_soe_pct=50, soc_iterations=1,
+                    no_grid_error=True).run()
+    table = res.trajectory("ece15")
+    power = table["p_uc_bus_kw"].to_numpy()
+    assert np.ptp(power) > 1.0 and np.all(np.abs(power) <= UC(load("uc")).dcdc["rated_power_kw"])
+    assert "p_uc_bus_kw" not in Benchmark(cycles=["builtin:ece15"], soe_step_pct=1.0, start_soe_pct=50,
+                                          soc_iterations=1, no_grid_error=True).run().trajectory("ece15")

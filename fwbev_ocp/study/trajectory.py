@@ -1,4 +1,5 @@
-"""A hybrid trace (backward replay or forward simulation) as a trajectory table: named columns with units."""
+"""A buffered vehicle's trace (backward replay or forward simulation) as a trajectory table: named columns with
+units."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import pandas as pd
 COLUMNS = (("time_s", "t_s", 1.0), ("speed_kph", "v_mps", 3.6), ("speed_ref_kph", "v_ref_mps", 3.6),
            ("t_drs_nm", "t_drs_nm", 1.0), ("t_dem_nm", "t_dem_nm", 1.0), ("t_em_nm", "t_em_nm", 1.0),
            ("t_cvt_nm", "t_cvt_nm", 1.0), ("r_cvt", "r_cvt", 1.0), ("soe_pct", "soe", 100.0),
-           ("soc_pct", "soc", 100.0), ("i_bat_a", "i_bat_a", 1.0), ("pack_temp_c", "temp_c", 1.0))
+           ("soc_pct", "soc", 100.0), ("i_bat_a", "i_bat_a", 1.0), ("pack_temp_c", "temp_c", 1.0),
+           ("p_uc_bus_kw", "p_uc_bus_w", 1e-3))                   # the ultracapacitor's DC/DC bus power
 MODES = np.array(["standstill", "motoring", "braking"])
 
 
