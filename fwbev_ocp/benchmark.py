@@ -212,10 +212,11 @@ class BatteryPath:
 
     @classmethod
     def start(cls, vehicle, cycle: DriveCycle, settings, soc0: float) -> "BatteryPath":
-        """Constant over the cycle's steps at the start SOC and the start temperature (the ambient unless given); no
-        heat term yet."""
+        """The architecture's first SOC estimate (constant at the start SOC unless it has one: the ultracapacitor
+        vehicle's battery alone) and the start temperature (the ambient unless given); no heat term yet."""
         n = cycle.steps(settings.dt_s)["v_mps"].size
-        soc = np.full(n, soc0)
+        first = ARCHITECTURES[vehicle.architecture].first_soc
+        soc = np.full(n, soc0) if first is None else first(vehicle, cycle, settings.dt_s, soc0)
         thermal = vehicle.pack_thermal(settings.ambient_c, settings.start_temp_c)
         temp = None if thermal is None else np.full(n, thermal.start_c)
         return cls(soc, temp, *ageing_weights(vehicle, settings, soc, temp))
@@ -507,13 +508,16 @@ class Architecture:
     describe: Callable       # (vehicle, cycle, settings, stage) -> why it cannot follow the cycle
     settings: type
     build_soc_state: Callable | None = None   # (vehicle, cycle, SOC nodes, settings) -> problem with SOC a state
+    first_soc: Callable | None = None   # (vehicle, cycle, dt_s, soc0) -> the SOC per step of the first solve
+    #                                     (None: soc0 throughout; no decision of the stages depends on it)
 
 
 ARCHITECTURES = {
     "hv": Architecture(hybrid_problem.build, hybrid_replay.replay, hybrid_replay.hv_audit, hv_summary, SUMMARY_KEYS,
                        describe_hv, hybrid_problem.Settings, hybrid_problem.build_soc_state),
     "uc": Architecture(ultracap_problem.build, ultracap_replay.replay, ultracap_replay.uc_audit, uc_summary,
-                       UC_SUMMARY_KEYS, describe_uc, ultracap_problem.Settings),
+                       UC_SUMMARY_KEYS, describe_uc, ultracap_problem.Settings,
+                       first_soc=ultracap_replay.battery_alone_soc),
 }
 
 

@@ -32,15 +32,15 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}{self._suggestion(message)}\n")
 
     def _suggestion(self, message: str) -> str:
-        """ " (did you mean --x?)" for the first unrecognised option that is close to one of the parser's."""
+        """ " (did you mean --x?)" naming the parser's option close to each unrecognised one (none: "")."""
         if not message.startswith("unrecognized arguments:"):
             return ""
         known = [o for o in self._option_string_actions if o.startswith("--")]
-        for word in message.split(":", 1)[1].split():
-            close = difflib.get_close_matches(word.split("=")[0], known, n=1, cutoff=0.75)
-            if word.startswith("--") and close:
-                return f" (did you mean {close[0]}?)"
-        return ""
+        words = [w.split("=")[0] for w in message.split(":", 1)[1].split() if w.startswith("--")]
+        pairs = [(w, close[0]) for w in words if (close := difflib.get_close_matches(w, known, n=1, cutoff=0.75))]
+        if len(words) == 1 and pairs:
+            return f" (did you mean {pairs[0][1]}?)"
+        return f" (did you mean {', '.join(f'{c} for {w}' for w, c in pairs)}?)" if pairs else ""
 
 
 def stdout_gone() -> None:

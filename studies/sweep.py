@@ -51,9 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     spec = sweep.spec
     out = Path(args.out) if args.out else Path("results") / "sweep" / spec.path.stem
     folder = OutputFolder(out).check()
+    reach_scheduler(args.scheduler)
     log.info("sweep %s: studies.%s, %d cases (%s of %s), %s executor", spec.path.name, spec.study, len(spec.cases),
              spec.combine, ", ".join(a.name for a in spec.axes), args.executor)
-    reach_scheduler(args.scheduler)
     result = run_resumable(sweep, folder, mode, args.resume, spec.cases, exiting=True)
     s = result.summary
     if not args.quiet:

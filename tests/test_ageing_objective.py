@@ -218,3 +218,7 @@ def test_battery_life_refuses_the_benchmarks_single_ageing_weight():
 
     with pytest.raises(UserError, match="--ageing-weight 100: this study takes --ageing-weights"):
         BatteryLife(cycles=["builtin:ece15"], ageing_weight=100.0)
+    with pytest.raises(UserError, match="--no-grid-error: this study does not estimate the SOE grid's error"):
+        BatteryLife(cycles=["builtin:ece15"], no_grid_error=True)                  # was accepted and did nothing
+    with pytest.raises(UserError, match="--buffer-power-step-kw 5.0: an option of architecture 'uc' only"):
+        BatteryLife(cycles=["builtin:ece15"], buffer_power_step_kw=5.0)

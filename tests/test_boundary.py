@@ -281,3 +281,15 @@ def test_an_option_of_the_other_architecture_is_refused(params, given, words):
         with pytest.raises(UserError, match=re.escape(words)):
             MPC(params=params, cycles=["builtin:ece15"], **given).prepare()
     Benchmark(params=params, cycles=["builtin:ece15"]).prepare()          # the defaults are no choice
+
+
+def test_the_recorded_settings_leave_the_other_architectures_options_null():
+    """A uc run recorded transmission oc3, launch em and a 2 Nm EM step as if they applied."""
+    from fwbev_ocp.study import MPC, Benchmark
+
+    uc = Benchmark(params="uc", cycles=["builtin:ece15"]).describe()
+    assert (uc["transmission"], uc["launch"], uc["em_torque_step_nm"], uc["buffer_power_step_kw"]) == \
+        (None, None, None, 2.0)
+    hv = Benchmark(cycles=["builtin:ece15"]).describe()
+    assert (hv["transmission"], hv["buffer_power_step_kw"]) == ("oc3", None)
+    assert MPC(params="uc", cycles=["builtin:ece15"]).describe()["transmission"] is None

@@ -198,3 +198,16 @@ def test_limit_and_trip_together_are_refused():
 
     with pytest.raises(UserError, match="--limit and --trip: give one of them"):
         FleetSettings(limit=1, trip=("4033363_3-trip002",)).check()
+
+
+def test_a_trips_folder_with_no_readable_file_names_why(tmp_path):
+    """'no trip kept' did not say whether the files were unreadable or the trips too short."""
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.study import Fleet
+
+    (tmp_path / "x.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(UserError, match=r"none of its 1 trip sources .* could be read as --format generic \(the "
+                                        r"first: .*x\.csv: line 1: missing columns"):
+        Fleet(trips=str(tmp_path), format="generic")
+    with pytest.raises(UserError, match="--trip: needs at least one value"):
+        Fleet(trip=())

@@ -61,3 +61,15 @@ def test_a_misspelled_option_is_one_line_naming_the_close_one(given, suggested, 
     assert stop.value.code == 2 and err.count("\n") == 1
     assert err.startswith(f"p: error: unrecognized arguments: {given} 1")
     assert (f"(did you mean {suggested}?)" in err) if suggested else "did you mean" not in err
+
+
+def test_each_misspelled_option_is_named_with_its_close_one(capsys):
+    from fwbev_ocp.cli import ArgumentParser
+
+    ap = ArgumentParser(prog="p")
+    for flag in ("--cycles", "--params"):
+        ap.add_argument(flag)
+    with pytest.raises(SystemExit):
+        ap.parse_args(["--cylces", "x", "--zzz", "--paramz=uc"])
+    assert capsys.readouterr().err == ("p: error: unrecognized arguments: --cylces x --zzz --paramz=uc (did you mean "
+                                       "--cycles for --cylces, --params for --paramz?)\n")

@@ -174,3 +174,19 @@ def test_the_trajectory_table_carries_the_bus_power():
     assert np.ptp(power) > 1.0 and np.all(np.abs(power) <= UC(load("uc")).dcdc["rated_power_kw"])
     assert "p_uc_bus_kw" not in Benchmark(cycles=["builtin:ece15"], soe_step_pct=1.0, start_soe_pct=50,
                                           soc_iterations=1, no_grid_error=True).run().trajectory("ece15")
+
+
+def test_one_soc_iteration_regenerates_as_two_do():
+    """The first solve assumed the start SOC throughout: at regen.max_soc (0.9) that forbade regeneration on the
+    whole cycle, and with --soc-iterations 1 the answer was +52.6 % against the BEV on ECE-15 (+3.7 % with two) with
+    60 Wh of friction braking. The first SOC estimate is now the battery alone, regenerating by the BEV's rule."""
+    from fwbev_ocp.study import Benchmark
+
+    def run(iterations):
+        res = Benchmark(params="uc", cycles=["builtin:ece15"], soe_step_pct=0.5, start_soe_pct=50,
+                        soc_iterations=iterations, no_grid_error=True).run()
+        return res.summary["cycles"]["ece15"]
+
+    one, two = run(1), run(2)
+    assert one["uc"]["friction_brake_Wh"] < 1.5 * one["bev"]["friction_brake_Wh"]
+    assert one["uc_vs_bev_energy_pct"] == pytest.approx(two["uc_vs_bev_energy_pct"], abs=0.1)

@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 from ..models.ops import logistic
-from ..plants.battery_run import run_battery
+from ..plants.ultracap_replay import battery_alone_soc
 from ..powertrain import hybrid, hybrid_problem, ultracap, ultracap_problem
 from ..powertrain.hybrid import MODE_MOTORING, MODE_STANDSTILL
 from ..powertrain.hybrid_problem import EM_ALL, Command
@@ -188,12 +188,7 @@ class UltracapForm:
     def planning_soc(self, cycle, dt_s: float, soc0: float) -> np.ndarray:
         """The SOC per step the stages' regeneration decisions assume: the battery alone from ``soc0`` with the
         BEV's rule step by step (regeneration only below ``regen.max_soc``); the buffer moves it little."""
-        uc = self.vehicle
-        n = cycle.steps(dt_s)["v_mps"].size
-        on = ultracap.stages(uc, cycle, dt_s, np.zeros(n))          # regeneration wherever possible
-        off = ultracap.stages(uc, cycle, dt_s, np.ones(n))          # never
-        return run_battery(uc.storage("rint"), off.p_bus, dt_s, soc0, uc.regen_max_soc, on.p_bus,
-                           on.regen_possible)["soc"]
+        return battery_alone_soc(self.vehicle, cycle, dt_s, soc0)
 
     def stages(self, cycle, dt_s: float, soc):
         n = cycle.steps(dt_s)["v_mps"].size

@@ -10,11 +10,23 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..powertrain import ultracap
 from ..powertrain.ultracap_problem import UltracapProblem
 from ..vehicles.metrics import audit_residual_rel, chemistry_throughput_wh, energy_wh, wheel_net_wh
 from .battery_run import run_battery
 
 STEP_COLUMNS = ("soe_next", "p_uc_bus_w", "i_uc_a", "p_term_w", "p_uc_loss_w", "p_dcdc_loss_w")
+
+
+def battery_alone_soc(uc, cycle, dt_s: float, soc0: float) -> np.ndarray:
+    """The SOC per step of the buffer vehicle's battery alone from ``soc0``, deciding regeneration step by step by
+    the BEV's rule (only below ``regen.max_soc``): what the stages' regeneration decisions assume before a solve
+    has given a SOC trajectory (a constant ``soc0`` at ``regen.max_soc`` forbade regeneration on the whole cycle)."""
+    n = cycle.steps(dt_s)["v_mps"].size
+    on = ultracap.stages(uc, cycle, dt_s, np.zeros(n))          # regeneration wherever possible
+    off = ultracap.stages(uc, cycle, dt_s, np.ones(n))          # never
+    return run_battery(uc.storage("rint"), off.p_bus, dt_s, soc0, uc.regen_max_soc, on.p_bus,
+                       on.regen_possible)["soc"]
 
 
 def replay(problem: UltracapProblem, soe: np.ndarray, u: np.ndarray, soc0: float) -> dict[str, np.ndarray]:

@@ -122,3 +122,11 @@ def load_fleet(root: Path, fmt: str = "cmap", min_trip_km: float = MIN_TRIP_KM,
     trips = [c for vehicle, raw in sources for k, trip in enumerate(raw)
              for c in kept_parts(vehicle, k, trip, min_trip_km)]
     return Fleet(trips, sum(len(raw) for _, raw in sources), skipped)
+
+
+def no_trip_read(root, fmt: str, skipped: list[str]) -> str:
+    """The one line for a trips folder of which no file gave a trip."""
+    if not skipped:
+        return f"--trips {root}: no trip file (CSV, --format {fmt}) in it"
+    return (f"--trips {root}: none of its {len(skipped)} trip sources (files or vehicle folders) could be read as "
+            f"--format {fmt} (the first: {skipped[0]})")

@@ -84,6 +84,9 @@ class BatteryLife(Benchmark):
         if s.ageing_weight != 0.0:
             raise UserError(f"--ageing-weight {s.ageing_weight:g}: this study takes --ageing-weights (one or more "
                             "lambdas; --ageing-weight is the benchmark's)")
+        if s.no_grid_error:
+            raise UserError("--no-grid-error: this study does not estimate the SOE grid's error (studies.benchmark "
+                            "does, at the same --soe-step-pct)")
         super().prepare()
 
     def plan(self) -> list[tuple[str, float]]:

@@ -30,7 +30,7 @@ from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS, en
 from ..ratios import put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, load_params, safe_name
 from .boundary import boundary_option, check_architecture_options, check_boundary, check_boundary_options, \
-    parked_from_option, parked_min_option, plant_settings
+    not_applicable, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 from .trajectory import trajectory_frame
 
@@ -175,8 +175,11 @@ class Benchmark(Study):
         return {"params": self.params.values, "bev_params": self.bev_params.values}
 
     def describe(self) -> dict:
-        """The settings with the SOE grid step the run uses (the option's default depends on the architecture)."""
-        return {**super().describe(), "soe_step_pct": self.settings.step_pct(self.params.architecture)}
+        """The settings with the SOE grid step the run uses (the option's default depends on the architecture) and
+        the other architecture's options as null."""
+        arch = self.params.architecture
+        return {**super().describe(), "soe_step_pct": self.settings.step_pct(arch),
+                **not_applicable(self.settings, arch)}
 
     def _stages(self, cycle) -> int:
         return int(round(cycle.duration_s / self.settings.dt_s)) + 1
@@ -304,7 +307,7 @@ class Benchmark(Study):
                 "parked_min": s.parked_min, "parked_from_soe_pct": s.parked_from_soe_pct, "ambient_c": s.ambient_c,
                 "start_temp_c": s.start_temp_c, "ageing_weight": s.ageing_weight, "soc_model": s.soc_model,
                 "soc_node_step_pct": s.soc_node_step_pct, **self.provenance(), "bev_params": self.bev_params.name,
-                "bev_shares": list(SHARED_SECTIONS)}
+                "bev_shares": list(SHARED_SECTIONS), **not_applicable(s, self.params.architecture)}
 
 
 def _where_hybrid_fails(hv, cycle, soc0: float, s: BenchmarkSettings) -> str | None:

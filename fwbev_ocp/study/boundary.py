@@ -78,6 +78,13 @@ def check_architecture_options(settings, architecture: str, params_name: str) ->
                             f"only; --params {params_name} is architecture '{architecture}'")
 
 
+def not_applicable(settings, architecture: str) -> dict:
+    """The options of another architecture that ``settings`` has, as None: what the recorded settings say of them
+    (their defaults would read as settings in force)."""
+    return {f.name: None for f in dataclasses.fields(settings)
+            if ARCHITECTURE_OPTIONS.get(f.name) not in (None, architecture)}
+
+
 def plant_settings(settings, architecture: str, **extra):
     """The DP settings of the closed loop's plant (and its benchmark) at the study's boundary."""
     if architecture != "hv":

@@ -58,7 +58,8 @@ class FleetSettings(StudySettings):
     boundary: str = option("both", "trip boundary of the hybrid's DP: cyclic (eq 138), cold-start (spin-up from "
                            "rest, ends parked) or both (default both)", kind=str, choices=BOUNDARY_CHOICES)
     limit: int | None = option(None, "only the first N kept trips (small runs)", kind=int, lo=1, hi=100000)
-    trip: tuple = option((), "only these trips, by name (e.g. 4033363_3-trip000)", kind=str, nargs="*")
+    trip: tuple | None = option(None, "only these trips, by name (e.g. 4033363_3-trip000; default: all)", kind=str,
+                                nargs="+")
     executor: str = option("local", "where the trips run", kind=str, choices=("local", "dask"))
     scheduler: str | None = option(None, "address of a Dask scheduler (default: a LocalCluster)", kind=str)
     workers: int = option(2, "trips at once (default 2)", kind=int, lo=1, hi=1024)
@@ -124,7 +125,7 @@ class Fleet(Study):
 
     def prepare(self) -> None:
         from ..paths import trips_dir
-        from ..roads.fleet import load_fleet
+        from ..roads.fleet import load_fleet, no_trip_read
 
         s = self.settings
         if not isinstance(self.params_input, (str, Path)):
@@ -133,6 +134,8 @@ class Fleet(Study):
         if not self.root.is_dir():
             raise UserError(f"--trips {self.root}: not a directory")
         fleet = load_fleet(self.root, s.format, s.min_trip_km)
+        if fleet.n_raw == 0:
+            raise UserError(no_trip_read(self.root, s.format, fleet.skipped))
         trips = fleet.trips
         if s.trip:
             names = {t.name for t in trips}
@@ -143,7 +146,7 @@ class Fleet(Study):
         if s.limit is not None:
             trips = trips[:s.limit]
         if not trips:
-            raise UserError(f"--trips {self.root}: no trip kept")
+            raise UserError(f"--trips {self.root}: no trip of at least {s.min_trip_km:g} km")
         self.fleet, self.trips = fleet, trips
 
     def describe(self) -> dict:

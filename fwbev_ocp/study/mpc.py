@@ -33,7 +33,7 @@ from ..ratios import note_key, put, relative_pct, shown
 from .base import Result, Study, cycle_ref, dp_units, load_cycles, safe_name
 from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_benchmark
 from .boundary import boundary_option, check_architecture_options, check_boundary, check_boundary_options, \
-    controller_start, parked_from_option, parked_min_option, plant_settings
+    controller_start, not_applicable, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, cycles_dir_option, option
 from .previews import ALL_RUNS, Sources, check_forecast_dt, corrected_gap_pct, every_option, forecast_dt_option, \
     nlp_settings, preview_option, reserve_option, run_colour, run_label, run_name, soe_corrected, sources, start_soe, \
@@ -180,6 +180,10 @@ class MPC(Study):
                ("cycles", CYCLE, "benchmark", SUMMARY_KEYS + BOUNDARY_KEYS + UC_SUMMARY_KEYS + BATTERY_STRESS_KEYS
                 + BENCHMARK_KEYS),
                ("cycles", CYCLE, ("cyclic_start_soe_pct",))]
+
+    def describe(self) -> dict:
+        """The settings, the other architecture's options as null."""
+        return {**super().describe(), **not_applicable(self.settings, self.params.architecture)}
 
     def prepare(self) -> None:
         check_boundary(self.settings, self.params.architecture, self.params.name)

@@ -67,7 +67,7 @@ class RoadData(Study):
         from ..models.flywheel import capacity_j
         from ..models.vehicle import test_mass_kg
         from ..roads.analysis import aggregate, trip_metrics
-        from ..roads.fleet import load_fleet
+        from ..roads.fleet import load_fleet, no_trip_read
         from ..vehicles.hv import HV
 
         s = self.settings
@@ -100,14 +100,6 @@ class RoadData(Study):
                  f"{summary['total_distance_km']:.0f} km"]
         return Result(self.name, summary, {"trips": pd.DataFrame(rows), "braking_events": events_table},
                       key_table="trips", lines=lines, draw=lambda: figures(rows, events_wh, summary))
-
-
-def no_trip_read(root, fmt: str, skipped: list[str]) -> str:
-    """The one line for a trips folder of which no file gave a trip."""
-    if not skipped:
-        return f"--trips {root}: no trip file (CSV, --format {fmt}) in it"
-    return (f"--trips {root}: none of its {len(skipped)} trip sources (files or vehicle folders) could be read as "
-            f"--format {fmt} (the first: {skipped[0]})")
 
 
 def figures(rows: list[dict], events: np.ndarray, summary: dict) -> dict:
