@@ -62,6 +62,9 @@ def test_settings_by_object_dict_or_keywords_are_the_same():
     assert a == b == c and a.start_soe_pct == 20.0 and isinstance(a.soc_iterations, int)
     with pytest.raises(UserError, match="unknown option --soe-stp"):
         Benchmark(settings={"soe-stp": 1})
+    with pytest.raises(UserError, match=r"unknown option --param \(did you mean --params\?\); allowed: --params, "
+                                        r"--set, --overlay, --bev-params, --bev-set, --cycles"):
+        Benchmark.from_values({"param": "uc"})              # a sweep file's options: the inputs are listed too
     with pytest.raises(UserError, match="architecture 'hv'"):
         Benchmark(params="bev", **SMALL)
 

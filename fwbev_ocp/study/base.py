@@ -200,7 +200,8 @@ class Study:
             for key in (kw, flag.lstrip("-"), flag.lstrip("-").replace("-", "_")):
                 if key in values:
                     inputs[kw] = values.pop(key)
-        return cls(params, cls.Settings.from_values(values), sets=sets, overlays=overlays, **inputs)
+        flags = ("--params", "--set", "--overlay", *(flag for flag, *_rest in cls.PARAM_INPUTS.values()))
+        return cls(params, cls.Settings.from_values(values, flags), sets=sets, overlays=overlays, **inputs)
 
     def _load_params(self):
         return load_params(self.params_input, self.sets, self.overlays, self.architecture)

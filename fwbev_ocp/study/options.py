@@ -10,6 +10,7 @@ when the settings are made, with one-line messages that name the option and the 
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -142,9 +143,10 @@ class StudySettings:
         """Rules between fields (raise UserError); none by default."""
 
     @classmethod
-    def from_values(cls, values: dict):
+    def from_values(cls, values: dict, other_flags: tuple = ()):
         """Settings from a mapping keyed by field name, option destination (``soe_step_pct``, ``dt``) or option
-        name (``soe-step-pct``); an unknown key is a UserError listing the options."""
+        name (``soe-step-pct``); an unknown key is a UserError naming the close option and listing the options
+        (these and ``other_flags``, the study's parameter inputs)."""
         by_key = {}
         for f in dataclasses.fields(cls):
             for key in (f.name, dest_of(f), flag_of(f).lstrip("-")):
@@ -152,8 +154,11 @@ class StudySettings:
         kwargs = {}
         for key, value in values.items():
             if key not in by_key:
-                allowed = ", ".join(flag_of(f) for f in dataclasses.fields(cls))
-                raise UserError(f"unknown option {'--' + str(key).replace('_', '-')}; allowed: {allowed}")
+                flags = [*other_flags, *(flag_of(f) for f in dataclasses.fields(cls))]
+                given = "--" + str(key).replace("_", "-")
+                close = difflib.get_close_matches(given, flags, n=1, cutoff=0.75)
+                hint = f" (did you mean {close[0]}?)" if close else ""
+                raise UserError(f"unknown option {given}{hint}; allowed: {', '.join(flags)}")
             kwargs[by_key[key]] = value
         return cls(**kwargs)
 
