@@ -304,6 +304,8 @@ def figures(traces: dict, cycles: dict, life: dict, pareto: dict) -> dict:
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle("Pack temperature along each cycle, BEV and HV (lumped thermal model at the cycles' ambient)",
+                 fontsize=10)
     fig.tight_layout()
     figs["battery_temperature"] = fig
 
