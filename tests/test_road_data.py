@@ -117,6 +117,7 @@ def test_study_cli_reports_and_skips_malformed_files(tmp_path, cmap):
     junk = run_cli("studies.road_data", "--trips", str(tmp_path / "junk"), "--format", "generic", "--out",
                    str(tmp_path / "o3"))
     assert junk.returncode == 2 and junk.stderr.count("\n") == 1, junk.stderr
+    assert not list(tmp_path.glob("o3*"))                          # known before the output folder is made
     assert "none of its 2 trip sources (files or vehicle folders) could be read as --format generic (the first: " \
            in junk.stderr and "x.csv: line 1: missing columns" in junk.stderr
 

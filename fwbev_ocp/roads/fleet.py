@@ -86,14 +86,32 @@ def read_sources(root: Path, fmt: str = "cmap",
     """(vehicle id, raw trips) per readable source in sorted order, and the skipped files' messages."""
     sources, skipped = [], []
     for path in source_paths(root, fmt):
-        vehicle = path.name if fmt == "cmap" else path.name.removesuffix(".gz").removesuffix(".csv")
         try:
-            sources.append((vehicle, read_cmap_vehicle(path) if fmt == "cmap" else [read_generic(path)]))
+            sources.append(read_source(path, fmt))
         except TripFileError as exc:
             skipped.append(str(exc))
         if on_source is not None:
             on_source(path.name)
     return sources, skipped
+
+
+def read_source(path: Path, fmt: str) -> tuple[str, list[Trip]]:
+    """(vehicle id, raw trips) of one source; TripFileError if it cannot be read."""
+    vehicle = path.name if fmt == "cmap" else path.name.removesuffix(".gz").removesuffix(".csv")
+    return vehicle, read_cmap_vehicle(path) if fmt == "cmap" else [read_generic(path)]
+
+
+def unreadable(root: Path, fmt: str = "cmap") -> list[str] | None:
+    """Every source's message when none of them can be read; None as soon as one can (read in order, stopping at
+    the first that reads: a check before a run, cheap when the folder is good)."""
+    skipped = []
+    for path in source_paths(root, fmt):
+        try:
+            read_source(path, fmt)
+            return None
+        except TripFileError as exc:
+            skipped.append(str(exc))
+    return skipped
 
 
 def trip_cycle(vehicle: str, index: int, part: int, n_parts: int, trip: Trip) -> TripCycle:

@@ -46,7 +46,7 @@ class RoadData(Study):
 
     def prepare(self) -> None:
         from ..paths import trips_dir
-        from ..roads.fleet import source_paths
+        from ..roads.fleet import no_trip_read, source_paths, unreadable
 
         s = self.settings
         self.root = Path(s.trips) if s.trips else trips_dir()
@@ -56,6 +56,9 @@ class RoadData(Study):
         if not self.sources:
             raise UserError(f"--trips {self.root}: no "
                             f"{'vehicle directories' if s.format == 'cmap' else 'CSV files'} found")
+        skipped = unreadable(self.root, s.format)
+        if skipped is not None:                 # before the output folder is made
+            raise UserError(no_trip_read(self.root, s.format, skipped))
 
     def plan(self) -> list[tuple[str, float]]:
         from ..roads.trips import csv_files
