@@ -177,11 +177,12 @@ def test_plots_mark_the_failed_cases_and_write_units(local_run):
     _, _, sweep, _, results = local_run
     figs = plots(sweep, tidy_rows(sweep, results))
     ax = figs["plot_cycles_cycle_hv_energy_Wh_per_km__torque"].axes[0]
-    marks = [ln for ln in ax.get_lines() if ln.get_label() == "case failed (results.csv)"]
-    assert len(marks) == 1 and list(marks[0].get_xdata()) == [1.5]       # the two cases of 1.5 Nm failed
+    marks = {ln.get_label(): list(ln.get_xdata()) for ln in ax.get_lines() if ln.get_label().startswith("case fa")}
+    assert marks == {"case failed: r_scale=0.5 (results.csv)": [1.5],      # the two cases of 1.5 Nm failed, named
+                     "case failed: r_scale=2.0 (results.csv)": [1.5]}      # as the series are
     against_r = figs["plot_cycles_cycle_hv_energy_Wh_per_km__r_scale"].axes[0]
-    assert [list(ln.get_xdata()) for ln in against_r.get_lines() if ln.get_label().startswith("case failed")] \
-        == [[0.5, 2.0]]                                                  # one failed case at each r_scale
+    assert {ln.get_label(): list(ln.get_xdata()) for ln in against_r.get_lines()
+            if ln.get_label().startswith("case failed")} == {"case failed: torque=1.5 (results.csv)": [0.5, 2.0]}
     assert words("ambient_c") == "ambient [°C]" and words("break_even_cost_eur") == "break even cost [EUR]"
     assert words("energy_eur_per_km") == "energy [EUR/km]"
 

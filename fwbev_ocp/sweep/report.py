@@ -122,16 +122,20 @@ def _draw_numeric(ax, series: dict, others: list[str], sampled: bool) -> None:
                 color=f"C{cycles.index(key[0]) % 10}", label=_label(key, others))
 
 
-def _mark_failed(ax, mrows: list[dict], axis: str, order: list[str] | None) -> bool:
+def _mark_failed(ax, mrows: list[dict], axis: str, others: list[str], order: list[str] | None) -> bool:
     """A red x at the foot of the axes at each axis value whose case failed (no value to plot: results.csv says
-    why); ``order``: the categories of a categorical axis. True if there was one."""
-    xs = list(dict.fromkeys(r[axis] for r in mrows if r["status"] != "ok"))
-    if order is not None:
-        xs = [order.index(str(x)) for x in xs if str(x) in order]
-    if xs:
-        ax.plot(xs, [0.03] * len(xs), "x", color="red", ms=7, mew=1.5, transform=ax.get_xaxis_transform(),
-                clip_on=False, label="case failed (results.csv)")
-    return bool(xs)
+    why), one row of them per point of the ``others`` axes, named in the legend; ``order``: the categories of a
+    categorical axis. True if there was one."""
+    failed = [r for r in mrows if r["status"] != "ok"]
+    groups = dict.fromkeys(tuple(r.get(n) for n in others) for r in failed)
+    for i, group in enumerate(groups):
+        xs = list(dict.fromkeys(r[axis] for r in failed if tuple(r.get(n) for n in others) == group))
+        if order is not None:
+            xs = [order.index(str(x)) for x in xs if str(x) in order]
+        where = ", ".join(f"{n}={v}" for n, v in zip(others, group))           # as the series are labelled
+        ax.plot(xs, [0.03 + 0.05 * i] * len(xs), "x", color="red", ms=7, mew=1.5, transform=ax.get_xaxis_transform(),
+                clip_on=False, label=f"case failed{': ' + where if where else ''} (results.csv)")
+    return bool(groups)
 
 
 def plots(sweep: Sweep, rows: list[dict]) -> dict:
@@ -157,7 +161,7 @@ def plots(sweep: Sweep, rows: list[dict]) -> dict:
                 _draw_categorical(ax, series, order, others)
             else:
                 _draw_numeric(ax, series, others, sweep.combine == "sample")
-            failed = _mark_failed(ax, [r for r in rows if r.get("metric") == metric], axis.name, order)
+            failed = _mark_failed(ax, [r for r in rows if r.get("metric") == metric], axis.name, others, order)
             title = metric_words(metric, all_cycles)
             ax.set_xlabel(words(axis.name))
             ax.set_ylabel(title.split(": ", 1)[-1])
