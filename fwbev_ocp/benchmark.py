@@ -47,7 +47,7 @@ from .vehicles.hv import HV
 from .ratios import net_or_gross_share, note_key, per_unit, put, share_pct
 from .ageing.surrogate import ageing_as, path_weights
 from .vehicles.metrics import (battery_stress, battery_temperature, chemistry_throughput_wh, em_efficiency_pct,
-                               energy_wh, round_trip_pct)
+                               distance_km, energy_wh, round_trip_pct)
 from .vehicles.thesis_tables import TABLE20
 
 #: the keys every vehicle's summary has (:func:`common_summary`), in the order written
@@ -442,15 +442,15 @@ def common_summary(trace: dict, soc0: float, soe0: float) -> dict:
     """The figures every buffered vehicle's trace gives (:data:`COMMON_KEYS`): energies, losses, battery peaks; a
     ratio that means nothing is null with ``<key>_note`` (:mod:`fwbev_ocp.ratios`)."""
     dt = trace["dt_s"]
-    distance_km = float(np.sum(trace["v_mps"] * dt) / 1e3)
+    distance = distance_km(trace)
     e_term, e_loss = _wh(trace, trace["p_bat_w"]), _wh(trace, trace["p_bat_loss_w"])
     throughput = chemistry_throughput_wh(trace)
     duration = float(np.sum(dt))
     out = {"start_soc_pct": 100 * soc0, "start_soe_pct": 100 * soe0,
-           "final_soe_pct": 100 * float(trace["soe_next"][-1]), "distance_km": distance_km,
+           "final_soe_pct": 100 * float(trace["soe_next"][-1]), "distance_km": distance,
            "motoring_energy_Wh": _wh(trace, np.maximum(trace["p_whl_w"], 0.0)), "cycle_energy_Wh": e_term + e_loss,
            "terminal_energy_Wh": e_term, "battery_throughput_Wh": throughput}
-    put(out, "energy_Wh_per_km", per_unit(e_term + e_loss, distance_km, "the distance"))
+    put(out, "energy_Wh_per_km", per_unit(e_term + e_loss, distance, "the distance"))
     out["battery_losses_Wh"] = e_loss
     put(out, "rt_battery_efficiency_pct", round_trip_pct(e_term, e_loss, throughput))
     out["em_losses_Wh"] = _wh(trace, trace["p_em_loss_w"])

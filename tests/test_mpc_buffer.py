@@ -26,7 +26,7 @@ def _texts(fig):
 def test_the_ultracapacitor_figures_show_its_soe_and_its_bus_power():
     import matplotlib.pyplot as plt
 
-    figs = trace_figures.soe_and_em_torque(_traces(), (83, 84), "cmp", "vs_benchmark", "benchmark", "uc")
+    figs = trace_figures.soe_and_decision(_traces(), (83, 84), "cmp", "vs_benchmark", "benchmark", "uc")
     assert set(figs) == {"fig83_soe_vs_benchmark", "fig84_bus_power_vs_benchmark"}
     title, labels = _texts(figs["fig83_soe_vs_benchmark"])
     assert title == "Fig. 83: cmp, ultracapacitor SOE" and labels[0] == "ultracapacitor SOE [%]"
@@ -44,7 +44,7 @@ def test_the_ultracapacitor_figures_show_its_soe_and_its_bus_power():
 def test_the_hybrid_figures_stay_flywheel_soe_and_em_torque():
     import matplotlib.pyplot as plt
 
-    figs = trace_figures.soe_and_em_torque(_traces(), (83, 84), "cmp", "vs_benchmark", "benchmark")
+    figs = trace_figures.soe_and_decision(_traces(), (83, 84), "cmp", "vs_benchmark", "benchmark")
     assert set(figs) == {"fig83_soe_vs_benchmark", "fig84_em_torque_vs_benchmark"}
     assert _texts(figs["fig83_soe_vs_benchmark"])[0] == "Fig. 83: cmp, flywheel SOE"
     title, labels = _texts(figs["fig84_em_torque_vs_benchmark"])

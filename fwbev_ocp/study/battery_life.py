@@ -50,6 +50,7 @@ LIFE_KEYS = ("years_to_80pct", "km_to_80pct", "fade_per_1000km_pct", "energy_eur
 #: how far [K] the cycles' ambient may lie outside the seasons' range before the money warns of mixed climates
 MIXED_CLIMATE_K = 10.0
 
+
 @dataclass(frozen=True)
 class BatteryLifeSettings(BenchmarkSettings):
     soe_step_pct: float | None = option(0.05, "SOE grid step [%] of the hybrid's DP (default 0.05)", lo=0.001,
@@ -182,10 +183,10 @@ class BatteryLife(Benchmark):
     def _per_cycle(self, vehicle, trace: dict, soc0: float, front: dict) -> dict:
         from ..ageing import costs, kokam_nmc
         from ..ageing.surrogate import reference_state
-        from ..vehicles.metrics import battery_temperature, energy_wh
+        from ..vehicles.metrics import battery_temperature, distance_km, energy_wh
 
         p = vehicle.params
-        km = float(np.sum(trace["v_mps"] * trace["dt_s"]) / 1e3)
+        km = distance_km(trace)
         temp = np.append(trace["temp_c"], float(trace["temp_end_c"]))
         window = kokam_nmc.window_from_current(trace["dt_s"], trace["i_bat_a"], temp, soc0, vehicle.pack.capacity_ah)
         fade = kokam_nmc.trace_fade(p["ageing"], window, reference_state(p["ageing"]))["fade"]
@@ -201,11 +202,12 @@ class BatteryLife(Benchmark):
     def _profile(self, vehicle, traces: dict):
         from ..ageing import usage
         from ..models.thermal import resistance_factor
+        from ..vehicles.metrics import distance_km
 
         s = self.settings
         drives = []
         for name, trace in traces.items():
-            km = float(np.sum(trace["v_mps"] * trace["dt_s"]) / 1e3)
+            km = distance_km(trace)
             at_ref = {**trace, "p_bat_loss_w": trace["p_bat_loss_w"] / resistance_factor(vehicle.thermal,
                                                                                           trace["temp_c"])}
             drives.append(usage.DriveTrace.from_trace(name, at_ref, km))

@@ -69,20 +69,24 @@ def check_boundary(settings, architecture: str, params_name: str) -> None:
 ARCHITECTURE_OPTIONS = {"transmission": "hv", "launch": "hv", "em_torque_step_nm": "hv", "buffer_power_step_kw": "uc"}
 
 
+def _other_architectures(settings, architecture: str) -> list:
+    """The fields of ``settings`` that only another architecture than ``architecture`` reads."""
+    return [f for f in dataclasses.fields(settings) if ARCHITECTURE_OPTIONS.get(f.name) not in (None, architecture)]
+
+
 def check_architecture_options(settings, architecture: str, params_name: str) -> None:
     """An option of another architecture given a value other than its default: exit 2 naming it."""
-    for f in dataclasses.fields(settings):
-        owner = ARCHITECTURE_OPTIONS.get(f.name)
-        if owner not in (None, architecture) and getattr(settings, f.name) != f.default:
-            raise UserError(f"{flag_of(f)} {getattr(settings, f.name)}: an option of architecture '{owner}' "
-                            f"only; --params {params_name} is architecture '{architecture}'")
+    for f in _other_architectures(settings, architecture):
+        if getattr(settings, f.name) != f.default:
+            raise UserError(f"{flag_of(f)} {getattr(settings, f.name)}: an option of architecture "
+                            f"'{ARCHITECTURE_OPTIONS[f.name]}' only; --params {params_name} is architecture "
+                            f"'{architecture}'")
 
 
 def not_applicable(settings, architecture: str) -> dict:
     """The options of another architecture that ``settings`` has, as None: what the recorded settings say of them
     (their defaults would read as settings in force)."""
-    return {f.name: None for f in dataclasses.fields(settings)
-            if ARCHITECTURE_OPTIONS.get(f.name) not in (None, architecture)}
+    return {f.name: None for f in _other_architectures(settings, architecture)}
 
 
 def plant_settings(settings, architecture: str, **extra):

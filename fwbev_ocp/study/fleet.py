@@ -134,7 +134,7 @@ class Fleet(Study):
         if not self.root.is_dir():
             raise UserError(f"--trips {self.root}: not a directory")
         fleet = load_fleet(self.root, s.format, s.min_trip_km)
-        if fleet.n_raw == 0:
+        if fleet.n_raw == 0 and fleet.skipped:             # every source failed to read (not: no trip in them)
             raise UserError(no_trip_read(self.root, s.format, fleet.skipped))
         trips = fleet.trips
         if s.trip:

@@ -200,7 +200,7 @@ class Forward(Study):
                       for src in srcs for who, ls in (("forward", "-"), ("backward", "--"))}
             comparison = "forward (solid) vs backward (dashed) simulation" + (", one colour per preview"
                                                                                if len(srcs) > 1 else "")
-            figs = trace_figures.soe_and_em_torque(
+            figs = trace_figures.soe_and_decision(
                 traces, (87, 88), comparison, "forward_vs_backward", None, styles=styles,
                 pairs=[(key("forward", src), key("backward", src)) for src in srcs], diff_name="forward - backward")
             if "value_of_information" in tables:

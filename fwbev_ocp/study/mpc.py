@@ -271,7 +271,7 @@ class MPC(Study):
                     tables["value_of_information"], f"Value of the preview ({arch}, backward loop): none, route, "
                     "learned, exact")
             styles = {run: {"color": run_colour(p, src), "label": run_label(p, src)} for run, p, src in s.runs()}
-            figs.update(trace_figures.soe_and_em_torque(traces, (83, 84), "benchmark vs predictive controller",
+            figs.update(trace_figures.soe_and_decision(traces, (83, 84), "benchmark vs predictive controller",
                                                         "vs_benchmark", "benchmark", arch, styles=styles))
             return figs
 

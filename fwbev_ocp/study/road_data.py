@@ -70,15 +70,13 @@ class RoadData(Study):
         from ..models.flywheel import capacity_j
         from ..models.vehicle import test_mass_kg
         from ..roads.analysis import aggregate, trip_metrics
-        from ..roads.fleet import load_fleet, no_trip_read
+        from ..roads.fleet import load_fleet
         from ..vehicles.hv import HV
 
         s = self.settings
         hv = HV(self.params)
         mass = test_mass_kg(self.params["vehicle"])
-        fleet = load_fleet(self.root, s.format, s.min_trip_km, progress.done)
-        if fleet.n_raw == 0:
-            raise UserError(no_trip_read(self.root, s.format, fleet.skipped))
+        fleet = load_fleet(self.root, s.format, s.min_trip_km, progress.done)     # prepare(): one source reads
         for message in fleet.skipped:
             log.warning("skipped: %s", message)
         rows, events, event_rows = [], [], []

@@ -79,8 +79,8 @@ TRACE_PAIRS = {"hv": (("soe", "flywheel SOE [%]", "soe", "flywheel SOE"),
                        "ultracapacitor bus power (DC/DC converter, bus side)"))}
 
 
-def soe_and_em_torque(traces: dict[str, dict[str, dict]], fig_numbers: tuple[int, int], comparison: str,
-                      file_suffix: str, reference: str | None, arch: str = "hv", **how) -> dict:
+def soe_and_decision(traces: dict[str, dict[str, dict]], fig_numbers: tuple[int, int], comparison: str,
+                     file_suffix: str, reference: str | None, arch: str = "hv", **how) -> dict:
     """Figs. ``fig_numbers`` (SOE and the controller's decision of :data:`TRACE_PAIRS` ``[arch]``: the hybrid's EM
     torque, the ultracapacitor vehicle's bus power) by file stem ``fig<N>_<quantity>_<file_suffix>``, titled
     ``Fig. N: <comparison>, <quantity>``; ``how``: the ``styles``, ``pairs`` and ``diff_name`` of
