@@ -6,7 +6,8 @@
 For each cycle: the DP benchmark (chapter 5, for the start SOE and the reference energy), then the closed loop
 of each planner in the benchmark's 0.1 s backward plant. Writes ``summary.json``
 (``summary["cycles"][cycle][planner|"benchmark"][key]`` with the benchmark's keys plus ``delta_fw_soe_pct,
-gap_to_benchmark_pct, gap_to_benchmark_soe_credited_pct, compute_time_s, max_plan_time_s, setup_time_s, n_microtrips, n_plans, n_fallbacks``;
+gap_to_benchmark_pct, gap_to_benchmark_soe_credited_pct, compute_time_s, max_plan_time_s, setup_time_s,
+n_microtrips, n_plans, n_fallbacks``;
 ``summary["resolution_sweep"][cycle]`` for Fig. 82), ``table21.csv`` (compute time), ``table22.csv``
 (planner vs benchmark), ``plans_<cycle>_<planner>.csv`` (one row per plan),
 ``trajectory_<cycle>.csv`` (one block of rows per run: ``run`` = benchmark, nlp, dp), Fig. 82 (DP planner: SOE

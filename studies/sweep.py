@@ -27,8 +27,8 @@ from pathlib import Path
 from fwbev_ocp.cli import run, setup_logging
 from fwbev_ocp.study.command import parser_for, run_resumable, study_from_args
 from fwbev_ocp.study.output import OutputFolder
-from fwbev_ocp.sweep.runner import reach_scheduler
 from fwbev_ocp.study.sweep import Sweep, failed_case_lines
+from fwbev_ocp.sweep.runner import reach_scheduler
 
 log = logging.getLogger("fwbev_ocp.sweep")
 

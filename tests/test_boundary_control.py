@@ -117,7 +117,8 @@ def test_controller_studies_refuse_a_cold_start_without_a_flywheel():
 
 
 CONTRADICTIONS = [(dict(boundary="cyclic", parked_min=30.0), "--parked-min 30: needs --boundary cold-start"),
-                  (dict(boundary="cold-start", parked_from_soe_pct=50.0), "--parked-from-soe-pct 50: needs --parked-min"),
+                  (dict(boundary="cold-start", parked_from_soe_pct=50.0),
+                   "--parked-from-soe-pct 50: needs --parked-min"),
                   (dict(boundary="cold-start", start_soe_pct=50.0), "--start-soe-pct 50: a cold start starts at rest")]
 
 

@@ -1,7 +1,8 @@
 """``report.html``: one self-contained page per run (figures referenced relatively, beside it in the folder).
 
 The page shows the study's title, the command that reproduces the run, its printed lines and warnings, the key
-table, every figure and the settings, in plain HTML with a little inline CSS (no scripts, nothing fetched from elsewhere).
+table, every figure (captioned by its title) and the settings, in plain HTML with a little inline CSS (no scripts,
+nothing fetched from elsewhere).
 """
 
 from __future__ import annotations

@@ -293,7 +293,7 @@ CONNECT_TIMEOUT_S = 10.0
 
 def check_executor(executor: str, scheduler: str | None) -> None:
     """``--executor`` / ``--scheduler`` checked before anything runs: a UserError naming what is wrong (the
-    scheduler's address is only parsed here; whether it answers is known when the run connects)."""
+    scheduler's address is only parsed here; whether it answers, :func:`reach_scheduler`)."""
     if scheduler is not None and executor != "dask":
         raise UserError("--scheduler needs --executor dask")
     if executor != "dask":
