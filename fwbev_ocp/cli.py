@@ -32,15 +32,30 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}{self._suggestion(message)}\n")
 
     def _suggestion(self, message: str) -> str:
-        """ " (did you mean --x?)" naming the parser's option close to each unrecognised one (none: "")."""
+        """ " (did you mean --x?)" naming the parser's option close to each unrecognised one (none: ""): a word with
+        one dash or two is matched loosely, a bare word only if it is an option's name without its dashes
+        ("cycles" for --cycles; a value such as "us06" gets no suggestion)."""
         if not message.startswith("unrecognized arguments:"):
             return ""
         known = [o for o in self._option_string_actions if o.startswith("--")]
-        words = [w.split("=")[0] for w in message.split(":", 1)[1].split() if w.startswith("--")]
-        pairs = [(w, close[0]) for w in words if (close := difflib.get_close_matches(w, known, n=1, cutoff=0.75))]
-        if len(words) == 1 and pairs:
+        words = [w.split("=")[0] for w in message.split(":", 1)[1].split()]
+        pairs = [(w, c) for w in words if (c := _close_option(w, known))]
+        if len(pairs) == 1:
             return f" (did you mean {pairs[0][1]}?)"
         return f" (did you mean {', '.join(f'{c} for {w}' for w, c in pairs)}?)" if pairs else ""
+
+
+def _close_option(name: str, known: list[str]) -> str | None:
+    """The option of ``known`` that the unrecognised command-line word ``name`` most likely meant (None: none)."""
+    if not name.startswith("-"):
+        return f"--{name}" if f"--{name}" in known else None
+    try:
+        float(name)          # a negative number is a value, not a misspelled option
+        return None
+    except ValueError:
+        pass
+    close = difflib.get_close_matches("--" + name.lstrip("-"), known, n=1, cutoff=0.75)
+    return close[0] if close else None
 
 
 def stdout_gone() -> None:

@@ -1,7 +1,7 @@
 """Forward dynamic simulation of the hybrid with the predictive controller, against the backward model (thesis
 chapters 6.5-6.6, Table 23, Figs. 87-88).
 
-``python -m studies.forward [--planner nlp|dp] [--cycles us06 la92 artemis_urban] [--dt-s 0.01]
+``python -m studies.forward [--planner nlp|dp] [--cycles us06 la92 artemis_urban] [--dt 0.01]
 [--battery two_rc|rint] [--out DIR]``
 
 For each cycle: the DP benchmark (for the start SOE, as in ``studies.mpc``), the predictive controller in the

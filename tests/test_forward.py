@@ -165,8 +165,8 @@ def test_forward_cli_contract(tmp_path, cycles_dir):
         100 * (c["forward"]["energy_Wh_per_km"] / c["backward"]["energy_Wh_per_km"] - 1))
     for f in ("table23.csv", "fig87_soe_forward_vs_backward.png", "fig88_em_torque_forward_vs_backward.png"):
         assert (out / f).stat().st_size > 0
-    bad = run_cli("studies.forward", "--dt-s", "1", "--out", str(tmp_path / "bad"))
-    assert bad.returncode == 2 and "--dt-s" in bad.stderr and "Traceback" not in bad.stderr
+    bad = run_cli("studies.forward", "--dt", "1", "--out", str(tmp_path / "bad"))
+    assert bad.returncode == 2 and "--dt" in bad.stderr and "Traceback" not in bad.stderr
     assert not (tmp_path / "bad").exists()
 
 

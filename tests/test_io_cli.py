@@ -48,7 +48,9 @@ def test_out_naming_the_current_folder_is_one_line_and_exit_2(tmp_path, argv):
 
 
 @pytest.mark.parametrize("given, suggested", [("--soe-stp-pct", "--soe-step-pct"), ("--cycle", "--cycles"),
-                                              ("--tranmission", "--transmission"), ("--zzz", None)])
+                                              ("--tranmission", "--transmission"), ("--zzz", None),
+                                              ("cycles", "--cycles"), ("-cycles", "--cycles"), ("us06", None),
+                                              ("-5", None)])
 def test_a_misspelled_option_is_one_line_naming_the_close_one(given, suggested, capsys):
     from fwbev_ocp.cli import ArgumentParser
 

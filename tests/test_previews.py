@@ -301,7 +301,7 @@ def test_mpc_preview_refuses_route_on_the_full_horizon(tmp_path):
 def test_forward_preview_all_end_to_end(tmp_path, cycles_dir):
     out = tmp_path / "fwd"
     proc = run_cli("studies.forward", "--cycles", "ece15", "--cycles-dir", str(cycles_dir), "--planner", "dp",
-                   "--preview", "all", "--dt-s", "0.05", "--benchmark-soe-step-pct", "1", "--out", str(out))
+                   "--preview", "all", "--dt", "0.05", "--benchmark-soe-step-pct", "1", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "summary.json").read_text())
     runs = summary["cycles"]["ece15"]

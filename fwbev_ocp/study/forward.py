@@ -52,7 +52,8 @@ class ForwardSettings(StudySettings):
     cycles: tuple = option(("us06", "la92", "artemis_urban"), "cycles: names or CSV files", kind=cycle_ref,
                            nargs="+", path=True)
     cycles_dir: str | None = cycles_dir_option()
-    dt_s: float = option(0.01, "forward time step [s] (default 0.01, the thesis's)", lo=0.001, hi=0.1)
+    dt_s: float = option(0.01, "forward time step [s] (default 0.01, the thesis's)", flag="--dt", lo=0.001,
+                         hi=0.1)
     battery: str = option("two_rc", "battery model of the forward plant (default two_rc; rint isolates the "
                           "dynamics)", kind=str, choices=tuple(sorted(STORAGE_MODELS)))
     benchmark_soe_step_pct: float = option(0.05, "SOE step of the DP benchmark that picks the start SOE [%] "
@@ -242,6 +243,6 @@ class Forward(Study):
         if abs(residual) > AUDIT_LIMIT_REL:
             self.warn(f"{name} ({src}): the forward energy audit closes only to {100 * residual:+.2f} % (limit "
                       f"{100 * AUDIT_LIMIT_REL:g} %): the {s.dt_s:g} s step may be too coarse; try "
-                      f"--dt-s {s.dt_s / 2:g}")
+                      f"--dt {s.dt_s / 2:g}")
         traces[key("backward", src)], traces[key("forward", src)] = bwd.trace, fwd.trace
         audits[name if src == "exact" else f"{name}_{src}"] = fwd.audit
