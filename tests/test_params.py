@@ -150,3 +150,20 @@ def test_set_values_are_read_as_numbers_and_the_cli_says_so_in_one_line():
     assert load("hv", sets=["hv.flywheel.inertia_kgm2=3e-1"])["flywheel"]["inertia_kgm2"] == 0.3
     ok = run_cli("fwbev_ocp.params", "show", "hv", "--set", "hv.flywheel.inertia_kgm2=3e-1", "--json")
     assert ok.returncode == 0 and json.loads(ok.stdout)["values"]["flywheel"]["inertia_kgm2"] == 0.3
+
+
+def test_a_directory_is_never_a_parameter_file(tmp_path, monkeypatch):
+    # studies.bev --out bev leaves a folder bev/ in the working directory: the shipped set's name still wins
+    for name in ("bev", "hv", "somedir"):
+        (tmp_path / name).mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert load("bev").architecture == "bev" and load("hv").architecture == "hv"
+    for given in ("somedir", "./bev", str(tmp_path / "hv")):
+        with pytest.raises(UserError, match=rf"^{re.escape(given)}: is a directory, not a parameter file; give a "
+                                            rf"\.yaml file or a shipped set: bev, hv, uc$"):
+            load(given)
+    listed = run_cli("fwbev_ocp.params", "list", cwd=tmp_path)
+    assert listed.returncode == 0 and "bev" in listed.stdout, listed.stderr
+    given = run_cli("fwbev_ocp.params", "show", "./somedir", cwd=tmp_path)
+    assert given.returncode == 2 and given.stderr.count("\n") == 1
+    assert "somedir: is a directory, not a parameter file" in given.stderr

@@ -22,7 +22,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from .. import strict_yaml
 from ..errors import UserError
@@ -272,18 +272,26 @@ def _cross_checks(v: dict, raw: dict, origin: str) -> None:
                 "must be below cvt.variator_ratio_max")
 
 
-def _exists(path: Path) -> bool:
+def _exists(path: Path, test: Callable[[Path], bool] = Path.exists) -> bool:
     try:
-        return path.exists()
+        return test(path)
     except (OSError, ValueError):      # a name no file can have (NUL byte, too long)
         return False
 
 
 def _resolve_file(name_or_path: str | os.PathLike) -> Path:
+    """The file a ``--params`` value names. A directory is never a parameter file: a shipped set's name wins over a
+    directory of that name in the working directory (``studies.bev --out bev`` writes one); any other directory is
+    an error naming it as one."""
     p = Path(name_or_path)
+    candidate = DATA_DIR / f"{name_or_path}.yaml"
+    if _exists(p, Path.is_dir):
+        if str(name_or_path) in available():
+            return candidate
+        raise UserError(f"{name_or_path}: is a directory, not a parameter file; give a .yaml file or a shipped set: "
+                        f"{', '.join(available())}")
     if p.suffix in (".yaml", ".yml") or _exists(p):
         return p
-    candidate = DATA_DIR / f"{name_or_path}.yaml"
     if not _exists(candidate):
         raise UserError(f"unknown parameter set {str(name_or_path)!r}; shipped sets: {', '.join(available())} "
                         f"(or give a path to a .yaml file)")
