@@ -289,3 +289,31 @@ def test_full_horizon_nlp_agrees_with_the_dp_benchmark(hv, cycles_dir):
     gap = 100 * (res.summary["energy_Wh_per_km"] / bench.summary["energy_Wh_per_km"] - 1)
     assert abs(gap) < 0.5, gap
     assert abs(res.summary["delta_fw_soe_pct"]) < 0.1 and res.summary["n_fallbacks"] == 0
+
+
+@pytest.mark.parametrize("boundary, delta_soe_pct, expected", [
+    ("cyclic", -10.0, None),      # emptied the bank: -0.80 % uncredited, +1.75 % credited: no warning
+    ("cyclic", 0.0, "0.80 % below the benchmark with its SOE change credited: the benchmark at 0.05 %"),
+    ("cold-start", -10.0, "0.80 % below the benchmark uncredited (the SOE-credited gap is n/a: cold start"),
+])
+def test_the_not_a_lower_bound_warning_reads_the_credited_gap(monkeypatch, boundary, delta_soe_pct, expected):
+    """`studies.mpc --params uc` on ECE-15 warned that the dp planner was 0.83 % below the benchmark (not a lower
+    bound) where the planner had emptied the bank and its credited gap was +0.03 %."""
+    from types import SimpleNamespace
+
+    from fwbev_ocp.control import closed_loop
+    from fwbev_ocp.study import mpc
+    from helpers import WarningsOnly
+
+    summary = {"energy_Wh_per_km": 99.8, "distance_km": 10.0, "delta_fw_soe_pct": delta_soe_pct}
+    monkeypatch.setattr(closed_loop, "run", lambda *a: SimpleNamespace(summary=dict(summary)))
+    monkeypatch.setattr(mpc, "make_planner", lambda *a: None)
+    monkeypatch.setattr(mpc, "hv_capacity_wh", lambda hv: 256.0)
+    study = WarningsOnly()
+    study.settings = mpc.MPCSettings(boundary=boundary)
+    bench = {"energy_Wh_per_km": 100.6, "battery_throughput_Wh": 1500.0, "distance_km": 10.0}
+    loop = SimpleNamespace(plant=SimpleNamespace(dt_s=0.1), source=None)
+    res = mpc.MPC._loop(study, None, SimpleNamespace(name="ece15"), "dp", 0.5, 0.5, loop, bench)
+    assert res.summary["gap_to_benchmark_pct"] == pytest.approx(-0.795, abs=1e-3)
+    assert len(study.warnings) == (expected is not None)
+    assert expected is None or study.warnings[0].startswith(f"ece15: the dp planner is {expected}")

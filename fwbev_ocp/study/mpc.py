@@ -35,9 +35,9 @@ from .benchmark import START_SOE_SWEEP_STEP_PCT, grid_error_steps, warn_benchmar
 from .boundary import boundary_option, check_architecture_options, check_boundary, check_boundary_options, \
     controller_start, not_applicable, parked_from_option, parked_min_option, plant_settings
 from .options import StudySettings, cycles_dir_option, option
-from .previews import ALL_RUNS, Sources, check_forecast_dt, corrected_gap_pct, every_option, forecast_dt_option, \
-    nlp_settings, preview_option, reserve_option, run_colour, run_label, run_name, soe_corrected, sources, start_soe, \
-    threshold_option, triggers, value_figure, value_table, warn_credited_below
+from .previews import ALL_RUNS, Sources, below_benchmark, check_forecast_dt, corrected_gap_pct, every_option, \
+    forecast_dt_option, nlp_settings, preview_option, reserve_option, run_colour, run_label, run_name, soe_corrected, \
+    sources, start_soe, threshold_option, triggers, value_figure, value_table, warn_credited_below
 from .trajectory import trajectory_frame
 
 
@@ -152,6 +152,20 @@ def credited_gap(summary: dict, bench: dict, e_cap_wh: float, cyclic: bool) -> t
         return None, summary.get(note_key("gap_to_benchmark_pct"))
     gap = corrected_gap_pct(soe_corrected(summary, e_cap_wh), bench["energy_Wh_per_km"])
     return (gap, None) if gap is not None else (None, "no energy per km or distance to credit the SOE change over")
+
+
+def warn_not_a_lower_bound(study, cycle_name: str, planner: str, summary: dict, benchmark_step_pct: float) -> None:
+    """A warning of ``study`` when a planner's run is more than :data:`LOWER_BOUND_SLACK_PCT` below the benchmark
+    with its SOE change credited (a run that empties the bank is below it uncredited and need not beat it); where the
+    credited gap is null (a cold start), the uncredited gap, and the warning says so."""
+    credited = summary.get("gap_to_benchmark_soe_credited_pct")
+    gap, which = ((credited, "with its SOE change credited") if credited is not None else
+                  (summary["gap_to_benchmark_pct"], "uncredited (the SOE-credited gap is n/a: "
+                   f"{summary.get(note_key('gap_to_benchmark_soe_credited_pct'))})"))
+    if below_benchmark(gap, LOWER_BOUND_SLACK_PCT):
+        study.warn(f"{cycle_name}: the {planner} planner is {-gap:.2f} % below the benchmark {which}: the "
+                   f"benchmark at {benchmark_step_pct:g} % SOE steps is not a lower bound here; use a finer "
+                   "--benchmark-soe-step-pct")
 
 
 def gap_words(summary: dict) -> str:
@@ -293,13 +307,11 @@ class MPC(Study):
         else:
             made = DPPlanner(hv, DPPlannerSettings(soe_step_pct=planner))
         res = run_loop(hv, cycle, made, soe0, soc0, loop)
-        gap = put(res.summary, "gap_to_benchmark_pct", gap_to_benchmark(res.summary, bench))["gap_to_benchmark_pct"]
+        put(res.summary, "gap_to_benchmark_pct", gap_to_benchmark(res.summary, bench))
         put(res.summary, "gap_to_benchmark_soe_credited_pct",
             credited_gap(res.summary, bench, hv_capacity_wh(hv), s.boundary == "cyclic"))
-        if gap is not None and gap < -LOWER_BOUND_SLACK_PCT and isinstance(planner, str) and planner != "rule":
-            self.warn(f"{cycle.name}: the {planner} planner is {-gap:.2f} % below the benchmark: the benchmark at "
-                      f"{s.benchmark_soe_step_pct:g} % SOE steps is not a lower bound here; use a finer "
-                      "--benchmark-soe-step-pct")
+        if isinstance(planner, str) and planner != "rule":
+            warn_not_a_lower_bound(self, cycle.name, planner, res.summary, s.benchmark_soe_step_pct)
         return res
 
     def _tables(self, results: dict, plan_rows: dict) -> dict:

@@ -18,7 +18,8 @@ with has been credited too little (too much): ``energy_soe_corrected_Wh_per_km``
 (one Wh of SOE change for one Wh of battery energy, a first-order credit) and the savings are given both ways. From
 a cold start nothing is credited (the "corrected" columns equal the plain ones): the trip ends parked, so the energy
 left in the flywheel is lost, and a change measured from the flywheel at rest would pay back the spin-up.
-:func:`warn_credited_below` warns of a run that the credit puts below the benchmark.
+:func:`warn_credited_below` warns of a run that the credit puts below the benchmark (:func:`below_benchmark`, the
+test ``studies.mpc``'s "not a lower bound" warning shares).
 """
 
 from __future__ import annotations
@@ -205,13 +206,19 @@ def corrected_gap_pct(corrected: float | None, bench: float | None) -> float | N
     return None if corrected is None or not bench else 100 * (corrected / bench - 1)
 
 
+def below_benchmark(gap_pct: float | None, slack_pct: float) -> bool:
+    """A gap to the benchmark [%] more than ``slack_pct`` below it (which no controller can beat); null or NaN
+    (no gap) is not."""
+    return gap_pct is not None and not math.isnan(gap_pct) and gap_pct < -slack_pct
+
+
 def warn_credited_below(study, table: pd.DataFrame, slack_pct: float) -> None:
     """A warning of ``study`` for each run that the SOE credit puts more than ``slack_pct`` below the benchmark
     (which no controller can beat): the first-order credit overstates the stored energy's worth there."""
     for row in table.to_dict("records"):
         for src in ORDER:
             gap = row.get(f"{src}_gap_soe_corrected_pct")
-            if gap is not None and not math.isnan(gap) and gap < -slack_pct:
+            if below_benchmark(gap, slack_pct):
                 study.warn(f"{row['cycle']} ({row['planner']}, {src}): {gap:+.2f} % below the benchmark with its SOE "
                            "change credited at par: the credit overstates the stored energy's worth; read the "
                            "uncorrected gap")
