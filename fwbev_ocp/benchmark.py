@@ -389,23 +389,46 @@ GRID_ERROR_LIMIT_PCT = 0.5
 def soe_grid_error(vehicle, cycle: DriveCycle, soe0: float, path: BatteryPath, soc0: float, settings,
                    summary: dict, coarse: tuple | None = None) -> dict:
     """Estimate of the SOE grid's discretisation error of ``cycle_energy_Wh`` (the DP's answer converges to first
-    order in the SOE step h): from a solve at a step H >= 4 h at the same start SOE (``coarse`` = (solution,
-    problem, H): the start-SOE sweep's, at no extra cost), error = (E_H - E_h) h / (H - h); otherwise from a second
-    solve at 2 h (half the work of the final solve), error = E_2h - E_h. ``soe_grid_error_pct`` is in % of the
-    cycle energy (of the battery throughput where the cycle energy is a near-zero share of it)."""
+    order in the SOE step h), error = (E_H - E_h) h / (H - h) from a solve at a second step H: the start-SOE
+    sweep's at H >= 4 h at the same start SOE (``coarse`` = (solution, problem, H), at no extra cost); else a second
+    solve at H = 2 h (half the work of the final solve). Where the sweep's extrapolation exceeds
+    :data:`GRID_ERROR_LIMIT_PCT`, a check solve at H = h / 2 (twice the work) gives the estimate: a coarse solve can
+    be qualitatively different, not just less converged (a short cycle with a heavier flywheel: +2.93 % from 0.5 %
+    and +4.6 % from 0.2 % where 0.1 % is converged to 0.003 %). ``soe_grid_error_pct`` is in % of the cycle energy
+    (of the battery throughput where the cycle energy is a near-zero share of it); ``soe_grid_error_method`` says
+    which solve gave it."""
     h = settings.soe_step_pct
-    if coarse is not None and coarse[2] >= GRID_ERROR_MIN_RATIO * h:
-        sol, problem, step = coarse
-        method = f"extrapolated from the start-SOE sweep's solve at {step:g} %"
-    else:
-        step = 2 * h
-        method = f"a second solve at twice the step ({step:g} %)"
-        try:
-            sol, problem = path.solve(vehicle, cycle, soe0, settings, step)
-        except Infeasible:
-            return {"soe_grid_error_Wh": None, "soe_grid_error_pct": None, "soe_grid_error_method": method,
-                    "soe_grid_error_note": f"the {vehicle.architecture} vehicle cannot follow the cycle on the "
-                                           f"{step:g} % grid"}
+    if coarse is None or coarse[2] < GRID_ERROR_MIN_RATIO * h:
+        return _grid_error_of_solve(vehicle, cycle, soe0, path, soc0, settings, summary, 2 * h,
+                                    f"a second solve at twice the step ({2 * h:g} %)")
+    sol, problem, step = coarse
+    extrapolated = _grid_error(vehicle, sol, problem, soc0, step, h, summary,
+                               f"extrapolated from the start-SOE sweep's solve at {step:g} %")
+    if abs(extrapolated["soe_grid_error_pct"]) <= GRID_ERROR_LIMIT_PCT:
+        return extrapolated
+    checked = _grid_error_of_solve(vehicle, cycle, soe0, path, soc0, settings, summary, h / 2,
+                                   f"a check solve at half the step ({h / 2:g} %), as the extrapolation from the "
+                                   f"start-SOE sweep's solve at {step:g} % gave "
+                                   f"{extrapolated['soe_grid_error_pct']:+.2f} %, over the {GRID_ERROR_LIMIT_PCT:g} "
+                                   "% limit")
+    return checked if checked["soe_grid_error_pct"] is not None else extrapolated
+
+
+def _grid_error_of_solve(vehicle, cycle: DriveCycle, soe0: float, path: BatteryPath, soc0: float, settings,
+                         summary: dict, step: float, method: str) -> dict:
+    """The estimate from a solve at ``step``; null with the reason where the vehicle cannot follow the cycle on
+    that grid."""
+    try:
+        sol, problem = path.solve(vehicle, cycle, soe0, settings, step)
+    except Infeasible:
+        return {"soe_grid_error_Wh": None, "soe_grid_error_pct": None, "soe_grid_error_method": method,
+                "soe_grid_error_note": f"the {vehicle.architecture} vehicle cannot follow the cycle on the "
+                                       f"{step:g} % grid"}
+    return _grid_error(vehicle, sol, problem, soc0, step, settings.soe_step_pct, summary, method)
+
+
+def _grid_error(vehicle, sol, problem, soc0: float, step: float, h: float, summary: dict, method: str) -> dict:
+    """The first-order estimate (E_step - E_h) h / (step - h) from the solve at ``step``."""
     coarse_trace = ARCHITECTURES[vehicle.architecture].replay(problem, sol.state("soe"), sol.u, soc0)
     e_coarse = energy_wh(coarse_trace["p_chem_w"], coarse_trace["dt_s"])
     error = (e_coarse - summary["cycle_energy_Wh"]) * h / (step - h)

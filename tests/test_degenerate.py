@@ -226,3 +226,27 @@ def test_a_cyclic_boundary_that_cannot_be_met_is_a_warning():
     assert any("cyclic boundary (eq 138) is not met" in w for w in res.summary["warnings"])
     ece = Benchmark(cycles=["builtin:ece15"], soe_step_pct=0.5, start_soe_pct=50, soc_iterations=1).run()
     assert not any("cyclic boundary" in w for w in ece.summary["warnings"])
+
+
+@pytest.mark.slow   # 16 s: two benchmarks with their sweeps and the check solve
+def test_a_coarse_sweep_solve_far_off_is_checked_by_a_finer_solve():
+    """examples/02's heavier flywheel on its own short cycle: the sweep's 0.5 % solve differs in kind (+2.93 %
+    extrapolated, +4.6 % from a solve at 0.2 %) while 0.1 % is converged (0.05 % and 0.02 % give the same 119.58
+    Wh/km); the check solve at 0.05 % says so and the benchmark does not warn. With the shipped flywheel the
+    extrapolation is below the limit and stands (no extra solve)."""
+    from fwbev_ocp.benchmark import GRID_ERROR_LIMIT_PCT, run_benchmark
+    from fwbev_ocp.cycles import DriveCycle
+    from fwbev_ocp.params import load
+    from fwbev_ocp.powertrain.hybrid_problem import Settings
+    from fwbev_ocp.vehicles.hv import HV
+
+    t = np.arange(0.0, 121.0)
+    cycle = DriveCycle("my_commute", t, np.interp(t, [0, 5, 25, 60, 80, 100, 120], [0, 0, 60, 60, 20, 0, 0]))
+    settings = Settings(soe_step_pct=0.1, soc_iterations=1)
+    heavy = run_benchmark(HV(load("hv", sets=["hv.flywheel.inertia_kgm2=0.35"])), cycle, 0.9, None, settings).summary
+    assert heavy["soe_grid_error_method"] == ("a check solve at half the step (0.05 %), as the extrapolation from "
+                                              "the start-SOE sweep's solve at 0.5 % gave +2.93 %, over the 0.5 % limit")
+    assert abs(heavy["soe_grid_error_pct"]) < 0.05 < GRID_ERROR_LIMIT_PCT
+    shipped = run_benchmark(HV(load("hv")), cycle, 0.9, None, settings).summary
+    assert shipped["soe_grid_error_method"] == "extrapolated from the start-SOE sweep's solve at 0.5 %"
+    assert abs(shipped["soe_grid_error_pct"]) < 0.05
