@@ -17,7 +17,7 @@ from fwbev_ocp.cycles import load as load_cycle
 from fwbev_ocp.plants.hybrid_forward import Actuation, HVForwardPlant, Measurement, RECORD_KEYS
 from fwbev_ocp.plants.hybrid_replay import hv_audit
 from fwbev_ocp.powertrain.hybrid import ENGAGED, OPEN, SLIP
-from helpers import run_cli
+from helpers import assert_settings_named_as_run, run_cli
 
 US06_SOE0, US06_SOC0 = 0.5, 0.863
 
@@ -163,6 +163,7 @@ def test_forward_cli_contract(tmp_path, cycles_dir):
         assert math.isfinite(c["forward"][key])
     assert c["energy_diff_pct"] == pytest.approx(
         100 * (c["forward"]["energy_Wh_per_km"] / c["backward"]["energy_Wh_per_km"] - 1))
+    assert_settings_named_as_run(s["settings"], json.loads((out / "run.json").read_text())["settings"], {"learned"})
     for f in ("table23.csv", "fig87_soe_forward_vs_backward.png", "fig88_em_torque_forward_vs_backward.png"):
         assert (out / f).stat().st_size > 0
     bad = run_cli("studies.forward", "--dt", "1", "--out", str(tmp_path / "bad"))

@@ -21,7 +21,7 @@ from fwbev_ocp.powertrain.hybrid import MODE_BRAKING, MODE_MOTORING, MODE_STANDS
 from fwbev_ocp.powertrain.hybrid_problem import EM_ALL, Settings, nearest_brake_level
 from fwbev_ocp.vehicles.hv import HV
 from fwbev_ocp.study.mpc import GAP_KEYS
-from helpers import run_cli
+from helpers import assert_settings_named_as_run, run_cli
 
 US06_SOE0, US06_SOC0 = 0.5, 0.863
 
@@ -271,6 +271,8 @@ def test_mpc_cli_contract(tmp_path, cycles_dir):
     quantities = (out / "table22.csv").read_text()
     assert "gap_to_benchmark_pct" in quantities and "gap_to_benchmark_soe_credited_pct" in quantities
     assert len(s["resolution_sweep"]["us06"]) == 2
+    assert_settings_named_as_run(s["settings"], json.loads((out / "run.json").read_text())["settings"],
+                                 {"architecture", "rule", "route_rates", "learned"})
     for f in ("table21.csv", "table22.csv", "plans_us06_dp.csv", "fig82_resolution_vs_time_and_energy.png",
               "fig83_soe_vs_benchmark.png", "fig84_em_torque_vs_benchmark.png"):
         assert (out / f).stat().st_size > 0

@@ -16,7 +16,7 @@ from fwbev_ocp.study import Benchmark, BEVStudy, MPC, Transmission
 from fwbev_ocp.ratios import relative_pct
 from fwbev_ocp.study.benchmark import BenchmarkSettings, compare
 from fwbev_ocp.study.output import OutputFolder
-from helpers import WarningsOnly
+from helpers import WarningsOnly, assert_settings_named_as_run
 
 SMALL = dict(cycles=["builtin:ece15"], soe_step_pct=0.5, start_soe_pct=20, soc_iterations=1)
 
@@ -258,6 +258,9 @@ def test_the_summary_names_the_parameter_sets_changes():
     settings = res.summary["settings"]
     assert settings["sets"] == ["flywheel.speed_min_rpm=14000"] and settings["overlays"] == []
     assert settings["params"] == "hv" and settings["parameter_files"]
+    # the settings' field names (run.json's): start_soe_pct, not start_soe; soe_step_pct is the architecture's default
+    assert_settings_named_as_run(settings, res.settings, {"architecture", "bev_shares"}, derived={"soe_step_pct"})
+    assert settings["start_soe_pct"] == 50 and settings["soe_step_pct"] == 1.0
 
 
 def test_a_cycle_made_in_code_is_saved_and_the_command_reproduces_the_run(tmp_path):

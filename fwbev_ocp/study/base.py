@@ -218,6 +218,12 @@ class Study:
         return {"params": self.params.name, "parameter_files": self.params.files, "sets": list(self.params.sets),
                 "overlays": list(self.params.overlays)}
 
+    def settings_of(self, *names: str) -> dict:
+        """The settings fields ``names`` as run.json records them: summary.json's ``settings`` use the same names
+        (a name that is not a field is a KeyError)."""
+        fields = self.settings.to_dict()
+        return {name: fields[name] for name in names}
+
     def describe(self) -> dict:
         """Settings and parameter provenance, for summary.json, run.json and report.html."""
         return {**self.settings.to_dict(), **self.provenance(),

@@ -299,14 +299,13 @@ class Benchmark(Study):
 
     def _summary_settings(self) -> dict:
         s = self.settings
-        return {"architecture": self.params.architecture, "dt_s": s.dt_s,
-                "soe_step_pct": s.step_pct(self.params.architecture), "em_torque_step_nm": s.em_torque_step_nm,
-                "buffer_power_step_kw": s.buffer_power_step_kw,
-                "transmission": s.transmission, "launch": s.launch, "start_soe": s.start_soe_pct,
-                "grade_pct": s.grade_pct, "soc_iterations": s.soc_iterations, "boundary": s.boundary,
-                "parked_min": s.parked_min, "parked_from_soe_pct": s.parked_from_soe_pct, "ambient_c": s.ambient_c,
-                "start_temp_c": s.start_temp_c, "ageing_weight": s.ageing_weight, "soc_model": s.soc_model,
-                "soc_node_step_pct": s.soc_node_step_pct, **self.provenance(), "bev_params": self.bev_params.name,
+        return {"architecture": self.params.architecture,
+                **self.settings_of("dt_s", "soe_step_pct", "em_torque_step_nm", "buffer_power_step_kw", "transmission",
+                                   "launch", "start_soe_pct", "grade_pct", "soc_iterations", "boundary", "parked_min",
+                                   "parked_from_soe_pct", "ambient_c", "start_temp_c", "ageing_weight", "soc_model",
+                                   "soc_node_step_pct"),
+                "soe_step_pct": s.step_pct(self.params.architecture),       # the architecture's default when None
+                **self.provenance(), "bev_params": self.bev_params.name,
                 "bev_shares": list(SHARED_SECTIONS), **not_applicable(s, self.params.architecture)}
 
 

@@ -152,13 +152,11 @@ class Forward(Study):
             trajectories[name] = stacked(traces[name])
             self.checkpoint(f"trajectory_{safe_name(name)}", trajectories[name])
         summary = {"cycles": results, "warnings": self.warnings,
-                   "settings": {"planner": s.planner, "dt_s": s.dt_s, "battery_model": s.battery,
-                                "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
+                   "settings": {**self.settings_of("planner", "dt_s", "battery", "benchmark_soe_step_pct",
+                                                   "transmission"),
                                 **self.provenance(),
-                                "preview": s.preview, "replan_threshold_kph": s.replan_threshold_kph,
-                                "replan_every_s": s.replan_every_s, "reserve_soe": s.reserve_soe,
-                                "boundary": s.boundary, "parked_min": s.parked_min,
-                                "parked_from_soe_pct": s.parked_from_soe_pct,
+                                **self.settings_of("preview", "replan_threshold_kph", "replan_every_s", "reserve_soe",
+                                                   "boundary", "parked_min", "parked_from_soe_pct"),
                                 "learned": made.notes}}
         rows = []
         for name, r in results.items():

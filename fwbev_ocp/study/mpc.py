@@ -259,13 +259,11 @@ class MPC(Study):
             trajectories[name] = stacked(traces[name])
             self.checkpoint(f"trajectory_{safe_name(name)}", trajectories[name])
         summary = {"cycles": results, "resolution_sweep": sweeps, "warnings": self.warnings,
-                   "settings": {"architecture": arch, "horizon": s.horizon, "planners": s.planners(),
-                                "soe_step_pct": s.soe_step_pct,
-                                "benchmark_soe_step_pct": s.benchmark_soe_step_pct, "transmission": s.transmission,
-                                "plant_dt_s": loop.plant.dt_s, "value_above": s.value_above,
-                                "boundary": s.boundary, "parked_min": s.parked_min,
-                                "parked_from_soe_pct": s.parked_from_soe_pct,
-                                "value_below": s.value_below, **self.provenance(), **preview_settings(s, made)}}
+                   "settings": {"architecture": arch,
+                                **self.settings_of("horizon", "planner", "soe_step_pct", "benchmark_soe_step_pct",
+                                                   "transmission", "dt_s", "value_above", "boundary", "parked_min",
+                                                   "parked_from_soe_pct", "value_below"),
+                                **self.provenance(), **preview_settings(s, made)}}
         runs = [r[0] for r in s.runs()]
         lines = [f"{name}: benchmark {shown(r['benchmark']['energy_Wh_per_km'], '.1f', 'Wh/km')}; " + ", ".join(
                  f"{p} {shown(r[p]['energy_Wh_per_km'], '.1f', 'Wh/km')} "
