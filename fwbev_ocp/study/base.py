@@ -71,24 +71,18 @@ class Result:
         raise KeyError(f"no trajectory {cycle!r} in this {self.study} result (have: {have})")
 
     def plot(self, names=None) -> dict:
-        """The figures (matplotlib) by file-name stem; ``names`` selects some (the others are closed)."""
-        import matplotlib.pyplot as plt
-
+        """The figures (matplotlib, not held by pyplot: :mod:`fwbev_ocp.plotting`) by file-name stem; ``names``
+        selects some."""
         figures = self.draw() if self.draw is not None else {}
         if names is None:
             return figures
         missing = [n for n in names if n not in figures]
         if missing:
             raise KeyError(f"no figure {missing[0]!r}; have: {', '.join(figures)}")
-        for name, fig in figures.items():
-            if name not in names:
-                plt.close(fig)
         return {n: figures[n] for n in names}
 
     def write_into(self, folder: Path) -> list[str]:
         """Write summary, tables, trajectories, figures and report into ``folder``; returns the figure files."""
-        import matplotlib.pyplot as plt
-
         folder = Path(folder)
         atomic_write_json(folder / "summary.json", self.summary)
         for name, frame in self.tables.items():
@@ -105,7 +99,6 @@ class Result:
         for name, fig in self.plot().items():
             atomic_savefig(fig, folder / f"{name}.png")
             captions[f"{name}.png"] = caption(fig)
-            plt.close(fig)
             figures.append(f"{name}.png")
         write_report(folder, self, figures, captions)
         return figures

@@ -290,14 +290,11 @@ def mark_front(rows: list[dict]) -> list[dict]:
 
 
 def figures(traces: dict, cycles: dict, life: dict, pareto: dict) -> dict:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     colours = {"bev": "tab:blue", "hv": "tab:red"}
     figs = {}
-    fig, axes = plt.subplots(len(traces), 1, figsize=(8, 2.4 * len(traces)), squeeze=False)
+    fig, axes = subplots(len(traces), 1, figsize=(8, 2.4 * len(traces)), squeeze=False)
     for ax, (name, tr) in zip(axes[:, 0], traces.items()):
         for v in VEHICLES:
             ax.plot(tr[v]["t_s"], tr[v]["temp_c"], color=colours[v], label=v.upper())
@@ -311,7 +308,7 @@ def figures(traces: dict, cycles: dict, life: dict, pareto: dict) -> dict:
     fig.tight_layout()
     figs["battery_temperature"] = fig
 
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    fig, ax = subplots(figsize=(6, 3.5))
     names = list(cycles)
     x = np.arange(len(names))
     for j, v in enumerate(VEHICLES):
@@ -324,7 +321,7 @@ def figures(traces: dict, cycles: dict, life: dict, pareto: dict) -> dict:
     fig.tight_layout()
     figs["fade_per_km"] = fig
 
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    fig, ax = subplots(figsize=(6, 3.5))
     for v in VEHICLES:
         ax.plot(life[v]["t_days"] / 365.0, 100 * life[v]["q"], color=colours[v],
                 label=f"{v.upper()}: {life[v]['years_to_80pct']:.1f} years")
@@ -339,7 +336,7 @@ def figures(traces: dict, cycles: dict, life: dict, pareto: dict) -> dict:
 
     if any(len(p["hv"]) > 1 for p in pareto.values()):
         # one row per vehicle, each panel on its own scale: the hybrid's front is ten times shorter than the BEV's
-        fig, axes = plt.subplots(len(VEHICLES), len(pareto), figsize=(4 * len(pareto), 3.2 * len(VEHICLES)),
+        fig, axes = subplots(len(VEHICLES), len(pareto), figsize=(4 * len(pareto), 3.2 * len(VEHICLES)),
                                  squeeze=False)
         for col, (name, p) in enumerate(pareto.items()):
             for row, v in enumerate(VEHICLES):

@@ -469,17 +469,14 @@ def soe_notes(s: BenchmarkSettings, params) -> tuple[str, str | None]:
 def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch: str = "hv",
             notes: tuple[str, str | None] = ("", None)) -> dict:
     """The benchmark's figures; ``notes``: :func:`soe_notes` (Fig. 79's start and window floor)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     figs = {}
     buffer = "flywheel" if arch == "hv" else "ultracapacitor"
     if any(sweeps.values()):
         figs["fig77_charge_vs_start_soe"] = start_soe_figure(results, sweeps, arch)
     if "launch" in explorations:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = subplots(figsize=(6, 4))
         names = list(explorations["launch"])
         ax.bar(names, [explorations["launch"][n]["increase_pct"] for n in names])
         ax.set_ylabel("charge increase, flywheel vs EM launch [%]")
@@ -498,12 +495,12 @@ def speed_and_soe_figure(traces: dict, buffer: str, start_note: str = "", floor_
     """Fig. 79: speed (black, left) and buffer SOE (red, right) per cycle; a thin line at SOE 0 in a panel whose
     SOE goes below it (a cold start), named ``floor_label`` in a legend below the panels; ``start_note`` after the
     title."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     height_in = 2.6 * len(traces)
     below = {name for name, tr in traces.items() if floor_label and np.min(tr["soe"]) < 0}
     legend_in = 0.3 if below else 0.0
-    fig, axes = plt.subplots(len(traces), 1, figsize=(8, height_in + legend_in), squeeze=False)
+    fig, axes = subplots(len(traces), 1, figsize=(8, height_in + legend_in), squeeze=False)
     for ax, (name, tr) in zip(axes[:, 0], traces.items()):
         ax.plot(tr["t_s"], tr["v_mps"] * 3.6, "k", lw=0.8)
         ax.set_ylabel("speed [km/h]")
@@ -523,9 +520,9 @@ def speed_and_soe_figure(traces: dict, buffer: str, start_note: str = "", floor_
 
 def start_soe_figure(results: dict, sweeps: dict, arch: str = "hv"):
     """Fig. 77: the cycle charge against the start SOE of the sweep, the chosen start SOE marked."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    fig, ax = subplots(figsize=(6.5, 4))
     for i, (name, sweep) in enumerate(sweeps.items()):
         if not sweep:
             continue
@@ -573,10 +570,10 @@ def bus_power_figure(traces: dict):
 def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
     """One panel per cycle (``traces``: name -> trajectory), the same ``lines`` (label, value of a trajectory,
     colour, line width) in each over time, a zero line; one legend above the panels."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     height_in = 2.8 * len(traces) + 0.6        # 0.6 in above the panels for the title and the legend
-    fig, axes = plt.subplots(len(traces), 1, figsize=(9, height_in), squeeze=False)
+    fig, axes = subplots(len(traces), 1, figsize=(9, height_in), squeeze=False)
     for ax, (name, tr) in zip(axes[:, 0], traces.items()):
         for label, value, colour, width in lines:
             ax.plot(tr["t_s"], value(tr), color=colour, lw=width, label=label)
@@ -595,9 +592,9 @@ def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
 def economy_figure(results: dict, arch: str = "hv"):
     """Fig. 81: energy per km of the BEV and the buffered vehicle per cycle, its difference in % above the bars (a
     null, e.g. a cycle that never moves, shows as n/a); the legend below the axes, clear of bars and labels."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
-    fig, ax = plt.subplots(figsize=(6, 4.3))
+    fig, ax = subplots(figsize=(6, 4.3))
     names = list(results)
     x = np.arange(len(names))
     bev = [results[n]["bev"]["energy_Wh_per_km"] for n in names]

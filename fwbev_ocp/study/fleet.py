@@ -416,13 +416,10 @@ def _finish(fig, ax, xlabel: str, ylabel: str, title: str, grid: bool = True) ->
 
 
 def figures(table: pd.DataFrame, boundaries) -> dict:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     figs = {}
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = subplots(figsize=(7, 4))
     for b in boundaries:
         ok, sfx = _ok(table, b)
         if len(ok):
@@ -433,7 +430,7 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
     figs["fleet_saving_histogram"] = fig
     for name, col, xlabel, log in (("fleet_saving_vs_length", "distance_km", "trip length [km]", True),
                                    ("fleet_saving_vs_rms_accel", "rms_accel_mps2", "RMS acceleration [m/s2]", False)):
-        fig, ax = plt.subplots(figsize=(7, 4))
+        fig, ax = subplots(figsize=(7, 4))
         plotted = False
         for b in boundaries:
             ok, sfx = _ok(table, b)
@@ -445,7 +442,7 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
             plain_log_x(ax)
         _finish(fig, ax, xlabel, "saving vs BEV [%]", f"Saving per trip against {xlabel.split(' [')[0]}")
         figs[name] = fig
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = subplots(figsize=(7, 4))
     for b in boundaries:
         ok, sfx = _ok(table, b)
         if not len(ok):
@@ -457,7 +454,7 @@ def figures(table: pd.DataFrame, boundaries) -> dict:
     figs["fleet_cumulative_saving"] = fig
     if "cold-start" in boundaries:
         ok, sfx = _ok(table, "cold-start")
-        fig, ax = plt.subplots(figsize=(7, 4))
+        fig, ax = subplots(figsize=(7, 4))
         if len(ok):
             ax.scatter(ok["distance_km"], ok[f"hv_spinup_energy_Wh{sfx}"], s=10,
                        label="spin-up energy at the driveshaft")

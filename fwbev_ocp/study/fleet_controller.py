@@ -114,12 +114,9 @@ def controller_totals(table: pd.DataFrame, boundaries, runs) -> dict:
 
 def controller_figure(table: pd.DataFrame, boundaries, runs):
     """Per trip: the controller's saving against the benchmark's (both against the BEV), one panel per boundary."""
-    import matplotlib
+    from ..plotting import subplots
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, len(boundaries), figsize=(6.5 * len(boundaries), 4.5), squeeze=False)
+    fig, axes = subplots(1, len(boundaries), figsize=(6.5 * len(boundaries), 4.5), squeeze=False)
     for ax, b in zip(axes[0], boundaries):
         sfx = _sfx(boundaries, b)
         bench_col = f"ctl_benchmark_cycle_energy_Wh{sfx}"

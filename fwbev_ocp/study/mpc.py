@@ -340,13 +340,10 @@ def preview_settings(s, made: Sources) -> dict:
 def resolution_figure(sweeps: dict):
     """Fig. 82: the DP planner's energy gap to the benchmark (solid, left) and its compute time (dashed, right)
     against its SOE resolution; a null gap (no meaningful benchmark) is left out."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     legend_in = 0.1 + 0.17 * len(sweeps)            # two entries per cycle, side by side, below the axes
-    fig, ax = plt.subplots(figsize=(6.5, 4 + legend_in))
+    fig, ax = subplots(figsize=(6.5, 4 + legend_in))
     ax2 = ax.twinx()
     for i, (name, rows) in enumerate(sweeps.items()):
         rows = sorted(rows, key=lambda r: r["soe_step_pct"])

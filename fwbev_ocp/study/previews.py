@@ -269,13 +269,10 @@ def value_table(results: dict, planners, present: list[str], e_cap_wh: float, ke
 def value_figure(table: pd.DataFrame, title: str, label_of=run_label):
     """Energy per km of each source (SOE-corrected, bars) against the benchmark (line), per cycle and planner; a
     bar in its run's colour (:data:`RUN_COLOURS`), labelled ``label_of(planner, source)``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     present = [s for s in ORDER if f"{s}_energy_soe_corrected_Wh_per_km" in table.columns]
-    fig, ax = plt.subplots(figsize=(max(6.5, 1.6 * len(table)), 4.2))
+    fig, ax = subplots(figsize=(max(6.5, 1.6 * len(table)), 4.2))
     width = 0.8 / max(len(present), 1)
     labels = set()
     for i, src in enumerate(present):

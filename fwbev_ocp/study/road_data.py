@@ -13,16 +13,13 @@ import logging
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from ..errors import UserError  # noqa: E402
-from .base import Result, Study  # noqa: E402
-from .options import StudySettings, option  # noqa: E402
+from ..errors import UserError
+from ..plotting import subplots
+from .base import Result, Study
+from .options import StudySettings, option
 
 log = logging.getLogger("fwbev_ocp.study")
 
@@ -112,7 +109,7 @@ def figures(rows: list[dict], events: np.ndarray, summary: dict) -> dict:
         ("fig49_distance.png", "distance_km", "trip distance [km]", "Fig. 49: distance distribution"),
     ]
     for name, key, label, title in specs:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = subplots(figsize=(6, 4))
         data = col[key] / 60 if key == "duration_s" else col[key]
         ax.hist(data, bins=30)
         ax.set_xlabel(label)
@@ -130,7 +127,7 @@ def figures(rows: list[dict], events: np.ndarray, summary: dict) -> dict:
          "Fig. 54: maximum change of kinetic energy over 11 s"),
     ]
     for name, xk, yk, ylabel, title in pairs:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = subplots(figsize=(6, 4))
         y = col[yk]
         if not np.isfinite(y).any():             # e.g. no elevation, no grade: say so instead of an empty axes
             ax.text(0.5, 0.5, f"no {ylabel.split(' [')[0]} to show:\n"
@@ -149,7 +146,7 @@ def figures(rows: list[dict], events: np.ndarray, summary: dict) -> dict:
         ax.set_title(title)
         ax.grid(alpha=0.3)
         figs[name.removesuffix(".png")] = fig
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     ax.hist(events, bins=np.linspace(0, max(250.0, float(events.max()) if events.size else 1.0), 50), log=True)
     ax.axvline(200, color="r", lw=1, label="0.2 kWh")
     ax.set_xlabel("braking event energy at the wheel [Wh]")

@@ -14,30 +14,27 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
+import yaml
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-import yaml  # noqa: E402
-
-from ..errors import UserError  # noqa: E402
-from ..sweep.metrics import ANY  # noqa: E402
-from ..transmission import dual_mode  # noqa: E402
+from ..errors import UserError
+from ..plotting import subplots
+from ..sweep.metrics import ANY
+from ..transmission import dual_mode
 from ..transmission.design import THESIS, DesignError, Requirement, single_regime, three_regime, \
-    two_regime_negative  # noqa: E402
-from ..transmission.pgs import basic_ratios  # noqa: E402
-from ..transmission.single_regime import SingleRegimePSCVT  # noqa: E402
-from ..transmission.accel_target import profile_for_time  # noqa: E402
-from ..transmission.sizing import TABLE19_KINDS, size_and_predict, table19_designs, wheel_power_w  # noqa: E402
-from ..transmission.three_regime import Efficiencies, ThreeRegimePSCVT  # noqa: E402
-from ..transmission.two_regime import TwoRegimeNegativePSCVT  # noqa: E402
-from ..vehicles.bev import BEV  # noqa: E402
-from ..plants.forward import full_load_profile  # noqa: E402
-from ..vehicles.hv import HV  # noqa: E402
-from .base import Result, Study, load_params  # noqa: E402
-from .options import StudySettings, option  # noqa: E402
+    two_regime_negative
+from ..transmission.pgs import basic_ratios
+from ..transmission.single_regime import SingleRegimePSCVT
+from ..transmission.accel_target import profile_for_time
+from ..transmission.sizing import TABLE19_KINDS, size_and_predict, table19_designs, wheel_power_w
+from ..transmission.three_regime import Efficiencies, ThreeRegimePSCVT
+from ..transmission.two_regime import TwoRegimeNegativePSCVT
+from ..vehicles.bev import BEV
+from ..plants.forward import full_load_profile
+from ..vehicles.hv import HV
+from .base import Result, Study, load_params
+from .options import StudySettings, option
 
 #: the thesis's 0-100 km/h time, on which its flywheel sizing rests (4.1, Table 8)
 THESIS_ACCEL_S = 10.99
@@ -180,7 +177,7 @@ def read_design(path: str, cvt):
 
 
 def forward_efficiency_figure(designs: dict, r: np.ndarray, keys, title: str):
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for k in keys:
         ax.plot(r, 100 * designs[k].efficiency(r, "forward"), label=f"{k} forward")
     ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
@@ -192,7 +189,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     """The chapter's figures; Fig. 91 (the appendix's dual-mode designs) at the parameter set's variator range
     ``req`` and component efficiencies ``eff``, the others at the thesis's illustration values."""
     figs = {}
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
     v = np.linspace(0.4, 2.4, 100)
     for big_r in (-0.5, 0.25, 0.5, 1.5):
         rr = big_r + v * (1 - big_r)                                    # eq 25
@@ -202,7 +199,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     a2.set_xlabel("PSCVT ratio r [-]"), a2.set_ylabel("P_v / P_i [-]"), a2.grid(alpha=0.3)
     fig.suptitle("Fig. 58: IC PSCVT, lossless: ratio and variator power share")
     figs["fig58_ic_pscvt_lossless"] = fig
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for rec in ("positive", "negative"):
         g = single_regime(THESIS, 0.25, rec)
         vv = np.linspace(0.4, 2.4, 200)
@@ -211,7 +208,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     ax.set_xlabel("PSCVT ratio r [-]"), ax.set_ylabel("|P_v / P_i| [-]"), ax.legend(), ax.grid(alpha=0.3)
     ax.set_title("Fig. 61: variator power share, single regime (eq 42)")
     figs["fig61_recirculation_power"] = fig
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     t3 = ThreeRegimePSCVT(THESIS, "ic")
     for s_ in (1, 2, 3):
         vv = np.linspace(0.4, 2.4, 100)
@@ -225,7 +222,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     ax.set_ylim(0, 0.75), ax.grid(alpha=0.3)
     ax.set_title("Fig. 65: PSCVT ratio vs variator ratio")
     figs["fig65_ratio_vs_variator"] = fig
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(11, 4))
     for k in ("ic_1", "ic_2_dd_first", "ic_3"):
         d = designs[k]
         a1.plot(r, d.variator_power_ratio(r, "forward"), label=f"{k} forward")
@@ -243,7 +240,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     figs["fig73_two_regime_dd_first_second"] = forward_efficiency_figure(
         designs, r, ("ic_2_dd_first", "ic_2_dd_second"),
         "Fig. 73: two-regime efficiency with the direct stage first or second")
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (ax, ax2) = subplots(1, 2, figsize=(11, 4))
     for name, stages in dual_mode.curves(req.v_min, req.v_max).items():
         for k, (vv, rr) in enumerate(stages):
             ax.plot(np.arange(vv.size) + k * vv.size, rr, label=f"{name.replace('_', ' ')}, stage {k + 1}")
@@ -262,7 +259,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
 
 def profile_figure(hv, profiles: dict, dt: float):
     """Speed and the hybrid's wheel power against time for the sizing profiles."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
     for label, v in profiles.items():
         t = np.arange(v.size) * dt
         p = wheel_power_w(hv, v, dt)[1]

@@ -4,14 +4,10 @@ from __future__ import annotations
 
 import re
 
-import matplotlib
-
-matplotlib.use("Agg")
-from matplotlib.figure import Figure  # noqa: E402
-
-from . import metrics as mx  # noqa: E402
-from .runner import finite  # noqa: E402
-from .spec import Sweep  # noqa: E402
+from ..plotting import StudyFigure
+from . import metrics as mx
+from .runner import finite
+from .spec import Sweep
 
 
 def tidy_rows(sweep: Sweep, results: list[dict]) -> list[dict]:
@@ -153,7 +149,7 @@ def plots(sweep: Sweep, rows: list[dict]) -> dict:
             categorical = not all(isinstance(r[axis.name], (int, float)) and not isinstance(r[axis.name], bool)
                                   for r in mrows)
             series = _series(sweep, mrows, axis, names, categorical)
-            fig = Figure(figsize=(7.5, 4))           # not pyplot's: a sweep has many, none stays open
+            fig = StudyFigure(figsize=(7.5, 4))      # not pyplot's: a sweep has many, none stays open
             ax = fig.subplots()
             order = list(dict.fromkeys(str(v) for v in axis.values)) if categorical else None
             if categorical:

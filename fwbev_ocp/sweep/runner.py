@@ -83,16 +83,12 @@ def study_summary(task: dict) -> dict:
 
 def _run_in_process(task: dict) -> tuple[dict | None, str]:
     """(summary, '') or (None, the error's one line)."""
-    import matplotlib.pyplot as plt
-
     try:
         return study_summary(task), ""
     except UserError as exc:
         return None, f"error: {exc}"
     except Exception as exc:                      # an internal failure of the study: keep its type and message
         return None, f"internal error: {type(exc).__name__}: {exc}"
-    finally:
-        plt.close("all")
 
 
 _RUNNING: set = set()              # isolated case processes, ended when the driver stops

@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import math
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..models.vehicle import G_M_S2  # noqa: E402
-from .bev import BEV  # noqa: E402
+from ..models.vehicle import G_M_S2
+from ..plotting import subplots
+from .bev import BEV
 
 
 def spread_labels(ax, points: list[tuple[str, float, float]], min_gap_frac: float = 0.05,
@@ -37,7 +34,7 @@ def spread_labels(ax, points: list[tuple[str, float, float]], min_gap_frac: floa
 def rms_accel_vs_rt(stats: dict[str, dict], results: dict[str, dict[str, dict]]):
     """Fig. 41: RMS acceleration of each cycle against its round-trip battery efficiency (backward and forward
     model joined by a line, one label per cycle; a cycle whose efficiency is null is left out and named)."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = subplots(figsize=(7, 4.5))
     models = [m for m in ("backward", "forward") if m in results]
     markers = {"backward": "s", "forward": "o"}
     cycles = list(dict.fromkeys(c for m in models for c in results[m]))
@@ -74,7 +71,7 @@ def rms_accel_vs_rt(stats: dict[str, dict], results: dict[str, dict[str, dict]])
 
 def powertrain_efficiency(stats: dict[str, dict], results: dict[str, dict]):
     """Fig. 42: motoring powertrain efficiency against average speed, bubble size = RMS acceleration."""
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for c, r in results.items():
         if r["powertrain_eff_motoring_pct"] is None:
             continue
@@ -105,7 +102,7 @@ def em_operating_points(bev: BEV, trace: dict[str, np.ndarray], title: str):
     w, t = np.meshgrid(speed * math.pi / 30, torque)
     out = bev.em.named(t_em_nm=t, omega_em_rad_s=w)
     eta = np.where(np.abs(t) <= out["t_max_nm"], 100 * out["efficiency"], np.nan)
-    fig, ax = plt.subplots(figsize=(8, 4.8))
+    fig, ax = subplots(figsize=(8, 4.8))
     cs = ax.contourf(speed, torque, eta, levels=EFFICIENCY_LEVELS_PCT, cmap="viridis", extend="both")
     bar = fig.colorbar(cs, ax=ax, label="EM + inverter efficiency [%]")
     bar.set_ticks(EFFICIENCY_LEVELS_PCT[::2])

@@ -4,11 +4,9 @@ per run, and under it a panel of differences between runs (Figs. 83-84: each pla
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ..plotting import subplots
 
 
 #: the factor from a trace's unit to the figure's: SOE in %, power in kW
@@ -38,7 +36,7 @@ def compare_traces(traces: dict[str, dict[str, dict]], key: str, label: str, tit
     Returns the figure."""
     styles = styles or {}
     n = len(traces)
-    fig, axes = plt.subplots(2 * n, 1, figsize=(9, 3.6 * n), squeeze=False, sharex=False,
+    fig, axes = subplots(2 * n, 1, figsize=(9, 3.6 * n), squeeze=False, sharex=False,
                              gridspec_kw={"height_ratios": [2.2, 1.0] * n})
     unit = "[% points]" if key == "soe" else (label[label.index("["):] if "[" in label else "")
     for i, (name, runs) in enumerate(traces.items()):
