@@ -226,6 +226,14 @@ def test_transmission_study_cli(tmp_path):
     own = s["sizing_own_bev"]
     assert own["accel_0_100_s"] > 11 and own["peak_power_kW"] < s["sizing"]["peak_power_kW"]
     assert s["table19_stage_order"]["oc_2_dd_first"][0] == "direct" and "user_design" in s
+    # IC 1 and OC 1 end their 10.99 s launch below the flywheel's window: flagged, warned, a column of table19.csv
+    outside = {k for k, x in s["flywheel_launch"].items() if x["leaves_flywheel_window"]}
+    assert {"ic_1", "oc_1"} <= outside and "ic_3" not in outside
+    assert s["sizing"]["table19_leaves_flywheel_window"] == {k: k in outside for k in s["table19_stage_order"]}
+    assert any(w.startswith("sizing (10.99 s") and "ic_1 at" in w and "oc_1 at" in w for w in s["warnings"])
+    assert "leaves the flywheel's window" in r.stderr + r.stdout
+    t19 = (out / "table19.csv").read_text().splitlines()
+    assert t19[0].endswith(",leaves_flywheel_window") and t19[1].startswith("ic_1,") and t19[1].endswith(",True")
     assert (out / "fig_sizing_profiles.png").is_file()
     assert s["dual_mode"]["r_t_pscvt"] == pytest.approx(14.27, abs=0.005)
     for f in (58, 61, 65, 71, 72, 91):
@@ -392,6 +400,22 @@ def test_sizing_at_the_thesis_target_matches_its_energy_and_inertia():
     assert out["inertia_kgm2"] == pytest.approx(0.249, rel=0.10)
     assert out["peak_power_kW"] == pytest.approx(96, rel=0.10)            # "around 96 kW"
     assert profile["max_accel_g"] == pytest.approx(0.41, abs=0.01)          # 4.3.12: "maximum acceleration of 0.41g"
+
+
+def test_the_launchs_lowest_flywheel_speed_includes_its_end_and_a_launch_below_the_window_is_flagged():
+    """The flywheel only slows in the flywheel-only launch (it delivers and loses): its lowest speed is the one
+    after the last step; IC 1 ends below the 15,000 rpm window at the thesis's 10.99 s (as OC 1), IC 3 inside."""
+    from fwbev_ocp.transmission.accel_target import profile_for_time
+    from fwbev_ocp.transmission.sizing import flywheel_launch, table19_designs
+    from fwbev_ocp.vehicles.bev import BEV
+
+    hv_, profile = HV_PARAMS(), profile_for_time(BEV(load("bev")), 10.99)
+    designs = table19_designs(THESIS, eff=hv_.cvt.design.eff)
+    for key, leaves in (("ic_1", True), ("ic_3", False)):
+        out = flywheel_launch(hv_, designs[key], profile["v_mps"], profile["dt_s"])
+        assert out["min_flywheel_speed_rpm"] == out["final_flywheel_speed_rpm"], key
+        assert out["window_min_flywheel_speed_rpm"] == pytest.approx(15000)
+        assert out["leaves_flywheel_window"] is leaves is (out["final_flywheel_speed_rpm"] < 15000), key
 
 
 # ---------------------------------------------------------------- stage order of Table 19 (launch stage first)

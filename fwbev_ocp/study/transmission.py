@@ -107,6 +107,9 @@ class Transmission(Study):
                              **{k: target[k] for k in ("em_scale", "max_accel_g", "base_speed_kph")}}
         own = size_and_predict(hv, designs, v_own, DT_S, t_own)
         own["profile"] = {"method": "our BEV's own full-load run (forward model, two-RC battery, SOC 0.9)"}
+        for name, z in (("sizing", sizing), ("sizing_own_bev", own)):
+            if text := window_warning(name, z):
+                self.warn(text)
         launches = sizing.pop("flywheel_launch")
         own.pop("flywheel_launch")
         progress.done("0-100 km/h on flywheel power")
@@ -120,7 +123,7 @@ class Transmission(Study):
                                    "(with losses, forward) times the CVT input power; torque in the type-2 position "
                                    "of eq 122 (P_v / input-shaft speed of the IC layout); two-regime stages named in "
                                    "the order the run passes through them (table19_stage_order)",
-                   "flywheel_launch": launches, "sizing": sizing, "sizing_own_bev": own}
+                   "flywheel_launch": launches, "sizing": sizing, "sizing_own_bev": own, "warnings": self.warnings}
         if self.user_design is not None:
             summary["user_design"] = {"gears": designs["user"].gears, **launches["user"]}
         profiles = {f"stated {sizing['accel_0_100_s']:.2f} s": target["v_mps"], f"own BEV {t_own:.2f} s": v_own}
@@ -134,14 +137,28 @@ class Transmission(Study):
                      for x, p1, p2, a, b in zip(r, pf, pr, ef, er)]
         progress.done("curves")
         t19 = pd.DataFrame([{"design": k, "max_variator_power_kW": table19[k],
-                             "max_variator_torque_Nm": summary["table19_max_variator_torque_Nm"][k]}
-                            for k in TABLE19_KEYS])
+                             "max_variator_torque_Nm": summary["table19_max_variator_torque_Nm"][k],
+                             "leaves_flywheel_window": launches[k]["leaves_flywheel_window"]} for k in TABLE19_KEYS])
         lines = [f"{name}: {z['energy_required_kWh']:.3f} kWh at the wheels over {z['accel_0_100_s']:.2f} s 0-100 "
                  f"km/h, capacity {z['flywheel_capacity_kWh']:.3f} kWh, inertia {z['inertia_kgm2']:.3f} kgm2, peak "
                  f"input {z['peak_power_kW']:.0f} kW" for name, z in (("sizing", sizing), ("sizing_own_bev", own))]
         return Result(self.name, summary, {"curves": pd.DataFrame(rows), "table19": t19}, key_table="table19",
                       lines=lines, draw=lambda: {**figures(designs, r, req, hv.cvt.design.eff),
                                                  "fig_sizing_profiles": profile_figure(hv, profiles, DT_S)})
+
+
+def window_warning(name: str, z: dict) -> str:
+    """The warning for the launches of a sizing ``z`` (:func:`size_and_predict`) that end below the flywheel's
+    window, or ''."""
+    out = {k: x for k, x in z["flywheel_launch"].items() if x["leaves_flywheel_window"]}
+    if not out:
+        return ""
+    floor = next(iter(out.values()))["window_min_flywheel_speed_rpm"]
+    each = ", ".join(f"{k} at {x['min_flywheel_speed_rpm']:.0f} rpm after {x['energy_from_flywheel_kWh']:.3f} kWh"
+                     for k, x in out.items())
+    return (f"{name} ({z['accel_0_100_s']:.2f} s 0-100 km/h): the flywheel-only launch leaves the flywheel's window "
+            f"(below {floor:.0f} rpm) for {each}: their variator power and torque come from speeds outside its "
+            f"working range ({name}.table19_leaves_flywheel_window)")
 
 
 def read_design(path: str, cvt):

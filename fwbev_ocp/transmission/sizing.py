@@ -14,7 +14,10 @@ below the engagement speed), with the loss torque of eq 123, and records the var
 losses in the forward direction times the CVT input power) and the variator torque in the type-2 position of eq 122 (the
 variator on the shaft that turns at the IC layout's input speed: T_v = P_v / omega_in, the flywheel for IC designs and
 the driveshaft for OC designs; for a single-regime design this is eq 122 exactly, and eq 121 (type 1, behind G_v)
-gives T_v / G_v).
+gives T_v / G_v). The flywheel starts at the top of its window (eq 8's 15,000-30,000 rpm) and is not stopped at the
+bottom: ``min_flywheel_speed_rpm`` is the lowest speed of the run, its end included, and ``leaves_flywheel_window``
+says that it falls below the window's ``window_min_flywheel_speed_rpm`` (the design's figures then come from speeds
+the flywheel does not work at).
 """
 
 from __future__ import annotations
@@ -68,12 +71,12 @@ def flywheel_launch(hv, design, v_profile_mps: np.ndarray, dt_s: float) -> dict:
     p_drs = driveshaft_power_w(p_whl, hv.final_drive)                     # eqs 135-136
     w_drs = hv.omega_em_rad_s(v_mid)                                      # the driveshaft's (and EM's) speed
     r_min, r_max = hv.cvt.limits["r_min"], hv.cvt.limits["r_max"]
-    _, w = fwm.omega_limits_rad_s(hv.flywheel.params)
+    w_window_min, w = fwm.omega_limits_rad_s(hv.flywheel.params)
     j = hv.flywheel.inertia_kgm2
     p_var = np.zeros(v_mid.size)
     t_var = np.zeros(v_mid.size)
     p_in = np.zeros(v_mid.size)
-    w_fw = np.zeros(v_mid.size)
+    w_fw = np.zeros(v_mid.size + 1)                                      # the speed before each step and at the end
     ic = design.coupling == "ic"
     for k in range(v_mid.size):
         r = min(max(w_drs[k] / w, r_min), r_max)
@@ -86,10 +89,13 @@ def flywheel_launch(hv, design, v_profile_mps: np.ndarray, dt_s: float) -> dict:
         t_loss = float(fwm.loss_torque_nm(hv.flywheel.params, w))
         e_next = fwm.energy_next_j(fwm.energy_j(hv.flywheel.params, w), p_in[k], t_loss * w, dt_s)   # eq 131
         w = float(fwm.omega_from_energy_rad_s(j, max(e_next, 0.0)))
+    w_fw[-1] = w
     return {"max_variator_power_kW": float(p_var.max() / 1e3), "max_variator_torque_Nm": float(t_var.max()),
             "max_input_power_kW": float(p_in.max() / 1e3),
             "energy_from_flywheel_kWh": float(np.sum(p_in) * dt_s / 3.6e6),
-            "final_flywheel_speed_rpm": w * 30 / math.pi, "min_flywheel_speed_rpm": float(w_fw.min() * 30 / math.pi)}
+            "final_flywheel_speed_rpm": w * 30 / math.pi, "min_flywheel_speed_rpm": float(w_fw.min() * 30 / math.pi),
+            "window_min_flywheel_speed_rpm": w_window_min * 30 / math.pi,
+            "leaves_flywheel_window": bool(w_fw.min() < w_window_min)}
 
 
 def size_and_predict(hv, designs: dict, v_profile_mps: np.ndarray, dt_s: float, t_0_100_s: float) -> dict:
@@ -103,4 +109,5 @@ def size_and_predict(hv, designs: dict, v_profile_mps: np.ndarray, dt_s: float, 
     return {"accel_0_100_s": float(t_0_100_s), **size_flywheel(hv, v_profile_mps, dt_s),
             "table19_max_variator_power_kW": {k: launches[k]["max_variator_power_kW"] for k in rows},
             "table19_max_variator_torque_Nm": {k: launches[k]["max_variator_torque_Nm"] for k in rows},
+            "table19_leaves_flywheel_window": {k: launches[k]["leaves_flywheel_window"] for k in rows},
             "flywheel_launch": launches}
