@@ -198,6 +198,7 @@ def HV_PARAMS():
 
 
 def test_transmission_study_cli(tmp_path):
+    import html
     import json
 
     from helpers import run_cli
@@ -233,6 +234,13 @@ def test_transmission_study_cli(tmp_path):
     assert any(w.startswith("sizing (10.99 s") and "ic_1 at" in w and "oc_1 at" in w for w in s["warnings"])
     assert "leaves the flywheel's window" in r.stderr + r.stdout
     t19 = (out / "table19.csv").read_text().splitlines()
+    # the --design file's design: in the summary, on the console and in the report
+    u = s["user_design"]
+    assert (u["configuration"], u["coupling"], u["stage_order"]) == ("three_regime", "ic", ["stage 1", "stage 2",
+                                                                                          "stage 3"])
+    line = next(x for x in r.stdout.splitlines() if x.startswith("user_design (three_regime, IC, "))
+    assert f"max variator power {u['max_variator_power_kW']:.1f} kW" in line
+    assert html.escape(line, quote=True) in (out / "report.html").read_text()
     assert t19[0].endswith(",leaves_flywheel_window") and t19[1].startswith("ic_1,") and t19[1].endswith(",True")
     assert (out / "fig_sizing_profiles.png").is_file()
     assert s["dual_mode"]["r_t_pscvt"] == pytest.approx(14.27, abs=0.005)

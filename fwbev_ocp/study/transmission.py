@@ -125,7 +125,9 @@ class Transmission(Study):
                                    "the order the run passes through them (table19_stage_order)",
                    "flywheel_launch": launches, "sizing": sizing, "sizing_own_bev": own, "warnings": self.warnings}
         if self.user_design is not None:
-            summary["user_design"] = {"gears": designs["user"].gears, **launches["user"]}
+            d = designs["user"]
+            summary["user_design"] = {"configuration": configuration_of(d), "coupling": d.coupling,
+                                      "stage_order": d.acceleration_stages(), "gears": d.gears, **launches["user"]}
         profiles = {f"stated {sizing['accel_0_100_s']:.2f} s": target["v_mps"], f"own BEV {t_own:.2f} s": v_own}
         r = np.linspace(req.r_min * 1.001, req.r_max, 300)
         rows = []
@@ -142,9 +144,30 @@ class Transmission(Study):
         lines = [f"{name}: {z['energy_required_kWh']:.3f} kWh at the wheels over {z['accel_0_100_s']:.2f} s 0-100 "
                  f"km/h, capacity {z['flywheel_capacity_kWh']:.3f} kWh, inertia {z['inertia_kgm2']:.3f} kgm2, peak "
                  f"input {z['peak_power_kW']:.0f} kW" for name, z in (("sizing", sizing), ("sizing_own_bev", own))]
+        if self.user_design is not None:
+            lines.append(user_design_line(summary["user_design"], self.settings.design, sizing["accel_0_100_s"]))
         return Result(self.name, summary, {"curves": pd.DataFrame(rows), "table19": t19}, key_table="table19",
                       lines=lines, draw=lambda: {**figures(designs, r, req, hv.cvt.design.eff),
                                                  "fig_sizing_profiles": profile_figure(hv, profiles, DT_S)})
+
+
+def configuration_of(design) -> str:
+    """The ``configuration`` of a design file that makes ``design`` (:data:`CONFIGS`)."""
+    if isinstance(design, TwoRegimeNegativePSCVT):
+        return f"two_regime_dd_{design.dd}"
+    return next(k for k, make in CONFIGS.items() if make is type(design))
+
+
+def user_design_line(u: dict, path: str, t_0_100_s: float) -> str:
+    """The console's and report's line for the design of the ``--design`` file ``path`` (``u``:
+    ``summary["user_design"]``)."""
+    outside = (f"; it leaves the flywheel's window (below {u['window_min_flywheel_speed_rpm']:.0f} rpm)"
+               if u["leaves_flywheel_window"] else "")
+    return (f"user_design ({u['configuration']}, {u['coupling'].upper()}, {path}; stages "
+            f"{', '.join(u['stage_order'])}): at {t_0_100_s:.2f} s 0-100 km/h on flywheel power max variator power "
+            f"{u['max_variator_power_kW']:.1f} kW, torque {u['max_variator_torque_Nm']:.0f} Nm (as Table 19), max "
+            f"input {u['max_input_power_kW']:.0f} kW, {u['energy_from_flywheel_kWh']:.3f} kWh from the flywheel, "
+            f"ending at {u['final_flywheel_speed_rpm']:.0f} rpm{outside}")
 
 
 def window_warning(name: str, z: dict) -> str:
