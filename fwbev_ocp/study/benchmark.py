@@ -534,12 +534,16 @@ def start_soe_figure(results: dict, sweeps: dict, arch: str = "hv"):
         ax.plot(row["start_soe_pct"], row["charge_Ah"], "*", ms=14, color=colour, mec="k", mew=0.6, zorder=3)
         ax.annotate(f"chosen {chosen:.0f} %", (row["start_soe_pct"], row["charge_Ah"]), xytext=(7, 5),
                     textcoords="offset points", fontsize=7, color=colour)
-        infeasible = [r["start_soe_pct"] for r in sweep if not r["feasible"]]
-        ax.plot(infeasible, [0.03 + 0.04 * i] * len(infeasible), "x", ms=7, mew=1.5, color=colour,
-                transform=ax.get_xaxis_transform(), clip_on=False)      # at the bottom, one row per cycle
+        xs = sorted({r["start_soe_pct"] for r in sweep})
+        half = 0.5 * min(np.diff(xs)) if len(xs) > 1 else 1.0
+        for r in sweep:               # a band over the whole height, not a point: an infeasible start has no charge
+            if not r["feasible"]:
+                ax.axvspan(r["start_soe_pct"] - half, r["start_soe_pct"] + half, color=colour, alpha=0.15, lw=0)
+                ax.text(r["start_soe_pct"], 0.5, "infeasible", rotation=90, ha="center", va="center", fontsize=7,
+                        color=colour, transform=ax.get_xaxis_transform())
     ax.plot([], [], "*", ms=10, color="0.5", mec="k", mew=0.6, label="chosen start SOE (least charge)")
     if any(not r["feasible"] for sweep in sweeps.values() for r in sweep or ()):
-        ax.plot([], [], "x", ms=7, mew=1.5, color="0.5", label="infeasible start SOE (cannot follow the cycle)")
+        ax.fill_between([], [], color="0.5", alpha=0.3, lw=0, label="infeasible start SOE (cannot follow the cycle)")
     buffer = "flywheel" if arch == "hv" else "ultracapacitor"
     ax.set_xlabel(f"start {buffer} SOE [%]")
     ax.set_ylabel("cycle charge [Ah]")

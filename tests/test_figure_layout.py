@@ -1,0 +1,24 @@
+"""Figures that can be read: nothing drawn as a value that is none, legends inside the figure and off the curves,
+panels grouped by cycle. Checked on the drawn figures (window extents after a draw), without running the studies."""
+
+import numpy as np
+
+
+def _drawn(fig):
+    fig.draw_without_rendering()
+    return fig
+
+
+def test_fig77_shows_an_infeasible_start_soe_as_a_band_not_as_a_charge():
+    from fwbev_ocp.study.benchmark import start_soe_figure
+
+    sweep = [{"start_soe_pct": x, "charge_Ah": None if x == 0 else 0.32 + x / 1000, "feasible": x > 0}
+             for x in (0.0, 10.0, 20.0, 30.0)]
+    ax = start_soe_figure({"ece15": {"hv": {"start_soe_pct": 10.0}}}, {"ece15": sweep}).axes[0]
+    at_zero = [y for line in ax.get_lines() for x, y in zip(line.get_xdata(), line.get_ydata())
+               if x == 0 and y is not None and np.isfinite(float(y))]
+    assert at_zero == []                                          # no marker on the charge scale at 0 %
+    assert [t.get_text() for t in ax.texts if t.get_text() == "infeasible"] == ["infeasible"]
+    band = [p for p in ax.patches if p.get_x() <= 0 <= p.get_x() + p.get_width()]
+    assert len(band) == 1 and band[0].get_height() == 1.0         # the axes' whole height (x data, y axes)
+    assert "infeasible start SOE (cannot follow the cycle)" in [t.get_text() for t in ax.get_legend().get_texts()]
