@@ -22,3 +22,23 @@ def test_fig77_shows_an_infeasible_start_soe_as_a_band_not_as_a_charge():
     band = [p for p in ax.patches if p.get_x() <= 0 <= p.get_x() + p.get_width()]
     assert len(band) == 1 and band[0].get_height() == 1.0         # the axes' whole height (x data, y axes)
     assert "infeasible start SOE (cannot follow the cycle)" in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_a_sweep_plots_legend_is_inside_the_figure_at_any_size(tmp_path):
+    """The legend beside the axes stays in the figure as drawn (a plain ``savefig``, a notebook), also when it is
+    drawn at another size: the layout is made at each draw (at 5 x 3 in a layout made once put it 6 px out)."""
+    from fwbev_ocp.sweep.report import plots, tidy_rows
+    from fwbev_ocp.sweep.spec import load_sweep
+
+    path = tmp_path / "soc.yaml"
+    path.write_text("study: bev\noptions:\n  cycles: [us06]\n  model: backward\n  no-calibration: true\naxes:\n"
+                    "  - option: soc-start\n    values: [0.5, 0.7, 0.9]\nmetrics:\n"
+                    "  - backward.{cycle}.energy_Wh_per_km\n")
+    sweep = load_sweep(path)
+    results = [{"index": i, "id": c.case_id, "status": "ok", "axes": c.axes,
+                "metrics": {"backward.us06.energy_Wh_per_km": 151.0 + i}} for i, c in enumerate(sweep.cases)]
+    fig = plots(sweep, tidy_rows(sweep, results))["plot_backward_cycle_energy_Wh_per_km__soc_start"]
+    for size_in in ((7.5, 4.0), (5.0, 3.0)):
+        fig.set_size_inches(*size_in)
+        box = _drawn(fig).axes[0].get_legend().get_window_extent()
+        assert 0 <= box.x0 and box.x1 <= fig.bbox.x1 and 0 <= box.y0 and box.y1 <= fig.bbox.y1, size_in

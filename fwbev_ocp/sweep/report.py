@@ -149,7 +149,8 @@ def plots(sweep: Sweep, rows: list[dict]) -> dict:
             categorical = not all(isinstance(r[axis.name], (int, float)) and not isinstance(r[axis.name], bool)
                                   for r in mrows)
             series = _series(sweep, mrows, axis, names, categorical)
-            fig = StudyFigure(figsize=(7.5, 4))      # not pyplot's: a sweep has many, none stays open
+            # not pyplot's (a sweep has many, none stays open); constrained: the figure keeps room for the legend
+            fig = StudyFigure(figsize=(7.5, 4), layout="constrained")
             ax = fig.subplots()
             order = list(dict.fromkeys(str(v) for v in axis.values)) if categorical else None
             if categorical:
@@ -164,6 +165,5 @@ def plots(sweep: Sweep, rows: list[dict]) -> dict:
             if len(series) > 1 or any(k[0] for k in series) or failed:      # beside the axes, not over the data
                 ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
             ax.grid(alpha=0.3)
-            fig.tight_layout()
             written[f"plot_{_slug(metric)}__{_slug(axis.name)}"] = fig
     return written
