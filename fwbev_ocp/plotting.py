@@ -24,8 +24,8 @@ class StudyFigure(Figure):
         return buf.getvalue()
 
 
-def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, **kwargs):
-    """``(fig, axes)`` as ``pyplot.subplots`` gives them (the same keywords: squeeze, sharex, gridspec_kw, ...),
-    on a :class:`StudyFigure` that pyplot does not hold."""
-    fig = StudyFigure(figsize=figsize)
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kwargs):
+    """``(fig, axes)`` as ``pyplot.subplots`` gives them (the same keywords: layout, squeeze, sharex, gridspec_kw,
+    ...), on a :class:`StudyFigure` that pyplot does not hold."""
+    fig = StudyFigure(figsize=figsize, layout=layout)
     return fig, fig.subplots(nrows, ncols, **kwargs)

@@ -42,3 +42,15 @@ def test_a_sweep_plots_legend_is_inside_the_figure_at_any_size(tmp_path):
         fig.set_size_inches(*size_in)
         box = _drawn(fig).axes[0].get_legend().get_window_extent()
         assert 0 <= box.x0 and box.x1 <= fig.bbox.x1 and 0 <= box.y0 and box.y1 <= fig.bbox.y1, size_in
+
+
+def test_fig65s_legend_is_beside_the_curves():
+    from fwbev_ocp.study.transmission import figures
+    from fwbev_ocp.transmission.design import THESIS
+    from fwbev_ocp.transmission.sizing import table19_designs
+
+    fig = figures(table19_designs(THESIS), np.linspace(THESIS.r_min * 1.001, THESIS.r_max, 20))
+    fig = _drawn(fig["fig65_ratio_vs_variator"])
+    ax = fig.axes[0]
+    legend, axes_box = ax.get_legend().get_window_extent(), ax.get_window_extent()
+    assert legend.x0 >= axes_box.x1 and legend.x1 <= fig.bbox.x1

@@ -248,7 +248,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     ax.set_xlabel("PSCVT ratio r [-]"), ax.set_ylabel("|P_v / P_i| [-]"), ax.legend(), ax.grid(alpha=0.3)
     ax.set_title("Fig. 61: variator power share, single regime (eq 42)")
     figs["fig61_recirculation_power"] = fig
-    fig, ax = subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(8, 4), layout="constrained")      # the legend beside the axes, clear of the curves
     t3 = ThreeRegimePSCVT(THESIS, "ic")
     for s_ in (1, 2, 3):
         vv = np.linspace(0.4, 2.4, 100)
@@ -258,7 +258,8 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     g2 = two_regime_negative(THESIS, 0.25)
     ax.plot(v, v * g2["G_v"], "m:", label="two regime, DD stage (eq 79)")
     ax.plot(v, g2["G_star"] * (0.25 * g2["G_m"] + v * g2["G_v"] * 0.75), "m-.", label="two regime, stage 2 (eq 80)")
-    ax.set_xlabel("variator ratio V [-]"), ax.set_ylabel("PSCVT ratio r [-]"), ax.legend(fontsize=7)
+    ax.set_xlabel("variator ratio V [-]"), ax.set_ylabel("PSCVT ratio r [-]")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     ax.set_ylim(0, 0.75), ax.grid(alpha=0.3)
     ax.set_title("Fig. 65: PSCVT ratio vs variator ratio")
     figs["fig65_ratio_vs_variator"] = fig
