@@ -54,3 +54,16 @@ def test_fig65s_legend_is_beside_the_curves():
     ax = fig.axes[0]
     legend, axes_box = ax.get_legend().get_window_extent(), ax.get_window_extent()
     assert legend.x0 >= axes_box.x1 and legend.x1 <= fig.bbox.x1
+
+
+def test_each_cycles_difference_panel_sits_with_its_own_panel():
+    from fwbev_ocp.vehicles.trace_figures import compare_traces
+
+    t = np.arange(10.0)
+    runs = {"backward": {"t_s": t, "soe": 0 * t}, "forward": {"t_s": t, "soe": t / 100}}
+    fig = _drawn(compare_traces({c: runs for c in ("a", "b", "c")}, "soe", "flywheel SOE [%]", "t", None,
+                                pairs=[("forward", "backward")], diff_name="forward - backward"))
+    boxes = [ax.get_position() for ax in fig.axes]                # run, difference, run, difference, ...
+    within = [boxes[2 * i].y0 - boxes[2 * i + 1].y1 for i in range(3)]
+    between = [boxes[2 * i + 1].y0 - boxes[2 * i + 2].y1 for i in range(2)]
+    assert min(between) > 3 * max(within) > 0, (within, between)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..plotting import subplots
+from ..plotting import StudyFigure
 
 
 #: the factor from a trace's unit to the figure's: SOE in %, power in kW
@@ -36,8 +36,11 @@ def compare_traces(traces: dict[str, dict[str, dict]], key: str, label: str, tit
     Returns the figure."""
     styles = styles or {}
     n = len(traces)
-    fig, axes = subplots(2 * n, 1, figsize=(9, 3.6 * n), squeeze=False, sharex=False,
-                             gridspec_kw={"height_ratios": [2.2, 1.0] * n})
+    # each cycle's two panels close together, an empty row between cycles (fig.axes: runs, differences per cycle)
+    fig = StudyFigure(figsize=(9, 3.6 * n + 0.4 * (n - 1)), layout="constrained")
+    fig.get_layout_engine().set(hspace=0.0, h_pad=0.03)
+    rows = fig.add_gridspec(3 * n - 1, 1, height_ratios=([2.2, 1.0, 0.4] * n)[:-1])
+    axes = np.array([[fig.add_subplot(rows[3 * i + k])] for i in range(n) for k in (0, 1)])
     unit = "[% points]" if key == "soe" else (label[label.index("["):] if "[" in label else "")
     for i, (name, runs) in enumerate(traces.items()):
         ax, diff = axes[2 * i, 0], axes[2 * i + 1, 0]
@@ -62,7 +65,6 @@ def compare_traces(traces: dict[str, dict[str, dict]], key: str, label: str, tit
         diff.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title)
-    fig.tight_layout()
     return fig
 
 
