@@ -337,7 +337,7 @@ def figures(traces: dict, cycles: dict, life: dict, pareto: dict) -> dict:
     if any(len(p["hv"]) > 1 for p in pareto.values()):
         # one row per vehicle, each panel on its own scale: the hybrid's front is ten times shorter than the BEV's
         fig, axes = subplots(len(VEHICLES), len(pareto), figsize=(4 * len(pareto), 3.2 * len(VEHICLES)),
-                                 squeeze=False)
+                             squeeze=False)
         for col, (name, p) in enumerate(pareto.items()):
             for row, v in enumerate(VEHICLES):
                 _front(axes[row, col], p[v], colours[v], f"{name}: {v.upper()}")
