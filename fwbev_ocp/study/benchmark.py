@@ -468,17 +468,14 @@ def soe_notes(s: BenchmarkSettings, params) -> tuple[str, str | None]:
 def figures(results: dict, traces: dict, sweeps: dict, explorations: dict, arch: str = "hv",
             notes: tuple[str, str | None] = ("", None)) -> dict:
     """The benchmark's figures; ``notes``: :func:`soe_notes` (Fig. 79's start and window floor)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     figs = {}
     buffer = "flywheel" if arch == "hv" else "ultracapacitor"
     if any(sweeps.values()):
         figs["fig77_charge_vs_start_soe"] = start_soe_figure(results, sweeps, arch)
     if "launch" in explorations:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = subplots(figsize=(6, 4))
         names = list(explorations["launch"])
         ax.bar(names, [explorations["launch"][n]["increase_pct"] for n in names])
         ax.set_ylabel("charge increase, flywheel vs EM launch [%]")
@@ -497,12 +494,12 @@ def speed_and_soe_figure(traces: dict, buffer: str, start_note: str = "", floor_
     """Fig. 79: speed (black, left) and buffer SOE (red, right) per cycle; a thin line at SOE 0 in a panel whose
     SOE goes below it (a cold start), named ``floor_label`` in a legend below the panels; ``start_note`` after the
     title."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     height_in = 2.6 * len(traces)
     below = {name for name, tr in traces.items() if floor_label and np.min(tr["soe"]) < 0}
     legend_in = 0.3 if below else 0.0
-    fig, axes = plt.subplots(len(traces), 1, figsize=(8, height_in + legend_in), squeeze=False)
+    fig, axes = subplots(len(traces), 1, figsize=(8, height_in + legend_in), squeeze=False)
     for ax, (name, tr) in zip(axes[:, 0], traces.items()):
         ax.plot(tr["t_s"], tr["v_mps"] * 3.6, "k", lw=0.8)
         ax.set_ylabel("speed [km/h]")
@@ -522,9 +519,9 @@ def speed_and_soe_figure(traces: dict, buffer: str, start_note: str = "", floor_
 
 def start_soe_figure(results: dict, sweeps: dict, arch: str = "hv"):
     """Fig. 77: the cycle charge against the start SOE of the sweep, the chosen start SOE marked."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    fig, ax = subplots(figsize=(6.5, 4))
     for i, (name, sweep) in enumerate(sweeps.items()):
         if not sweep:
             continue
@@ -536,12 +533,16 @@ def start_soe_figure(results: dict, sweeps: dict, arch: str = "hv"):
         ax.plot(row["start_soe_pct"], row["charge_Ah"], "*", ms=14, color=colour, mec="k", mew=0.6, zorder=3)
         ax.annotate(f"chosen {chosen:.0f} %", (row["start_soe_pct"], row["charge_Ah"]), xytext=(7, 5),
                     textcoords="offset points", fontsize=7, color=colour)
-        infeasible = [r["start_soe_pct"] for r in sweep if not r["feasible"]]
-        ax.plot(infeasible, [0.03 + 0.04 * i] * len(infeasible), "x", ms=7, mew=1.5, color=colour,
-                transform=ax.get_xaxis_transform(), clip_on=False)      # at the bottom, one row per cycle
+        xs = sorted({r["start_soe_pct"] for r in sweep})
+        half = 0.5 * min(np.diff(xs)) if len(xs) > 1 else 1.0
+        for r in sweep:               # a band over the whole height, not a point: an infeasible start has no charge
+            if not r["feasible"]:
+                ax.axvspan(r["start_soe_pct"] - half, r["start_soe_pct"] + half, color=colour, alpha=0.15, lw=0)
+                ax.text(r["start_soe_pct"], 0.5, "infeasible", rotation=90, ha="center", va="center", fontsize=7,
+                        color=colour, transform=ax.get_xaxis_transform())
     ax.plot([], [], "*", ms=10, color="0.5", mec="k", mew=0.6, label="chosen start SOE (least charge)")
     if any(not r["feasible"] for sweep in sweeps.values() for r in sweep or ()):
-        ax.plot([], [], "x", ms=7, mew=1.5, color="0.5", label="infeasible start SOE (cannot follow the cycle)")
+        ax.fill_between([], [], color="0.5", alpha=0.3, lw=0, label="infeasible start SOE (cannot follow the cycle)")
     buffer = "flywheel" if arch == "hv" else "ultracapacitor"
     ax.set_xlabel(f"start {buffer} SOE [%]")
     ax.set_ylabel("cycle charge [Ah]")
@@ -572,10 +573,10 @@ def bus_power_figure(traces: dict):
 def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
     """One panel per cycle (``traces``: name -> trajectory), the same ``lines`` (label, value of a trajectory,
     colour, line width) in each over time, a zero line; one legend above the panels."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
     height_in = 2.8 * len(traces) + 0.6        # 0.6 in above the panels for the title and the legend
-    fig, axes = plt.subplots(len(traces), 1, figsize=(9, height_in), squeeze=False)
+    fig, axes = subplots(len(traces), 1, figsize=(9, height_in), squeeze=False)
     for ax, (name, tr) in zip(axes[:, 0], traces.items()):
         for label, value, colour, width in lines:
             ax.plot(tr["t_s"], value(tr), color=colour, lw=width, label=label)
@@ -594,9 +595,9 @@ def trace_panels(traces: dict, lines: list, ylabel: str, title: str):
 def economy_figure(results: dict, arch: str = "hv"):
     """Fig. 81: energy per km of the BEV and the buffered vehicle per cycle, its difference in % above the bars (a
     null, e.g. a cycle that never moves, shows as n/a); the legend below the axes, clear of bars and labels."""
-    import matplotlib.pyplot as plt
+    from ..plotting import subplots
 
-    fig, ax = plt.subplots(figsize=(6, 4.3))
+    fig, ax = subplots(figsize=(6, 4.3))
     names = list(results)
     x = np.arange(len(names))
     bev = [results[n]["bev"]["energy_Wh_per_km"] for n in names]

@@ -14,30 +14,27 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
+import yaml
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-import yaml  # noqa: E402
-
-from ..errors import UserError  # noqa: E402
-from ..sweep.metrics import ANY  # noqa: E402
-from ..transmission import dual_mode  # noqa: E402
+from ..errors import UserError
+from ..plotting import subplots
+from ..sweep.metrics import ANY
+from ..transmission import dual_mode
 from ..transmission.design import THESIS, DesignError, Requirement, single_regime, three_regime, \
-    two_regime_negative  # noqa: E402
-from ..transmission.pgs import basic_ratios  # noqa: E402
-from ..transmission.single_regime import SingleRegimePSCVT  # noqa: E402
-from ..transmission.accel_target import profile_for_time  # noqa: E402
-from ..transmission.sizing import TABLE19_KINDS, size_and_predict, table19_designs, wheel_power_w  # noqa: E402
-from ..transmission.three_regime import Efficiencies, ThreeRegimePSCVT  # noqa: E402
-from ..transmission.two_regime import TwoRegimeNegativePSCVT  # noqa: E402
-from ..vehicles.bev import BEV  # noqa: E402
-from ..plants.forward import full_load_profile  # noqa: E402
-from ..vehicles.hv import HV  # noqa: E402
-from .base import Result, Study, load_params  # noqa: E402
-from .options import StudySettings, option  # noqa: E402
+    two_regime_negative
+from ..transmission.pgs import basic_ratios
+from ..transmission.single_regime import SingleRegimePSCVT
+from ..transmission.accel_target import profile_for_time
+from ..transmission.sizing import TABLE19_KINDS, size_and_predict, table19_designs, wheel_power_w
+from ..transmission.three_regime import Efficiencies, ThreeRegimePSCVT
+from ..transmission.two_regime import TwoRegimeNegativePSCVT
+from ..vehicles.bev import BEV
+from ..plants.forward import full_load_profile
+from ..vehicles.hv import HV
+from .base import Result, Study, load_params
+from .options import StudySettings, option
 
 #: the thesis's 0-100 km/h time, on which its flywheel sizing rests (4.1, Table 8)
 THESIS_ACCEL_S = 10.99
@@ -110,6 +107,9 @@ class Transmission(Study):
                              **{k: target[k] for k in ("em_scale", "max_accel_g", "base_speed_kph")}}
         own = size_and_predict(hv, designs, v_own, DT_S, t_own)
         own["profile"] = {"method": "our BEV's own full-load run (forward model, two-RC battery, SOC 0.9)"}
+        for name, z in (("sizing", sizing), ("sizing_own_bev", own)):
+            if text := window_warning(name, z):
+                self.warn(text)
         launches = sizing.pop("flywheel_launch")
         own.pop("flywheel_launch")
         progress.done("0-100 km/h on flywheel power")
@@ -123,9 +123,11 @@ class Transmission(Study):
                                    "(with losses, forward) times the CVT input power; torque in the type-2 position "
                                    "of eq 122 (P_v / input-shaft speed of the IC layout); two-regime stages named in "
                                    "the order the run passes through them (table19_stage_order)",
-                   "flywheel_launch": launches, "sizing": sizing, "sizing_own_bev": own}
+                   "flywheel_launch": launches, "sizing": sizing, "sizing_own_bev": own, "warnings": self.warnings}
         if self.user_design is not None:
-            summary["user_design"] = {"gears": designs["user"].gears, **launches["user"]}
+            d = designs["user"]
+            summary["user_design"] = {"configuration": configuration_of(d), "coupling": d.coupling,
+                                      "stage_order": d.acceleration_stages(), "gears": d.gears, **launches["user"]}
         profiles = {f"stated {sizing['accel_0_100_s']:.2f} s": target["v_mps"], f"own BEV {t_own:.2f} s": v_own}
         r = np.linspace(req.r_min * 1.001, req.r_max, 300)
         rows = []
@@ -137,14 +139,49 @@ class Transmission(Study):
                      for x, p1, p2, a, b in zip(r, pf, pr, ef, er)]
         progress.done("curves")
         t19 = pd.DataFrame([{"design": k, "max_variator_power_kW": table19[k],
-                             "max_variator_torque_Nm": summary["table19_max_variator_torque_Nm"][k]}
-                            for k in TABLE19_KEYS])
+                             "max_variator_torque_Nm": summary["table19_max_variator_torque_Nm"][k],
+                             "leaves_flywheel_window": launches[k]["leaves_flywheel_window"]} for k in TABLE19_KEYS])
         lines = [f"{name}: {z['energy_required_kWh']:.3f} kWh at the wheels over {z['accel_0_100_s']:.2f} s 0-100 "
                  f"km/h, capacity {z['flywheel_capacity_kWh']:.3f} kWh, inertia {z['inertia_kgm2']:.3f} kgm2, peak "
                  f"input {z['peak_power_kW']:.0f} kW" for name, z in (("sizing", sizing), ("sizing_own_bev", own))]
+        if self.user_design is not None:
+            lines.append(user_design_line(summary["user_design"], self.settings.design, sizing["accel_0_100_s"]))
         return Result(self.name, summary, {"curves": pd.DataFrame(rows), "table19": t19}, key_table="table19",
                       lines=lines, draw=lambda: {**figures(designs, r, req, hv.cvt.design.eff),
                                                  "fig_sizing_profiles": profile_figure(hv, profiles, DT_S)})
+
+
+def configuration_of(design) -> str:
+    """The ``configuration`` of a design file that makes ``design`` (:data:`CONFIGS`)."""
+    if isinstance(design, TwoRegimeNegativePSCVT):
+        return f"two_regime_dd_{design.dd}"
+    return next(k for k, make in CONFIGS.items() if make is type(design))
+
+
+def user_design_line(u: dict, path: str, t_0_100_s: float) -> str:
+    """The console's and report's line for the design of the ``--design`` file ``path`` (``u``:
+    ``summary["user_design"]``)."""
+    outside = (f"; it leaves the flywheel's window (below {u['window_min_flywheel_speed_rpm']:.0f} rpm)"
+               if u["leaves_flywheel_window"] else "")
+    return (f"user_design ({u['configuration']}, {u['coupling'].upper()}, {path}; stages "
+            f"{', '.join(u['stage_order'])}): at {t_0_100_s:.2f} s 0-100 km/h on flywheel power max variator power "
+            f"{u['max_variator_power_kW']:.1f} kW, torque {u['max_variator_torque_Nm']:.0f} Nm (as Table 19), max "
+            f"input {u['max_input_power_kW']:.0f} kW, {u['energy_from_flywheel_kWh']:.3f} kWh from the flywheel, "
+            f"ending at {u['final_flywheel_speed_rpm']:.0f} rpm{outside}")
+
+
+def window_warning(name: str, z: dict) -> str:
+    """The warning for the launches of a sizing ``z`` (:func:`size_and_predict`) that end below the flywheel's
+    window, or ''."""
+    out = {k: x for k, x in z["flywheel_launch"].items() if x["leaves_flywheel_window"]}
+    if not out:
+        return ""
+    floor = next(iter(out.values()))["window_min_flywheel_speed_rpm"]
+    each = ", ".join(f"{k} at {x['min_flywheel_speed_rpm']:.0f} rpm after {x['energy_from_flywheel_kWh']:.3f} kWh"
+                     for k, x in out.items())
+    return (f"{name} ({z['accel_0_100_s']:.2f} s 0-100 km/h): the flywheel-only launch leaves the flywheel's window "
+            f"(below {floor:.0f} rpm) for {each}: their variator power and torque come from speeds outside its "
+            f"working range ({name}.table19_leaves_flywheel_window)")
 
 
 def read_design(path: str, cvt):
@@ -180,7 +217,7 @@ def read_design(path: str, cvt):
 
 
 def forward_efficiency_figure(designs: dict, r: np.ndarray, keys, title: str):
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for k in keys:
         ax.plot(r, 100 * designs[k].efficiency(r, "forward"), label=f"{k} forward")
     ax.set_xlabel("r_CVT [-]"), ax.set_ylabel("efficiency [%]"), ax.legend(), ax.grid(alpha=0.3)
@@ -192,7 +229,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     """The chapter's figures; Fig. 91 (the appendix's dual-mode designs) at the parameter set's variator range
     ``req`` and component efficiencies ``eff``, the others at the thesis's illustration values."""
     figs = {}
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
     v = np.linspace(0.4, 2.4, 100)
     for big_r in (-0.5, 0.25, 0.5, 1.5):
         rr = big_r + v * (1 - big_r)                                    # eq 25
@@ -202,7 +239,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     a2.set_xlabel("PSCVT ratio r [-]"), a2.set_ylabel("P_v / P_i [-]"), a2.grid(alpha=0.3)
     fig.suptitle("Fig. 58: IC PSCVT, lossless: ratio and variator power share")
     figs["fig58_ic_pscvt_lossless"] = fig
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for rec in ("positive", "negative"):
         g = single_regime(THESIS, 0.25, rec)
         vv = np.linspace(0.4, 2.4, 200)
@@ -211,7 +248,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     ax.set_xlabel("PSCVT ratio r [-]"), ax.set_ylabel("|P_v / P_i| [-]"), ax.legend(), ax.grid(alpha=0.3)
     ax.set_title("Fig. 61: variator power share, single regime (eq 42)")
     figs["fig61_recirculation_power"] = fig
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(8, 4), layout="constrained")      # the legend beside the axes, clear of the curves
     t3 = ThreeRegimePSCVT(THESIS, "ic")
     for s_ in (1, 2, 3):
         vv = np.linspace(0.4, 2.4, 100)
@@ -221,11 +258,12 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     g2 = two_regime_negative(THESIS, 0.25)
     ax.plot(v, v * g2["G_v"], "m:", label="two regime, DD stage (eq 79)")
     ax.plot(v, g2["G_star"] * (0.25 * g2["G_m"] + v * g2["G_v"] * 0.75), "m-.", label="two regime, stage 2 (eq 80)")
-    ax.set_xlabel("variator ratio V [-]"), ax.set_ylabel("PSCVT ratio r [-]"), ax.legend(fontsize=7)
+    ax.set_xlabel("variator ratio V [-]"), ax.set_ylabel("PSCVT ratio r [-]")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     ax.set_ylim(0, 0.75), ax.grid(alpha=0.3)
     ax.set_title("Fig. 65: PSCVT ratio vs variator ratio")
     figs["fig65_ratio_vs_variator"] = fig
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(11, 4))
     for k in ("ic_1", "ic_2_dd_first", "ic_3"):
         d = designs[k]
         a1.plot(r, d.variator_power_ratio(r, "forward"), label=f"{k} forward")
@@ -243,7 +281,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
     figs["fig73_two_regime_dd_first_second"] = forward_efficiency_figure(
         designs, r, ("ic_2_dd_first", "ic_2_dd_second"),
         "Fig. 73: two-regime efficiency with the direct stage first or second")
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (ax, ax2) = subplots(1, 2, figsize=(11, 4))
     for name, stages in dual_mode.curves(req.v_min, req.v_max).items():
         for k, (vv, rr) in enumerate(stages):
             ax.plot(np.arange(vv.size) + k * vv.size, rr, label=f"{name.replace('_', ' ')}, stage {k + 1}")
@@ -262,7 +300,7 @@ def figures(designs: dict, r: np.ndarray, req: Requirement = THESIS, eff: Effici
 
 def profile_figure(hv, profiles: dict, dt: float):
     """Speed and the hybrid's wheel power against time for the sizing profiles."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
     for label, v in profiles.items():
         t = np.arange(v.size) * dt
         p = wheel_power_w(hv, v, dt)[1]
