@@ -148,6 +148,56 @@ def test_out_in_a_read_only_folder(tmp_path):
     assert rc == 2 and "permission denied" in one_line(err)
 
 
+def earlier_run(folder: Path, *files: str) -> Path:
+    """A complete run of this project in ``folder`` (its run.json as a run writes it), holding ``files``."""
+    from fwbev_ocp.study.output import OutputFolder
+
+    run_folder = OutputFolder(folder)
+    staging = run_folder.begin("transmission", "python -m studies.transmission")
+    for name in files:
+        (staging / name).write_text("{}")
+    return run_folder.commit()
+
+
+@pytest.mark.parametrize("target", ["dangling", "an_earlier_run"])
+def test_out_onto_a_symbolic_link_is_refused_before_computing_and_left_alone(target, tmp_path):
+    """A dangling link was computed into, then the rename failed (a traceback, run.json 'complete'); a link to an
+    earlier run was replaced, a hidden link to it left behind."""
+    pointed = earlier_run(tmp_path / "o_bev1", "summary.json") if target != "dangling" else tmp_path / "no" / "x"
+    link = tmp_path / "link"
+    link.symlink_to(pointed)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    t0 = time.monotonic()
+    rc, _, err = run("studies.bev", *QUICK["bev"], "--no-calibration", "--out", str(link))
+    assert rc == 2 and f"--out {link}: is a symbolic link (to {pointed})" in one_line(err)
+    assert time.monotonic() - t0 < 30 and sorted(p.name for p in tmp_path.iterdir()) == before
+    assert link.is_symlink() and os.readlink(link) == str(pointed)
+    if target != "dangling":
+        assert status(pointed) == "complete" and sorted(p.name for p in pointed.iterdir()) == ["run.json",
+                                                                                              "summary.json"]
+
+
+def test_a_commit_whose_rename_fails_is_recorded_failed_not_complete(tmp_path, monkeypatch):
+    from fwbev_ocp.study.output import OutputFolder
+
+    previous = earlier_run(tmp_path / "out", "summary.json")
+    folder = OutputFolder(previous)
+    folder.begin("transmission", "python -m studies.transmission")
+    replace = os.replace
+
+    def refuse_the_staging_folder(src, dst):
+        if Path(src) == folder.staging:
+            raise OSError(18, "Invalid cross-device link")
+        replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", refuse_the_staging_folder)
+    with pytest.raises(OSError):
+        folder.commit()
+    record = json.loads((folder.staging / "run.json").read_text())
+    assert record["status"] == "failed" and "Invalid cross-device link" in record["reason"]
+    assert status(previous) == "complete" and sorted(p.name for p in tmp_path.iterdir()) == ["out", "out.incomplete"]
+
+
 def test_bad_options_are_not_abbreviated_and_piped_output_may_stop():
     rc, _, err = run("studies.benchmark", "--cycle", "us06")
     assert rc == 2 and "--cycle" in one_line(err)

@@ -6,9 +6,10 @@ A run writes into the sibling folder ``<out>.incomplete/`` and, when everything 
 ``interrupted`` (with the reason) when the run stopped early; a stopped run's folder keeps what had finished and
 keeps the ``.incomplete`` name. So ``<out>`` only ever holds one complete run.
 
-:meth:`OutputFolder.check` runs before any computing: ``--out`` onto a file, into a folder that is not writable,
-onto a non-empty folder that is not a run of this project, or onto a folder another live run is writing, is a
-:class:`UserError` with one line.
+:meth:`OutputFolder.check` runs before any computing: ``--out`` onto a file or a symbolic link, into a folder that
+is not writable, onto a non-empty folder that is not a run of this project, or onto a folder another live run is
+writing, is a :class:`UserError` with one line. A commit whose rename fails leaves the staging folder ``failed``,
+never ``complete``.
 """
 
 from __future__ import annotations
@@ -71,6 +72,11 @@ class OutputFolder:
     # ---------------------------------------------------------------- before computing
     def check(self) -> "OutputFolder":
         out, opt = self.out, self.option
+        for path in (out, self.staging):                # renaming onto a link would replace the link, not its folder
+            if path.is_symlink():
+                which = "" if path == out else f"{path} "
+                raise UserError(f"{opt} {out}: {which}is a symbolic link (to {os.readlink(path)}); name a folder "
+                                "that is not a link")
         if out.exists() and not out.is_dir():
             raise UserError(f"{opt} {out}: exists and is not a folder")
         try:
@@ -139,12 +145,21 @@ class OutputFolder:
         self.record.pop("pid", None)
         self._write()
         old = None
-        if self.out.exists():
-            old = self.out.with_name(f".{self.out.name}.previous-{os.getpid()}")
-            os.replace(self.out, old)
-        os.replace(self.staging, self.out)
+        try:
+            if self.out.exists() or self.out.is_symlink():
+                old = self.out.with_name(f".{self.out.name}.previous-{os.getpid()}")
+                os.replace(self.out, old)
+            os.replace(self.staging, self.out)
+        except OSError as exc:                            # not renamed: the staging folder must not say complete
+            if old is not None and not os.path.lexists(self.out):
+                os.replace(old, self.out)                 # the previous run back in its place
+            self.stop("failed", f"could not rename {self.staging} to {self.out}: {exc.strerror or exc}")
+            raise
         if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            if old.is_symlink():
+                old.unlink()
+            else:
+                shutil.rmtree(old, ignore_errors=True)
         return self.out
 
     def stop(self, status: str, reason: str) -> None:
