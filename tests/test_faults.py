@@ -118,13 +118,19 @@ def test_out_onto_a_file_fails_at_once(study, tmp_path):
     assert not list(tmp_path.glob("*.incomplete"))
 
 
-@pytest.mark.parametrize("where, words", [("foreign", "not a run of this project"), ("under_a_file", "not a folder"),
-                                          ("proc", "cannot")])
+FOREIGN = {"foreign": {}, "summary_json": {"summary.json": "{}"}, "run_json": {"run.json": "{}"},
+           "run_json_of_another_tool": {"run.json": '{"status": "complete", "tool": "latexmk"}'}}
+
+
+@pytest.mark.parametrize("where, words", [(f, "not a run of this project") for f in FOREIGN]
+                         + [("under_a_file", "not a folder"), ("proc", "cannot")])
 def test_out_where_a_run_cannot_go(where, words, tmp_path):
-    if where == "foreign":
+    """A folder with a file named summary.json or run.json that is not this project's record was deleted."""
+    if where in FOREIGN:
         out = tmp_path / "documents"
         out.mkdir()
-        (out / "thesis.tex").write_text("keep me")
+        for name, text in {"thesis.tex": "keep me", **FOREIGN[where]}.items():
+            (out / name).write_text(text)
     elif where == "under_a_file":
         (tmp_path / "f").write_text("x")
         out = tmp_path / "f" / "out"
@@ -132,8 +138,19 @@ def test_out_where_a_run_cannot_go(where, words, tmp_path):
         out = Path("/proc/fwbev_no_such_place/out")
     rc, _, err = run("studies.transmission", "--out", str(out))
     assert rc == 2 and words in one_line(err)
-    if where == "foreign":
-        assert [p.name for p in out.iterdir()] == ["thesis.tex"]
+    if where in FOREIGN:
+        assert sorted(p.name for p in out.iterdir()) == sorted(["thesis.tex", *FOREIGN[where]])
+        assert (out / "thesis.tex").read_text() == "keep me" and not list(tmp_path.glob("*.incomplete"))
+
+
+def test_a_staging_folder_that_is_not_a_run_is_not_removed(tmp_path):
+    """The run removes a stale DIR.incomplete before it starts: it must be a stopped run of this project."""
+    staging = tmp_path / "out.incomplete"
+    staging.mkdir()
+    (staging / "notes.txt").write_text("keep me")
+    rc, _, err = run("studies.transmission", "--out", str(tmp_path / "out"))
+    assert rc == 2 and f"{staging} is a non-empty folder that is not a run of this project" in one_line(err)
+    assert [p.name for p in staging.iterdir()] == ["notes.txt"] and not (tmp_path / "out").exists()
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="running as root: file permissions do not stop root")

@@ -115,7 +115,7 @@ def test_result_by_name(bench):
 def test_save_writes_a_complete_folder_and_replaces_a_previous_run(bench, tmp_path):
     out = tmp_path / "run"
     out.mkdir()
-    (out / "summary.json").write_text("{}")
+    atomic_write_json(out / "run.json", {"status": "complete", "study": "benchmark", "command": "python -m ..."})
     (out / "stale_from_an_older_run.csv").write_text("x\n")
     bench.save(out)
     names = sorted(p.name for p in out.iterdir())

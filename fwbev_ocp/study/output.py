@@ -7,9 +7,9 @@ A run writes into the sibling folder ``<out>.incomplete/`` and, when everything 
 keeps the ``.incomplete`` name. So ``<out>`` only ever holds one complete run.
 
 :meth:`OutputFolder.check` runs before any computing: ``--out`` onto a file or a symbolic link, into a folder that
-is not writable, onto a non-empty folder that is not a run of this project, or onto a folder another live run is
-writing, is a :class:`UserError` with one line. A commit whose rename fails leaves the staging folder ``failed``,
-never ``complete``.
+is not writable, onto a non-empty folder that is not a run of this project (its run.json is not this project's
+record; a ``<out>.incomplete`` likewise), or onto a folder another live run is writing, is a :class:`UserError`
+with one line. A commit whose rename fails leaves the staging folder ``failed``, never ``complete``.
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from ..errors import UserError
 from ..io import atomic_write_json, dumps
 
 RUN_FILE = "run.json"
-#: files that mark a folder as a run of this project (older runs have no run.json)
-RUN_MARKERS = (RUN_FILE, "summary.json")
+#: the ``status`` values of run.json
+STATUSES = ("running", "complete", "failed", "interrupted")
 
 
 def _pid_alive(pid) -> bool:
@@ -47,6 +47,14 @@ def read_run(folder: Path) -> dict:
         return data if isinstance(data, dict) else {}
     except (OSError, ValueError):
         return {}
+
+
+def is_run(folder: Path) -> bool:
+    """Whether ``folder`` holds a run of this project: its run.json is the record :class:`OutputFolder` writes
+    (a known ``status``, the ``study`` and the ``command``), not merely a file of that name."""
+    data = read_run(folder)
+    return (data.get("status") in STATUSES and isinstance(data.get("study"), str) and bool(data["study"])
+            and isinstance(data.get("command"), str))
 
 
 def timestamp() -> str:
@@ -79,13 +87,9 @@ class OutputFolder:
                                 "that is not a link")
         if out.exists() and not out.is_dir():
             raise UserError(f"{opt} {out}: exists and is not a folder")
-        try:
-            occupied = out.is_dir() and any(out.iterdir())
-        except OSError as exc:
-            raise UserError(f"{opt} {out}: cannot read the folder ({exc.strerror})") from None
-        if occupied and not any((out / m).exists() for m in RUN_MARKERS):
-            raise UserError(f"{opt} {out}: a non-empty folder that is not a run of this project (no run.json); "
-                            "choose a new folder")
+        if self._occupied(out) and not is_run(out):
+            raise UserError(f"{opt} {out}: a non-empty folder that is not a run of this project (no run.json "
+                            "written by a run); choose a new folder")
         for above in out.absolute().parents:           # not inside another run (its commit would mix the two)
             if above.name.endswith(".incomplete") or (above / RUN_FILE).is_file():
                 raise UserError(f"{opt} {out}: inside the run in {above}; choose a folder outside it")
@@ -105,7 +109,16 @@ class OutputFolder:
             other = read_run(self.staging)
             if other.get("status") == "running" and other.get("pid") != os.getpid() and _pid_alive(other.get("pid")):
                 raise UserError(f"{opt} {out}: another run (pid {other['pid']}) is writing {self.staging}")
+            if self._occupied(self.staging) and not is_run(self.staging):   # a run would remove it
+                raise UserError(f"{opt} {out}: {self.staging} is a non-empty folder that is not a run of this "
+                                "project (no run.json written by a run); move it or choose another --out")
         return self
+
+    def _occupied(self, folder: Path) -> bool:
+        try:
+            return folder.is_dir() and any(folder.iterdir())
+        except OSError as exc:
+            raise UserError(f"{self.option} {self.out}: cannot read {folder} ({exc.strerror})") from None
 
     # ---------------------------------------------------------------- the run
     def begin(self, study: str, command: str, settings: dict | None = None, keep: bool = False) -> Path:
