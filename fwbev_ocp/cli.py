@@ -3,8 +3,8 @@
 ``run(main)`` calls ``main()`` and maps its outcome to the exit status of the results contract:
 0 on success, 2 on a :class:`~fwbev_ocp.errors.UserError` (one-line message on stderr, no traceback),
 1 on any other exception (an internal failure: the traceback is printed), 128 + the signal number when SIGINT
-(130) or SIGTERM (143) stopped it (one line naming the signal and what was kept), 141 when the reader of its
-output went away (``... | head``: no BrokenPipeError traceback).
+(130), SIGTERM (143) or SIGHUP (129, the terminal closed) stopped it (one line naming the signal and what was
+kept), 141 when the reader of its output went away (``... | head``: no BrokenPipeError traceback).
 """
 
 from __future__ import annotations

@@ -15,8 +15,8 @@ class UserError(Exception):
 
 
 class Interrupted(KeyboardInterrupt):
-    """A run stopped by a signal (SIGINT, SIGTERM): command-line tools exit with 128 + the signal number and
-    one line naming the signal and what was kept (``where``)."""
+    """A run stopped by a signal (SIGINT, SIGTERM, SIGHUP): command-line tools exit with 128 + the signal number
+    and one line naming the signal and what was kept (``where``)."""
 
     def __init__(self, signum: int, where: str = ""):
         super().__init__(signum)

@@ -1,10 +1,10 @@
 """Signals and child processes: stop promptly, leave no orphan.
 
-:func:`signals_raise` turns SIGINT and SIGTERM into :class:`~fwbev_ocp.errors.Interrupted` in the main
-process. Worker processes (a study's compute process, a sweep's pool) call :func:`worker_setup`: they ignore
-SIGINT (the parent decides, so Ctrl-C to the whole process group is handled once), keep SIGTERM's default
-(immediate end, even inside compiled code) and are killed by the kernel if their parent dies (Linux
-``PR_SET_PDEATHSIG``), so that no worker outlives its driver.
+:func:`signals_raise` turns SIGINT, SIGTERM and SIGHUP (the terminal closed) into
+:class:`~fwbev_ocp.errors.Interrupted` in the main process. Worker processes (a study's compute process, a
+sweep's pool) call :func:`worker_setup`: they ignore SIGINT (the parent decides, so Ctrl-C to the whole process
+group is handled once), keep SIGTERM's and SIGHUP's default (immediate end, even inside compiled code) and are
+killed by the kernel if their parent dies (Linux ``PR_SET_PDEATHSIG``), so that no worker outlives its driver.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import signal
 
 from .errors import Interrupted
 
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 def _raise(signum, _frame):
@@ -23,14 +23,14 @@ def _raise(signum, _frame):
 
 
 def signals_raise() -> None:
-    """SIGINT and SIGTERM raise Interrupted in the main thread from now on."""
+    """SIGINT, SIGTERM and SIGHUP raise Interrupted in the main thread from now on."""
     for s in STOP_SIGNALS:
         signal.signal(s, _raise)
 
 
 @contextlib.contextmanager
 def signals_deferred():
-    """SIGINT and SIGTERM held until the block ends (a short critical step, e.g. renaming a finished run)."""
+    """The stop signals held until the block ends (a short critical step, e.g. renaming a finished run)."""
     old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
     try:
         yield
@@ -40,7 +40,7 @@ def signals_deferred():
 
 @contextlib.contextmanager
 def signals_dropped(for_good: bool = False):
-    """SIGINT and SIGTERM held during the block and dropped at its end: for the step that decides a run's outcome
+    """The stop signals held during the block and dropped at its end: for the step that decides a run's outcome
     (the commit of a finished run, the record of a stopped one). A signal that arrives then is too late to change
     anything; raised after the commit, it would report a complete run as interrupted. ``for_good``: ignored from
     then on too (a command line that only has to exit: printing, interpreter shutdown)."""
@@ -71,9 +71,10 @@ def die_with_parent(parent_pid: int | None = None) -> None:
 
 
 def worker_setup(parent_pid: int | None = None) -> None:
-    """For a worker process: SIGINT ignored, SIGTERM default, killed with its parent."""
+    """For a worker process: SIGINT ignored, SIGTERM and SIGHUP default, killed with its parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)     # a fork inside signals_deferred blocks them
     die_with_parent(parent_pid)
 

@@ -1,5 +1,5 @@
 """Faults (issue 18), through the command lines as a user meets them: occupied and unwritable output paths,
-interrupted runs and re-runs, SIGINT and SIGTERM to the driver and to its process group part-way through a
+interrupted runs and re-runs, SIGINT, SIGTERM and SIGHUP to the driver and to its process group part-way through a
 benchmark and a sweep, piped output. Checked: exit status, one-line messages without a traceback, no process
 left behind, and every output folder a complete run or visibly incomplete (``run.json``)."""
 
@@ -229,7 +229,7 @@ def test_bad_options_are_not_abbreviated_and_piped_output_may_stop():
 
 # ------------------------------------------------------------------------------------- a benchmark interrupted
 @pytest.mark.parametrize("sig, group", [(signal.SIGINT, False), (signal.SIGTERM, False), (signal.SIGTERM, True),
-                                        (signal.SIGINT, True)])
+                                        (signal.SIGINT, True), (signal.SIGHUP, False)])
 def test_benchmark_stops_promptly_and_leaves_a_visibly_incomplete_folder(sig, group, tmp_path):
     out = tmp_path / "bench"
     staging = tmp_path / "bench.incomplete"
@@ -341,7 +341,8 @@ def test_sweep_of_isolated_cases_ends_their_processes(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig, group", [(signal.SIGINT, False), (signal.SIGTERM, True), (signal.SIGINT, True)])
+@pytest.mark.parametrize("sig, group", [(signal.SIGINT, False), (signal.SIGTERM, True), (signal.SIGINT, True),
+                                        (signal.SIGHUP, True)])
 def test_sweep_other_signals(sig, group, tmp_path):
     _interrupt_sweep(tmp_path, sig, group)
 

@@ -3,8 +3,8 @@
 :func:`parser_for` builds the parser from the study's settings declarations (:mod:`fwbev_ocp.study.options`)
 and its parameter inputs; :func:`main_for` checks everything (settings, parameters, cycles, ``--out``) before
 computing, then runs the study in a child process that writes into ``<out>.incomplete/`` while this process
-waits: SIGINT or SIGTERM ends the child at once (even inside compiled code), records the run as interrupted in
-its ``run.json`` and exits 130 or 143 with one line. On success the folder is renamed to ``<out>``
+waits: SIGINT, SIGTERM or SIGHUP ends the child at once (even inside compiled code), records the run as
+interrupted in its ``run.json`` and exits 130, 143 or 129 with one line. On success the folder is renamed to ``<out>``
 (:mod:`fwbev_ocp.study.output`).
 """
 
@@ -141,7 +141,7 @@ def _outcome(receive, child) -> tuple:
 def run_supervised(study, folder: OutputFolder, mode: str = "auto", quiet: bool = False,
                    exiting: bool = False) -> None:
     """Run ``study`` in a child process writing into the staging folder; commit or record the stop. ``exiting``
-    (a command line): once the outcome is recorded, SIGINT and SIGTERM are ignored while the process exits."""
+    (a command line): once the outcome is recorded, the stop signals are ignored while the process exits."""
     staging = folder.begin(study.name, study.command, strict(study.describe()))
     ctx = mp.get_context("fork")
     receive, send = ctx.Pipe(duplex=False)

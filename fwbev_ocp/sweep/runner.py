@@ -16,8 +16,8 @@ installed (it carries the standard cycles; a sweep's ``--cycles-dir`` or ``FWBEV
 the workers see); they share no files with the driver.
 
 Signals: local workers (and the workers of the driver's own LocalCluster) ignore SIGINT and die with the driver
-(:func:`fwbev_ocp.processes.worker_setup`); when the driver is interrupted (SIGINT or SIGTERM, to it alone or to
-its process group) it ends every worker and isolated case process at once and re-raises, having written every
+(:func:`fwbev_ocp.processes.worker_setup`); when the driver is interrupted (SIGINT, SIGTERM or SIGHUP, to it alone or
+to its process group) it ends every worker and isolated case process at once and re-raises, having written every
 case that finished. A local worker that dies under its case fails at most that case (:func:`_run_pooled`).
 """
 
