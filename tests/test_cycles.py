@@ -64,12 +64,27 @@ def test_manifest_checksum_and_duration_mismatch_are_errors_that_say_which(cycle
     ("0,0\n1,abc\n", r"row 3: not a number"),
     ("0,0\n1,2,3\n", r"row 3: expected 2 values, got 3"),
     ("0,0\n\n1,2\n", r"row 3: empty line inside the data"),
+    ("0,0\n1e9,10\n2e9,0\n", r"lasts 2e\+09 s \(row 4\), over the 24 h a cycle may last"),  # was a MemoryError
 ])
 def test_validation_names_file_row_and_problem(tmp_path, body, pattern):
     path = tmp_path / "bad.csv"
     path.write_text("time_s,speed_kph\n" + body)
     with pytest.raises(UserError, match=r"bad\.csv: " + pattern):
         load(str(path))
+
+
+def test_a_cycle_lasts_a_day_at_most_and_a_run_takes_two_million_steps_at_most(tmp_path):
+    day = DriveCycle("day", np.array([0.0, 43200.0, 86400.0]), np.array([0.0, 10.0, 0.0]), source="day.csv")
+    assert day.resample(0.1).time_s.size == 864001
+    with pytest.raises(UserError, match=r"day: lasts 86401 s \(row 4\), over the 24 h"):
+        DriveCycle("day", np.array([0.0, 43200.0, 86401.0]), np.array([0.0, 10.0, 0.0]))
+    with pytest.raises(UserError, match=r"^day.csv: 86400 s at a time step of 0.01 s is 8,640,000 steps, over the "
+                                         r"2,000,000 a run takes"):
+        day.resample(0.01)
+    from fwbev_ocp.study.forward import Forward
+
+    with pytest.raises(UserError, match=r"86400 s at a time step of 0.001 s is 86,400,000 steps"):   # before computing
+        Forward(cycles=[day], dt_s=0.001)
 
 
 def test_grade_range_and_header(tmp_path):

@@ -20,6 +20,12 @@ from ..errors import UserError
 
 MAX_SPEED_KPH = 300.0
 MAX_GRADE_PCT = 30.0
+#: a cycle is one drive: at most a day (the longest standard cycle shipped lasts 1,800 s, WLTC class 3; the longest
+#: GPS trip of the road data 8,969 s, docs/fleet.md); a longer one is a unit mistake (ms for s) or not one drive
+MAX_DURATION_S = 24 * 3600.0
+#: the steps a run may take on one cycle: 2 million (WLTC class 3 at studies.forward's finest --dt 0.001 s is 1.8
+#: million, a day at the default 0.1 s 864,000); a forward model records ~30 values a step (~2 GB at the limit)
+MAX_SAMPLES = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -64,14 +70,23 @@ class DriveCycle:
                           self.source, self.notes + (f"constant grade {grade_pct:g} %",))
 
     # ---------------------------------------------------------------- resampling
-    def resample(self, dt_s: float) -> "DriveCycle":
-        """The trace on a uniform grid of step ``dt_s`` from its first sample (linear interpolation).
+    def check_steps(self, dt_s: float, max_steps: int = MAX_SAMPLES) -> None:
+        """A UserError naming the cycle when a run at ``dt_s`` would take more than ``max_steps`` steps."""
+        n = self.duration_s / dt_s
+        if n > max_steps:
+            raise UserError(f"{self.source or self.name}: {self.duration_s:g} s at a time step of {dt_s:g} s is "
+                            f"{n:,.0f} steps, over the {max_steps:,} a run takes (a longer step or a shorter cycle)")
+
+    def resample(self, dt_s: float, max_steps: int = MAX_SAMPLES) -> "DriveCycle":
+        """The trace on a uniform grid of step ``dt_s`` from its first sample (linear interpolation); more than
+        ``max_steps`` steps is a UserError.
 
         The last grid point is the cycle's end when the duration is a multiple of ``dt_s``; otherwise the
         trace is cut at the last whole step (noted in ``notes``).
         """
         if not dt_s > 0:
             raise UserError(f"time step must be positive, got {dt_s}")
+        self.check_steps(dt_s, max_steps)
         n = int(np.floor(self.duration_s / dt_s + 1e-9))
         if n < 1:
             raise UserError(f"{self.name}: time step {dt_s} s is longer than the cycle ({self.duration_s} s)")
@@ -128,6 +143,9 @@ def validate(time_s, speed_kph, grade_pct, where: str, row_offset: int = 2) -> N
         k = first(dt <= 0) + 1
         raise UserError(f"{where}: row {k + row_offset}: time {t[k]:g} s is not after the previous {t[k - 1]:g} s "
                         "(time must increase strictly)")
+    if t[-1] - t[0] > MAX_DURATION_S:
+        raise UserError(f"{where}: lasts {t[-1] - t[0]:g} s (row {t.size - 1 + row_offset}), over the "
+                        f"{MAX_DURATION_S / 3600:g} h a cycle may last (one drive; is the time in seconds?)")
     if (v < 0).any():
         k = first(v < 0)
         raise UserError(f"{where}: row {k + row_offset}: negative speed {v[k]:g} km/h")
@@ -156,7 +174,7 @@ def regularise(name: str, t: np.ndarray, v: np.ndarray, g: np.ndarray | None, so
     if span / dt > 1e7:
         raise UserError(f"{source}: irregular time steps down to {dt:g} s would need over 10 million samples")
     dt = span / max(1, round(span / dt))  # keep the end point
-    out = cycle.resample(dt)
+    out = cycle.resample(dt, max_steps=10_000_000)
     note = (f"irregular time steps ({np.diff(t).min():g}-{np.diff(t).max():g} s) resampled to a uniform "
             f"{dt:g} s grid by linear interpolation")
     return DriveCycle(name, out.time_s, out.speed_kph, out.grade_pct, source, out.notes + (note,))

@@ -187,6 +187,7 @@ class Study:
         self.command = ""
         self.params = self._load_params()
         self.prepare()
+        self._check_steps()
 
     # ---------------------------------------------------------------- building
     @classmethod
@@ -208,6 +209,13 @@ class Study:
 
     def prepare(self) -> None:
         """Load and check the other inputs (cycles, files) so that bad ones fail before computing."""
+
+    def _check_steps(self) -> None:
+        """Each of the study's cycles within the steps a run may take at its ``--dt`` (a UserError naming it)."""
+        dt_s = getattr(self.settings, "dt_s", None)
+        if dt_s:
+            for cycle in (getattr(self, "cycles", None) or {}).values():
+                cycle.check_steps(dt_s)
 
     def resolved_params(self) -> dict:
         """The parameter values the run uses, by input (``params`` and any other parameter input)."""
