@@ -34,6 +34,13 @@ options:
 """
 
 
+BEV_BASE = """\
+study: bev
+options: {cycles: [us06], model: backward, no-calibration: true}
+axes: [{option: soc-start, values: [0.5]}]
+"""
+
+
 def _write(tmp_path, body: str, name="s.yaml"):
     p = tmp_path / name
     p.write_text(textwrap.dedent(body))
@@ -64,6 +71,10 @@ def _error(path) -> str:
      8, ["nowhere_cycle", "axis 'cycles'"]),
     (BASE + "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\nmetrics: [x]\n", 12,
      ["key 'metrics' given twice (lines 10 and 12)"]),
+    (BEV_BASE + "metrics:\n  - backward.{cycle}.energy_Wh_per_kmm\n", 5,       # the leaf was any key: all cases ran
+     ["unknown metric 'backward.{cycle}.energy_Wh_per_kmm'; did you mean 'backward.{cycle}.energy_Wh_per_km'?"]),
+    (BEV_BASE + "metrics:\n  - forward.{cycle}.energy_Wh_per_km\n  - backward.{cycle}.tracking_rms_kph\n", 6,
+     ["backward.{cycle}.tracking_rms_kph", "allowed keys there: "]),        # the forward model's only
     (BASE.replace("  soe-step-pct: 1.0\n", "  soe-step-pct: 1.0\n  soe-step-pct: 0.5\n") +
      "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n", 5,
      ["key 'soe-step-pct' given twice (lines 4 and 5)"]),
@@ -124,6 +135,25 @@ def test_metric_patterns():
     assert mx.resolve({"a": {"b": 2}}, "a.b") == 2
     with pytest.raises(KeyError):
         mx.resolve({"a": {"b": 2}}, "a.c")
+
+
+def test_the_declared_metric_keys_are_the_keys_the_studies_write():
+    """A metric's last segment is one of the keys the study writes there (was any key for bev's cycles and
+    battery_life's money: a misspelled one ran every case into empty values)."""
+    from fwbev_ocp.plants.evaluate import CYCLE_KEYS
+    from fwbev_ocp.study.battery_life import MONEY_KEYS, BatteryLife
+    from fwbev_ocp.study.bev import BEVStudy
+    from fwbev_ocp.study.registry import study_class
+
+    summary = BEVStudy(cycles=["builtin:ece15"], no_calibration=True).run().summary
+    for model, keys in CYCLE_KEYS.items():
+        assert {k for k in summary[model]["ece15"] if not k.endswith("_note")} == set(keys)
+    life = {v: {"total_eur_per_km": 0.1, "energy_eur_per_km": 0.05, "wear_eur_per_km": 0.05, "years_to_80pct": y}
+            for v, y in (("bev", 8.0), ("hv", 10.0))}
+    assert set(BatteryLife(cycles=["builtin:ece15"])._money(life)) == set(MONEY_KEYS)
+    for study, metric in (("battery_life", "money.break_even_cost"), ("battery_life", "pareto.ece15.hv.x"),
+                          ("benchmark", "explorations.launch.ece15.increase")):
+        assert not mx.matches(metric, study_class(study).METRICS), metric
 
 
 SWEEP = BASE + """\

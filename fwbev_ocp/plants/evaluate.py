@@ -13,7 +13,8 @@ from ..cycles import DriveCycle
 from ..vehicles.bev import BEV
 from ..ratios import put, relative_pct
 from ..models.thermal import PackThermal
-from ..vehicles.metrics import battery_temperature, energy_audit, energy_wh, round_trip_pct, summary
+from ..vehicles.metrics import (BATTERY_TEMPERATURE_KEYS, battery_temperature, energy_audit, energy_wh,
+                                round_trip_pct, summary)
 from .backward import simulate_backward
 from .battery_run import run_battery
 from .forward import simulate_forward, tracking_error
@@ -21,6 +22,15 @@ from .forward import simulate_forward, tracking_error
 MODELS = ("backward", "forward")
 DEFAULT_DT = {"backward": 0.1, "forward": 0.01}
 DEFAULT_BATTERY = {"backward": "rint", "forward": "two_rc"}
+#: the keys :func:`evaluate_cycle` writes, by model (a ratio that is null has its ``<key>_note`` beside it)
+_KEYS = ("distance_km", "duration_s", "energy_Wh", "energy_Wh_per_km", "cycle_energy_chem_Wh", "battery_throughput_Wh",
+         "rt_battery_efficiency_pct", "avg_power_kW", "peak_to_avg_power", "motoring_energy_Wh", "braking_energy_Wh",
+         "battery_losses_Wh", "em_losses_Wh", "em_efficiency_pct", "gear_losses_Wh", "aux_losses_Wh",
+         "friction_brake_Wh", "peak_current_A", "peak_battery_power_kW", "powertrain_eff_motoring_pct",
+         "powertrain_eff_regen_pct", "soc_start", "soc_end", "n_steps_em_limited", "shortfall_Wh",
+         "n_steps_battery_infeasible", *BATTERY_TEMPERATURE_KEYS, "energy_Wh_per_km_soc100", "regen_improvement_pct",
+         "rt_eff_at_avg_power_pct", "audit_residual_rel", "battery_model", "dt_s")
+CYCLE_KEYS = {"backward": _KEYS, "forward": _KEYS + ("tracking_rms_kph", "tracking_max_kph")}
 
 
 def simulate(bev: BEV, cycle: DriveCycle, model: str, soc0: float, dt_s: float | None = None,

@@ -32,7 +32,7 @@ import pandas as pd
 
 from ..errors import UserError
 from ..ratios import put, relative_pct
-from ..sweep.metrics import ANY, CYCLE
+from ..sweep.metrics import CYCLE
 from .base import Result
 from .benchmark import Benchmark, BenchmarkSettings
 from .options import option
@@ -45,6 +45,9 @@ PER_CYCLE_KEYS = ("distance_km", "energy_Wh_per_km", "pack_temp_start_c", "pack_
                   "efc_per_100km", "fade_per_1000km_pct", "energy_eur_per_km", "wear_eur_per_km", "ageing_As")
 LIFE_KEYS = ("years_to_80pct", "km_to_80pct", "fade_per_1000km_pct", "energy_eur_per_km", "wear_eur_per_km",
              "total_eur_per_km")
+#: summary["money"] (BatteryLife._money); summary["pareto"][cycle][vehicle] is a list (one row per lambda), no metric
+MONEY_KEYS = ("savings_eur_per_km", "energy_savings_eur_per_km", "wear_savings_eur_per_km", "km_per_year",
+              "system_life_years", "discount_rate_pct_per_year", "break_even_cost_eur", "hv_vs_bev_life_pct")
 
 
 #: how far [K] the cycles' ambient may lie outside the seasons' range before the money warns of mixed climates
@@ -74,7 +77,7 @@ class BatteryLife(Benchmark):
     Settings = BatteryLifeSettings
     architecture = "hv"
     METRICS = [("cycles", CYCLE, VEHICLES, PER_CYCLE_KEYS), ("life", VEHICLES, LIFE_KEYS),
-               ("money", ANY), ("pareto", CYCLE, VEHICLES, ANY)]
+               ("money", MONEY_KEYS)]
 
     def prepare(self) -> None:
         s = self.settings

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import UserError
-from ..sweep.metrics import ANY, CYCLE
+from ..sweep.metrics import CYCLE
 from ..transmission.vehicle_cvt import HV_CANDIDATES, TRANSMISSIONS
 from ..benchmark import ARCHITECTURES, BENCHMARK_KEYS, BOUNDARY_KEYS, SUMMARY_KEYS, UC_SUMMARY_KEYS, check_soc_model
 from ..vehicles.metrics import BATTERY_STRESS_KEYS, BATTERY_TEMPERATURE_KEYS, energy_wh
@@ -142,7 +142,9 @@ class Benchmark(Study):
                 + ("traction_shortfall_Wh",)),
                ("cycles", CYCLE, ("hv_vs_bev_energy_pct", "hv_minus_bev_energy_Wh", "uc_vs_bev_energy_pct",
                                   "uc_minus_bev_energy_Wh", "hv_vs_bev_energy_counting_start_pct")),
-               ("timing_s", CYCLE), ("explorations", ANY, CYCLE, ANY)]
+               ("timing_s", CYCLE),
+               ("explorations", "launch", CYCLE, ("charge_Ah_em_launch", "charge_Ah_flywheel_launch", "increase_pct")),
+               ("explorations", "transmissions", CYCLE, tuple(HV_CANDIDATES))]
 
     def prepare(self) -> None:
         s = self.settings

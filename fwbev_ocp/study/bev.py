@@ -14,7 +14,8 @@ import pandas as pd
 
 from ..models.battery import STORAGE_MODELS
 from ..ratios import shown
-from ..sweep.metrics import ANY, CYCLE
+from ..plants.evaluate import CYCLE_KEYS
+from ..sweep.metrics import CYCLE
 from .base import Result, Study, cycle_ref, load_cycles
 from .options import StudySettings, allow_shortfall_option, cycles_dir_option, option
 
@@ -60,7 +61,8 @@ class BEVStudy(Study):
     Settings = BEVSettings
     architecture = "bev"
     default_params = "bev"
-    METRICS = [(("backward", "forward"), CYCLE, ANY), ("accel_0_100_s",), ("accel_0_100_em_limited_s",)]
+    METRICS = [("backward", CYCLE, CYCLE_KEYS["backward"]), ("forward", CYCLE, CYCLE_KEYS["forward"]),
+               ("accel_0_100_s",), ("accel_0_100_em_limited_s",)]
 
     def prepare(self) -> None:
         from ..errors import UserError

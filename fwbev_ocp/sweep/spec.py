@@ -31,6 +31,7 @@ between its vehicles (the benchmark's battery, see :mod:`fwbev_ocp.study.benchma
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import itertools
 import json
@@ -386,9 +387,11 @@ def load_sweep(path: str | Path, extra_options: dict | None = None) -> Sweep:
     for j, m in enumerate(metric_list):
         if not mx.matches(m, cls.METRICS):
             keys = mx.allowed_keys(m, cls.METRICS)
+            close = difflib.get_close_matches(mx.segments(m)[-1], keys, n=1)
             hint = f"allowed keys there: {', '.join(keys)}" if keys else \
                 f"studies.{study} writes: {mx.suggestions(m, cls.METRICS)}"
-            raise w.error(("metrics", j), f"unknown metric {m!r}; {hint}")
+            mean = f"did you mean {'.'.join(mx.segments(m)[:-1] + close)!r}? " if close else ""
+            raise w.error(("metrics", j), f"unknown metric {m!r}; {mean}{hint}")
     cases = []
     for k, point in enumerate(_points(axes, combine, samples, seed, w)):
         inputs = common
