@@ -86,6 +86,22 @@ def test_validation_names_the_line_and_what_is_wrong(tmp_path, body, line, words
         assert w in msg, msg
 
 
+@pytest.mark.parametrize("axes, line, words", [
+    ("  - param: vehicle.kerb_mass_kg\n    linspace: [1400, 1500, 1000000]\n", 9,      # ran for minutes without a word
+     "linspace: n must be an integer in [1, 100000]"),
+    ("  - param: vehicle.kerb_mass_kg\n    logspace: [1400, 1500, 100001]\n", 9, "logspace: n must be an integer in"),
+    ("  - param: vehicle.kerb_mass_kg\n    values: [1400, 1400, 1400.0]\n", 9,          # three runs of one case
+     "values: the value 1400 is given twice (items 1 and 2): each value of an axis must be a different case"),
+    ("  - option: transmission\n    values: [oc3, ic3, oc3]\n", 9, "the value 'oc3' is given twice (items 1 and 3)"),
+    ("  - param: vehicle.kerb_mass_kg\n    linspace: [1400, 1400, 3]\n", 9, "the value 1400.0 is given twice"),
+    ("  - param: vehicle.kerb_mass_kg\n    linspace: [1400, 1500, 1000]\n  - param: battery.resistance_scale\n"
+     "    linspace: [0.5, 2, 101]\n", 7, "a grid of 1000 x 101 = 101000 cases, more than the 100000 a sweep may have"),
+], ids=["linspace", "logspace", "values_twice", "option_twice", "linspace_twice", "grid"])
+def test_a_sweep_has_at_most_100000_cases_and_no_value_twice(tmp_path, axes, line, words):
+    msg = _error(_write(tmp_path, BASE + "axes:\n" + axes + "metrics:\n  - timing_s.{cycle}\n"))
+    assert msg.startswith(f"{tmp_path / 's.yaml'}:{line}: ") and words in msg and "\n" not in msg, msg
+
+
 def test_numbers_in_a_sweep_are_read_as_written(tmp_path):
     sweep = load_sweep(_write(tmp_path, BASE + "axes:\n  - param: battery.resistance_scale\n    values: [5e-1, 2e0]\n"
                                             "metrics:\n  - timing_s.{cycle}\n"))
@@ -94,16 +110,16 @@ def test_numbers_in_a_sweep_are_read_as_written(tmp_path):
 
 def test_grid_zip_and_latin_hypercube_cases(tmp_path):
     axes = ("axes:\n  - name: r\n    param: [battery.resistance_scale, bev:battery.resistance_scale]\n"
-            "    linspace: [0.5, 2.0, 4]\n  - option: transmission\n    values: [oc3, ic3, ic2dd, oc3]\n")
+            "    linspace: [0.5, 2.0, 4]\n  - option: transmission\n    values: [oc3, ic3, ic2dd, oc2dd]\n")
     grid = load_sweep(_write(tmp_path, BASE + axes + "metrics:\n  - timing_s.{cycle}\n"))
-    assert len(grid.cases) == 16 and len({c.case_id for c in grid.cases}) == 12   # the repeated oc3 gives equal ids
+    assert len(grid.cases) == 16 and len({c.case_id for c in grid.cases}) == 16
     c = grid.cases[5]
     assert c.axes == {"r": 1.0, "transmission": "ic3"}
     i = c.argv.index("--set")
     assert c.argv[i:i + 4] == ["--set", "battery.resistance_scale=1.0", "--bev-set", "battery.resistance_scale=1.0"]
     assert c.cycles == ["ece15"]
     z = load_sweep(_write(tmp_path, BASE + axes + "combine: zip\nmetrics:\n  - timing_s.{cycle}\n"))
-    assert [list(c.axes.values()) for c in z.cases] == [[0.5, "oc3"], [1.0, "ic3"], [1.5, "ic2dd"], [2.0, "oc3"]]
+    assert [list(c.axes.values()) for c in z.cases] == [[0.5, "oc3"], [1.0, "ic3"], [1.5, "ic2dd"], [2.0, "oc2dd"]]
     lhs_axes = ("axes:\n  - name: j\n    param: flywheel.inertia_kgm2\n    range: [0.1, 0.4]\n"
                 "  - option: transmission\n    values: [oc3, ic3]\n")
     body = BASE + lhs_axes + "combine: sample\nsamples: 10\nseed: 7\nmetrics:\n  - timing_s.{cycle}\n"

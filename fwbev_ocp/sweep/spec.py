@@ -49,6 +49,8 @@ from . import metrics as mx
 STUDIES = SWEEPABLE
 TOP_KEYS = {"study", "description", "options", "params", "overlays", "set", "axes", "combine", "samples", "seed",
             "metrics"}
+#: the most cases a sweep may have, and the most values of one axis (and ``samples``)
+MAX_CASES = 100_000
 AXIS_KEYS = {"name", "param", "option", "values", "linspace", "logspace", "range", "log"}
 COMBINE = ("grid", "zip", "sample")
 PATH_OPTIONS = {"cycles", "design", "trips", "overlay", "params", "bev-params"}   # may name files: made absolute
@@ -256,8 +258,8 @@ def _parse_axis(i: int, raw, w: _Where, base: Path) -> Axis:
             raise UserError(f"{where}: each value of a linked axis is one value or a list of {len(targets)}")
     elif kind in ("linspace", "logspace"):
         lo, hi, n = _number_list(raw[kind], where, f"{kind} [lo, hi, n]", 3)
-        if int(n) != n or n < 1:
-            raise UserError(f"{where}: {kind}: n must be a positive integer")
+        if int(n) != n or not 1 <= n <= MAX_CASES:
+            raise UserError(f"{where}: {kind}: n must be an integer in [1, {MAX_CASES}]")
         if kind == "logspace" and (lo <= 0 or hi <= 0):
             raise UserError(f"{where}: logspace: lo and hi must be positive")
         grid = np.linspace(lo, hi, int(n)) if kind == "linspace" else np.geomspace(lo, hi, int(n))
@@ -267,14 +269,34 @@ def _parse_axis(i: int, raw, w: _Where, base: Path) -> Axis:
         if bool(raw.get("log")) and (lo <= 0 or hi <= 0):
             raise UserError(f"{where}: range with log: lo and hi must be positive")
         values = [lo, hi]
+    if kind != "range":
+        _distinct(values, where, kind)
     if kind == "values" and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         lo, hi = min(values), max(values)
     name = raw.get("name") or targets[0].lstrip("-").replace("bev:", "bev_")
     return Axis(str(name), w.lines.get(key, 1), targets, values, lo, hi, bool(raw.get("log", kind == "logspace")))
 
 
+def _distinct(values: list, where: str, kind: str) -> None:
+    """At most MAX_CASES values, none given twice (1400 and 1400.0 are one value: the same case twice)."""
+    if len(values) > MAX_CASES:
+        raise UserError(f"{where}: {kind}: {len(values)} values, more than the {MAX_CASES} an axis may have")
+    seen = {}
+    for i, v in enumerate(values):
+        same = json.dumps(v, sort_keys=True, default=str) if not isinstance(v, (int, float)) or isinstance(v, bool) \
+            else float(v)
+        if same in seen:
+            raise UserError(f"{where}: {kind}: the value {v!r} is given twice (items {seen[same] + 1} and {i + 1}): "
+                            "each value of an axis must be a different case")
+        seen[same] = i
+
+
 def _points(axes: list[Axis], combine: str, samples: int, seed: int, w: _Where) -> list[list]:
     if combine == "grid":
+        n = int(np.prod([len(a.values) for a in axes], dtype=object))
+        if n > MAX_CASES:
+            raise w.error(("axes",), f"a grid of {' x '.join(str(len(a.values)) for a in axes)} = {n} cases, more "
+                                     f"than the {MAX_CASES} a sweep may have")
         return [list(p) for p in itertools.product(*(a.values for a in axes))]
     if combine == "zip":
         n = {len(a.values) for a in axes}
@@ -377,8 +399,8 @@ def load_sweep(path: str | Path, extra_options: dict | None = None) -> Sweep:
     if combine not in COMBINE:
         raise w.error(("combine",), f"combine {combine!r}: one of {', '.join(COMBINE)}")
     samples, seed = data.get("samples", 16), data.get("seed", 0)
-    if combine == "sample" and not (isinstance(samples, int) and 1 <= samples <= 100000):
-        raise w.error(("samples",), "samples: an integer in [1, 100000]")
+    if combine == "sample" and not (isinstance(samples, int) and 1 <= samples <= MAX_CASES):
+        raise w.error(("samples",), f"samples: an integer in [1, {MAX_CASES}]")
     if not isinstance(seed, int):
         raise w.error(("seed",), "seed: an integer")
     metric_list = data["metrics"]
