@@ -237,6 +237,39 @@ def test_transmission_study_cli(tmp_path):
     assert bad.returncode == 2 and "--accel-target-s" in bad.stderr and "Traceback" not in bad.stderr
 
 
+@pytest.mark.parametrize("text, words", [
+    ("configuration: [a]\n", ":1: configuration = ['a']: one of single_regime, three_regime"),     # was a TypeError
+    ("configuration: three_regime\nbasic_ratio: .nan\n", ":2: basic_ratio = nan: a finite number"),  # was accepted
+    ("configuration: three_regime\nr_max: .inf\n", ":2: r_max = inf: a finite number"),
+    ("configuration: three_regime\nr_min: 0.05\nr_min: 0.06\n", ":3: key 'r_min' given twice (lines 2 and 3)"),
+    ("configuration: three_regime\nefficiencies:\n  pgs: true\n", ":3: efficiencies.pgs = True: a finite number"),
+    ("configuration: three_regime\nefficiencies: {pgs: 1.5}\n", ":2: efficiencies.pgs = 1.5: a number in (0, 1]"),
+    ("configuration: three_regime\nefficiencies: {gear: 0.9}\n", ":2: efficiencies.gear = 0.9: allowed keys pgs"),
+    ("configuration: three_regime\ncoupling: [oc]\n", ":2: coupling = ['oc']: ic or oc"),
+    ("configuration: three_regime\nratio: 1\n", ":2: unknown key 'ratio'; allowed: configuration"),
+    ("coupling: ic\n", ": configuration: one of single_regime, three_regime"),
+    ("", ": a mapping of configuration"),
+])
+def test_a_design_file_is_read_strictly_and_each_value_checked(tmp_path, text, words):
+    from fwbev_ocp.errors import UserError
+    from fwbev_ocp.study.transmission import read_design
+
+    path = tmp_path / "d.yaml"
+    path.write_text(text)
+    with pytest.raises(UserError) as exc:
+        read_design(str(path), HV(load("hv")).cvt)
+    assert str(exc.value).startswith(f"--design {path}{words}"), exc.value
+
+
+def test_a_design_file_reads_numbers_as_written(tmp_path):
+    """YAML 1.1 read 99e-2 as a string (refused); the strict reader reads it as the number it is."""
+    from fwbev_ocp.study.transmission import read_design
+
+    path = tmp_path / "d.yaml"
+    path.write_text("configuration: three_regime\nefficiencies: {pgs: 99e-2}\n")
+    assert read_design(str(path), HV(load("hv")).cvt).eff.pgs == pytest.approx(0.99)
+
+
 def test_appendix_8_dual_mode_figures():
     from fwbev_ocp.transmission.dual_mode import compare
 

@@ -11,8 +11,8 @@ solved when the study is made, before the sizing runs.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import matplotlib
 
@@ -20,8 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-import yaml  # noqa: E402
-
+from .. import strict_yaml  # noqa: E402
 from ..errors import UserError  # noqa: E402
 from ..sweep.metrics import ANY  # noqa: E402
 from ..transmission import dual_mode  # noqa: E402
@@ -148,30 +147,51 @@ class Transmission(Study):
 
 
 def read_design(path: str, cvt):
-    """The design of a ``--design`` file; the keys it leaves out take the values of the vehicle CVT ``cvt`` (the
-    parameter set's ratio limits, eqs 118-120's efficiencies and the basic ratio of its designs)."""
+    """The design of a ``--design`` file, read strictly (:mod:`fwbev_ocp.strict_yaml`: a key twice, ``1e-9`` read
+    as a string, ...); the keys it leaves out take the values of the vehicle CVT ``cvt`` (the parameter set's ratio
+    limits, eqs 118-120's efficiencies and the basic ratio of its designs). A wrong value is a UserError naming the
+    file, the line and the key."""
     try:
-        d = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise UserError(f"--design {path}: cannot read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise UserError(f"--design {path}: not YAML ({exc})") from None
-    allowed = {"configuration", "coupling", "basic_ratio", "r_min", "r_max", "v_min", "v_max", "efficiencies"}
-    if not isinstance(d, dict) or set(d) - allowed:
-        raise UserError(f"--design {path}: keys must be among {', '.join(sorted(allowed))}")
-    if d.get("configuration") not in CONFIGS:
-        raise UserError(f"--design {path}: configuration must be one of {', '.join(CONFIGS)}")
+        d = strict_yaml.read(path, "design file")
+    except UserError as exc:
+        raise UserError(f"--design {exc}") from None
+    allowed = ("configuration", "coupling", "basic_ratio", "r_min", "r_max", "v_min", "v_max", "efficiencies")
+    if not isinstance(d, dict):
+        raise UserError(f"--design {path}: a mapping of {', '.join(allowed)}")
+
+    def bad(node: dict, key: str, what: str, name: str | None = None) -> UserError:
+        line = getattr(node, "lines", {}).get(key)
+        return UserError(f"--design {path}{f':{line}' if line else ''}: {name or key} = {node[key]!r}: {what}")
+
+    def number(node: dict, key: str, name: str | None = None) -> float:
+        v = node[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise bad(node, key, "a finite number", name)
+        return float(v)
+
+    for k in d:
+        if k not in allowed:
+            raise UserError(f"--design {path}:{d.lines[k]}: unknown key {k!r}; allowed: {', '.join(allowed)}")
+    if not isinstance(d.get("configuration"), str) or d["configuration"] not in CONFIGS:
+        raise (bad(d, "configuration", f"one of {', '.join(CONFIGS)}") if "configuration" in d else
+               UserError(f"--design {path}: configuration: one of {', '.join(CONFIGS)} (the key is missing)"))
+    if "coupling" in d and d["coupling"] not in ("ic", "oc"):
+        raise bad(d, "coupling", "ic or oc")
+    values = {k: number(d, k) for k in ("basic_ratio", "r_min", "r_max", "v_min", "v_max") if k in d}
     eff = d.get("efficiencies", {}) or {}
     if not isinstance(eff, dict):
-        raise UserError(f"--design {path}: efficiencies: a mapping of pgs, variator, fixed_gear to numbers in (0, 1]")
-    for k, v in eff.items():
-        if k not in ("pgs", "variator", "fixed_gear") or not isinstance(v, (int, float)) or not 0 < v <= 1:
-            raise UserError(f"--design {path}: efficiencies.{k} = {v!r}: allowed pgs/variator/fixed_gear in (0, 1]")
+        raise bad(d, "efficiencies", "a mapping of pgs, variator, fixed_gear to numbers in (0, 1]")
+    for k in eff:
+        if k not in ("pgs", "variator", "fixed_gear"):
+            raise bad(eff, k, "allowed keys pgs, variator, fixed_gear", f"efficiencies.{k}")
+        if not 0 < number(eff, k, f"efficiencies.{k}") <= 1:
+            raise bad(eff, k, "a number in (0, 1]", f"efficiencies.{k}")
+    eff = {k: float(v) for k, v in eff.items()}
     lim, own = cvt.limits, cvt.design
     try:
-        req = Requirement(**{k: float(d.get(k, lim[k])) for k in ("r_min", "r_max", "v_min", "v_max")})
-        design = CONFIGS[d["configuration"]](req, d.get("coupling", "oc"),
-                                             float(d.get("basic_ratio", own.basic_ratio)), replace(own.eff, **eff))
+        req = Requirement(**{k: values.get(k, float(lim[k])) for k in ("r_min", "r_max", "v_min", "v_max")})
+        design = CONFIGS[d["configuration"]](req, d.get("coupling", "oc"), values.get("basic_ratio", own.basic_ratio),
+                                             replace(own.eff, **eff))
         design.gears  # noqa: B018 (solve now so that a bad design fails here)
     except (DesignError, ValueError, TypeError) as exc:
         raise UserError(f"--design {path}: no design: {exc}") from None
