@@ -129,6 +129,23 @@ def test_generic_reader_names_the_bad_line(tmp_path):
         read_generic(p)
 
 
+def test_a_trip_with_an_elevation_that_is_not_a_number_is_skipped_with_its_file_and_line(tmp_path):
+    """It aborted the whole study: 'GPS trip elevnan: row 2: grade_pct is not a finite number' (no file, a column
+    the file does not have)."""
+    gen = tmp_path / "gen"
+    gen.mkdir()
+    rows = [f"{k},{50 if 5 < k < 200 else 0},{0.05 * 50 / 3.6 * k:.3f}\n" for k in range(210)]
+    (gen / "a.csv").write_text("time_s,speed_kph,elevation_m\n" + "".join(rows))
+    (gen / "elevnan.csv").write_text("time_s,speed_kph,elevation_m\n0,0,nan\n" + "".join(rows[1:]))
+    with pytest.raises(TripFileError, match=r"elevnan\.csv: line 2: elevation_m 'nan' is not a finite number"):
+        read_generic(gen / "elevnan.csv")
+    r = run_cli("studies.road_data", "--trips", str(gen), "--format", "generic", "--out", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert s["n_trips_kept"] == 1 and s["has_grade"] is True and s["n_files_skipped"] == 1
+    assert s["skipped"] == [f"{gen / 'elevnan.csv'}: line 2: elevation_m 'nan' is not a finite number"]
+
+
 def test_shipped_trips_are_the_fastsim_files_byte_for_byte():
     """The compressed trips in fwbev_ocp/data decompress to the files listed (SHA-256) in SHA256SUMS-cmap.txt."""
     trips = PACKAGE_DATA_DIR / "trips"

@@ -103,7 +103,9 @@ def _read_rows(path: Path, required: list[str]) -> tuple[list[str], list[list[st
     return header, rows
 
 
-def _column(path: Path, header: list[str], rows: list[list[str]], name: str) -> np.ndarray:
+def _column(path: Path, header: list[str], rows: list[list[str]], name: str, finite: bool = False) -> np.ndarray:
+    """The column ``name`` as numbers; ``finite``: NaN and infinity are a TripFileError too (an elevation: the
+    cleaning rules drop an impossible speed, but a grade cannot be derived from an elevation that is not known)."""
     i = header.index(name)
     out = np.empty(len(rows))
     for k, row in enumerate(rows):
@@ -111,6 +113,8 @@ def _column(path: Path, header: list[str], rows: list[list[str]], name: str) -> 
             out[k] = float(row[i])
         except ValueError:
             raise TripFileError(f"{path}: line {k + 2}: {name} {row[i]!r} is not a number") from None
+        if finite and not np.isfinite(out[k]):
+            raise TripFileError(f"{path}: line {k + 2}: {name} {row[i]!r} is not a finite number")
     return out
 
 
@@ -167,7 +171,7 @@ def read_generic(path: Path) -> Trip:
     header, rows = _read_rows(path, ["time_s", "speed_kph"])
     t = _column(path, header, rows, "time_s")
     v = _column(path, header, rows, "speed_kph")
-    elev = _column(path, header, rows, "elevation_m") if "elevation_m" in header else None
+    elev = _column(path, header, rows, "elevation_m", finite=True) if "elevation_m" in header else None
     return Trip(path.name.removesuffix(".gz").removesuffix(".csv"), t, v, elev)
 
 
