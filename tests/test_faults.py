@@ -1,5 +1,5 @@
 """Faults (issue 18), through the command lines as a user meets them: occupied and unwritable output paths,
-interrupted runs and re-runs, SIGINT and SIGTERM to the driver and to its process group part-way through a
+interrupted runs and re-runs, SIGINT, SIGTERM and SIGHUP to the driver and to its process group part-way through a
 benchmark and a sweep, piped output. Checked: exit status, one-line messages without a traceback, no process
 left behind, and every output folder a complete run or visibly incomplete (``run.json``)."""
 
@@ -118,13 +118,19 @@ def test_out_onto_a_file_fails_at_once(study, tmp_path):
     assert not list(tmp_path.glob("*.incomplete"))
 
 
-@pytest.mark.parametrize("where, words", [("foreign", "not a run of this project"), ("under_a_file", "not a folder"),
-                                          ("proc", "cannot")])
+FOREIGN = {"foreign": {}, "summary_json": {"summary.json": "{}"}, "run_json": {"run.json": "{}"},
+           "run_json_of_another_tool": {"run.json": '{"status": "complete", "tool": "latexmk"}'}}
+
+
+@pytest.mark.parametrize("where, words", [(f, "not a run of this project") for f in FOREIGN]
+                         + [("under_a_file", "not a folder"), ("proc", "cannot")])
 def test_out_where_a_run_cannot_go(where, words, tmp_path):
-    if where == "foreign":
+    """A folder with a file named summary.json or run.json that is not this project's record was deleted."""
+    if where in FOREIGN:
         out = tmp_path / "documents"
         out.mkdir()
-        (out / "thesis.tex").write_text("keep me")
+        for name, text in {"thesis.tex": "keep me", **FOREIGN[where]}.items():
+            (out / name).write_text(text)
     elif where == "under_a_file":
         (tmp_path / "f").write_text("x")
         out = tmp_path / "f" / "out"
@@ -132,8 +138,19 @@ def test_out_where_a_run_cannot_go(where, words, tmp_path):
         out = Path("/proc/fwbev_no_such_place/out")
     rc, _, err = run("studies.transmission", "--out", str(out))
     assert rc == 2 and words in one_line(err)
-    if where == "foreign":
-        assert [p.name for p in out.iterdir()] == ["thesis.tex"]
+    if where in FOREIGN:
+        assert sorted(p.name for p in out.iterdir()) == sorted(["thesis.tex", *FOREIGN[where]])
+        assert (out / "thesis.tex").read_text() == "keep me" and not list(tmp_path.glob("*.incomplete"))
+
+
+def test_a_staging_folder_that_is_not_a_run_is_not_removed(tmp_path):
+    """The run removes a stale DIR.incomplete before it starts: it must be a stopped run of this project."""
+    staging = tmp_path / "out.incomplete"
+    staging.mkdir()
+    (staging / "notes.txt").write_text("keep me")
+    rc, _, err = run("studies.transmission", "--out", str(tmp_path / "out"))
+    assert rc == 2 and f"{staging} is a non-empty folder that is not a run of this project" in one_line(err)
+    assert [p.name for p in staging.iterdir()] == ["notes.txt"] and not (tmp_path / "out").exists()
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="running as root: file permissions do not stop root")
@@ -146,6 +163,56 @@ def test_out_in_a_read_only_folder(tmp_path):
     finally:
         ro.chmod(0o755)
     assert rc == 2 and "permission denied" in one_line(err)
+
+
+def earlier_run(folder: Path, *files: str) -> Path:
+    """A complete run of this project in ``folder`` (its run.json as a run writes it), holding ``files``."""
+    from fwbev_ocp.study.output import OutputFolder
+
+    run_folder = OutputFolder(folder)
+    staging = run_folder.begin("transmission", "python -m studies.transmission")
+    for name in files:
+        (staging / name).write_text("{}")
+    return run_folder.commit()
+
+
+@pytest.mark.parametrize("target", ["dangling", "an_earlier_run"])
+def test_out_onto_a_symbolic_link_is_refused_before_computing_and_left_alone(target, tmp_path):
+    """A dangling link was computed into, then the rename failed (a traceback, run.json 'complete'); a link to an
+    earlier run was replaced, a hidden link to it left behind."""
+    pointed = earlier_run(tmp_path / "o_bev1", "summary.json") if target != "dangling" else tmp_path / "no" / "x"
+    link = tmp_path / "link"
+    link.symlink_to(pointed)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    t0 = time.monotonic()
+    rc, _, err = run("studies.bev", *QUICK["bev"], "--no-calibration", "--out", str(link))
+    assert rc == 2 and f"--out {link}: is a symbolic link (to {pointed})" in one_line(err)
+    assert time.monotonic() - t0 < 30 and sorted(p.name for p in tmp_path.iterdir()) == before
+    assert link.is_symlink() and os.readlink(link) == str(pointed)
+    if target != "dangling":
+        assert status(pointed) == "complete" and sorted(p.name for p in pointed.iterdir()) == ["run.json",
+                                                                                              "summary.json"]
+
+
+def test_a_commit_whose_rename_fails_is_recorded_failed_not_complete(tmp_path, monkeypatch):
+    from fwbev_ocp.study.output import OutputFolder
+
+    previous = earlier_run(tmp_path / "out", "summary.json")
+    folder = OutputFolder(previous)
+    folder.begin("transmission", "python -m studies.transmission")
+    replace = os.replace
+
+    def refuse_the_staging_folder(src, dst):
+        if Path(src) == folder.staging:
+            raise OSError(18, "Invalid cross-device link")
+        replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", refuse_the_staging_folder)
+    with pytest.raises(OSError):
+        folder.commit()
+    record = json.loads((folder.staging / "run.json").read_text())
+    assert record["status"] == "failed" and "Invalid cross-device link" in record["reason"]
+    assert status(previous) == "complete" and sorted(p.name for p in tmp_path.iterdir()) == ["out", "out.incomplete"]
 
 
 def test_bad_options_are_not_abbreviated_and_piped_output_may_stop():
@@ -162,7 +229,7 @@ def test_bad_options_are_not_abbreviated_and_piped_output_may_stop():
 
 # ------------------------------------------------------------------------------------- a benchmark interrupted
 @pytest.mark.parametrize("sig, group", [(signal.SIGINT, False), (signal.SIGTERM, False), (signal.SIGTERM, True),
-                                        (signal.SIGINT, True)])
+                                        (signal.SIGINT, True), (signal.SIGHUP, False)])
 def test_benchmark_stops_promptly_and_leaves_a_visibly_incomplete_folder(sig, group, tmp_path):
     out = tmp_path / "bench"
     staging = tmp_path / "bench.incomplete"
@@ -274,7 +341,8 @@ def test_sweep_of_isolated_cases_ends_their_processes(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig, group", [(signal.SIGINT, False), (signal.SIGTERM, True), (signal.SIGINT, True)])
+@pytest.mark.parametrize("sig, group", [(signal.SIGINT, False), (signal.SIGTERM, True), (signal.SIGINT, True),
+                                        (signal.SIGHUP, True)])
 def test_sweep_other_signals(sig, group, tmp_path):
     _interrupt_sweep(tmp_path, sig, group)
 

@@ -34,6 +34,13 @@ options:
 """
 
 
+BEV_BASE = """\
+study: bev
+options: {cycles: [us06], model: backward, no-calibration: true}
+axes: [{option: soc-start, values: [0.5]}]
+"""
+
+
 def _write(tmp_path, body: str, name="s.yaml"):
     p = tmp_path / name
     p.write_text(textwrap.dedent(body))
@@ -64,6 +71,10 @@ def _error(path) -> str:
      8, ["nowhere_cycle", "axis 'cycles'"]),
     (BASE + "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\nmetrics: [x]\n", 12,
      ["key 'metrics' given twice (lines 10 and 12)"]),
+    (BEV_BASE + "metrics:\n  - backward.{cycle}.energy_Wh_per_kmm\n", 5,       # the leaf was any key: all cases ran
+     ["unknown metric 'backward.{cycle}.energy_Wh_per_kmm'; did you mean 'backward.{cycle}.energy_Wh_per_km'?"]),
+    (BEV_BASE + "metrics:\n  - forward.{cycle}.energy_Wh_per_km\n  - backward.{cycle}.tracking_rms_kph\n", 6,
+     ["backward.{cycle}.tracking_rms_kph", "allowed keys there: "]),        # the forward model's only
     (BASE.replace("  soe-step-pct: 1.0\n", "  soe-step-pct: 1.0\n  soe-step-pct: 0.5\n") +
      "axes:\n  - option: launch\n    values: [em]\nmetrics:\n  - timing_s.{cycle}\n", 5,
      ["key 'soe-step-pct' given twice (lines 4 and 5)"]),
@@ -75,6 +86,22 @@ def test_validation_names_the_line_and_what_is_wrong(tmp_path, body, line, words
         assert w in msg, msg
 
 
+@pytest.mark.parametrize("axes, line, words", [
+    ("  - param: vehicle.kerb_mass_kg\n    linspace: [1400, 1500, 1000000]\n", 9,      # ran for minutes without a word
+     "linspace: n must be an integer in [1, 100000]"),
+    ("  - param: vehicle.kerb_mass_kg\n    logspace: [1400, 1500, 100001]\n", 9, "logspace: n must be an integer in"),
+    ("  - param: vehicle.kerb_mass_kg\n    values: [1400, 1400, 1400.0]\n", 9,          # three runs of one case
+     "values: the value 1400 is given twice (items 1 and 2): each value of an axis must be a different case"),
+    ("  - option: transmission\n    values: [oc3, ic3, oc3]\n", 9, "the value 'oc3' is given twice (items 1 and 3)"),
+    ("  - param: vehicle.kerb_mass_kg\n    linspace: [1400, 1400, 3]\n", 9, "the value 1400.0 is given twice"),
+    ("  - param: vehicle.kerb_mass_kg\n    linspace: [1400, 1500, 1000]\n  - param: battery.resistance_scale\n"
+     "    linspace: [0.5, 2, 101]\n", 7, "a grid of 1000 x 101 = 101000 cases, more than the 100000 a sweep may have"),
+], ids=["linspace", "logspace", "values_twice", "option_twice", "linspace_twice", "grid"])
+def test_a_sweep_has_at_most_100000_cases_and_no_value_twice(tmp_path, axes, line, words):
+    msg = _error(_write(tmp_path, BASE + "axes:\n" + axes + "metrics:\n  - timing_s.{cycle}\n"))
+    assert msg.startswith(f"{tmp_path / 's.yaml'}:{line}: ") and words in msg and "\n" not in msg, msg
+
+
 def test_numbers_in_a_sweep_are_read_as_written(tmp_path):
     sweep = load_sweep(_write(tmp_path, BASE + "axes:\n  - param: battery.resistance_scale\n    values: [5e-1, 2e0]\n"
                                             "metrics:\n  - timing_s.{cycle}\n"))
@@ -83,16 +110,16 @@ def test_numbers_in_a_sweep_are_read_as_written(tmp_path):
 
 def test_grid_zip_and_latin_hypercube_cases(tmp_path):
     axes = ("axes:\n  - name: r\n    param: [battery.resistance_scale, bev:battery.resistance_scale]\n"
-            "    linspace: [0.5, 2.0, 4]\n  - option: transmission\n    values: [oc3, ic3, ic2dd, oc3]\n")
+            "    linspace: [0.5, 2.0, 4]\n  - option: transmission\n    values: [oc3, ic3, ic2dd, oc2dd]\n")
     grid = load_sweep(_write(tmp_path, BASE + axes + "metrics:\n  - timing_s.{cycle}\n"))
-    assert len(grid.cases) == 16 and len({c.case_id for c in grid.cases}) == 12   # the repeated oc3 gives equal ids
+    assert len(grid.cases) == 16 and len({c.case_id for c in grid.cases}) == 16
     c = grid.cases[5]
     assert c.axes == {"r": 1.0, "transmission": "ic3"}
     i = c.argv.index("--set")
     assert c.argv[i:i + 4] == ["--set", "battery.resistance_scale=1.0", "--bev-set", "battery.resistance_scale=1.0"]
     assert c.cycles == ["ece15"]
     z = load_sweep(_write(tmp_path, BASE + axes + "combine: zip\nmetrics:\n  - timing_s.{cycle}\n"))
-    assert [list(c.axes.values()) for c in z.cases] == [[0.5, "oc3"], [1.0, "ic3"], [1.5, "ic2dd"], [2.0, "oc3"]]
+    assert [list(c.axes.values()) for c in z.cases] == [[0.5, "oc3"], [1.0, "ic3"], [1.5, "ic2dd"], [2.0, "oc2dd"]]
     lhs_axes = ("axes:\n  - name: j\n    param: flywheel.inertia_kgm2\n    range: [0.1, 0.4]\n"
                 "  - option: transmission\n    values: [oc3, ic3]\n")
     body = BASE + lhs_axes + "combine: sample\nsamples: 10\nseed: 7\nmetrics:\n  - timing_s.{cycle}\n"
@@ -124,6 +151,25 @@ def test_metric_patterns():
     assert mx.resolve({"a": {"b": 2}}, "a.b") == 2
     with pytest.raises(KeyError):
         mx.resolve({"a": {"b": 2}}, "a.c")
+
+
+def test_the_declared_metric_keys_are_the_keys_the_studies_write():
+    """A metric's last segment is one of the keys the study writes there (was any key for bev's cycles and
+    battery_life's money: a misspelled one ran every case into empty values)."""
+    from fwbev_ocp.plants.evaluate import CYCLE_KEYS
+    from fwbev_ocp.study.battery_life import MONEY_KEYS, BatteryLife
+    from fwbev_ocp.study.bev import BEVStudy
+    from fwbev_ocp.study.registry import study_class
+
+    summary = BEVStudy(cycles=["builtin:ece15"], no_calibration=True).run().summary
+    for model, keys in CYCLE_KEYS.items():
+        assert {k for k in summary[model]["ece15"] if not k.endswith("_note")} == set(keys)
+    life = {v: {"total_eur_per_km": 0.1, "energy_eur_per_km": 0.05, "wear_eur_per_km": 0.05, "years_to_80pct": y}
+            for v, y in (("bev", 8.0), ("hv", 10.0))}
+    assert set(BatteryLife(cycles=["builtin:ece15"])._money(life)) == set(MONEY_KEYS)
+    for study, metric in (("battery_life", "money.break_even_cost"), ("battery_life", "pareto.ece15.hv.x"),
+                          ("benchmark", "explorations.launch.ece15.increase")):
+        assert not mx.matches(metric, study_class(study).METRICS), metric
 
 
 SWEEP = BASE + """\
