@@ -7,7 +7,7 @@ trajectory, the cost-to-go and the grid policy. See :mod:`dp.engine` and ``docs/
 
 from .batch import solve_each
 from .controls import ControlGrids, unravel_control
-from .engine import DP, Infeasible, Solution
+from .engine import DP, Infeasible, Solution, StateBlock
 from .grid import UniformGrid
 
-__all__ = ["DP", "ControlGrids", "Infeasible", "Solution", "UniformGrid", "solve_each", "unravel_control"]
+__all__ = ["DP", "ControlGrids", "Infeasible", "Solution", "StateBlock", "UniformGrid", "solve_each", "unravel_control"]

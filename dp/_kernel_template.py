@@ -23,7 +23,7 @@ import numba as nb
 import numpy as np
 from numba.cpython.unsafe.tuple import tuple_setitem   # numba's own helper (used by its np.ndindex, etc.)
 
-from dp.lookup import SNAP, WIDTH, best_1d   # SNAP: a weight this close to 0 or 1 snaps to the grid point
+from dp.lookup import SNAP, WIDTH, best_1d, best_block   # SNAP: a weight this close to 0 or 1 snaps to the grid point
 from dp.unmanaged import unmanaged
 
 transition = None  # @transition
@@ -31,12 +31,24 @@ ND = 1  # @ndim
 PARALLEL = True  # @parallel
 LEVELSET = False  # @levelset
 CACHE = False  # @cache
+BLOCK = False  # @block
+N_TERMS = 1  # @n_terms
 
 NC = 1 << ND                      # corners of a grid cell
 ZERO_INDEX, ZERO_WEIGHT = (0,) * ND, (0.0,) * ND  # tuples are built from these (they stay in registers)
 N_CHUNKS = 64 if PARALLEL else 1  # the states of a stage are split into chunks; scratch buffers once per chunk
 INF = np.inf
 SIMD = ND == 1 and not LEVELSET   # the loop over a state's controls as vector code (dp/lookup.py, the same result)
+BLOCK_STATES = 128                # the states a block-form transition evaluates at a time (its terms stay in L1)
+
+if not BLOCK:                     # a transition without a block form: placeholders, never called
+    @nb.njit(cache=CACHE)
+    def block_states(k, xs, m, data, params, terms):
+        return
+
+    @nb.njit(cache=CACHE)
+    def block_controls(k, u, terms, m, data, params, xn, c):
+        return
 
 
 @nb.njit(cache=CACHE, inline="never")
@@ -238,6 +250,26 @@ def _evaluate(k, pts, m, nu, data, params, j_next, l_next, grid, big, last, fin,
         out_u[r], out_j[r], out_l[r] = best_u, best, l_min
 
 
+@nb.njit(cache=CACHE, inline="never")
+def _evaluate_block(k, xs, m, nu, data, params, j_next, grid, big, terms, xn, c, best, best_u, out_u, out_j):
+    """What :func:`_evaluate` gives (1-D, bit for bit) through the transition's block form, BLOCK_STATES states at a
+    time: ``block_states`` once per block, then for u = 0, 1, ... ``block_controls`` (control u at every state of
+    the block) and :func:`dp.lookup.best_block` (each state keeps u where its total is the least so far)."""
+    lo, inv_step, shape, _, s_min, s_max = _geometry(grid)
+    terms, xn, c, best, best_u = unmanaged(terms), unmanaged(xn), unmanaged(c), unmanaged(best), unmanaged(best_u)
+    for b0 in range(0, m, BLOCK_STATES):
+        mb = min(BLOCK_STATES, m - b0)
+        block_states(k, xs[b0:b0 + mb], mb, data, params, terms)
+        for r in range(_padded(mb)):
+            best[r], best_u[r] = INF, -1
+        for u in range(nu):
+            block_controls(k, u, terms, mb, data, params, xn, c)
+            best_block(j_next, xn, c, best, best_u, mb, u, lo[0], inv_step[0], shape[0], s_min[0], s_max[0], big)
+        for r in range(mb):
+            out_u[b0 + r] = best_u[r] if best[r] < 0.5 * big else -1
+            out_j[b0 + r] = best[r]
+
+
 @nb.njit(cache=CACHE)
 def _fill_outside(jrow, prow, lrow, bk, grid):
     """States outside the evaluated box take the values of the nearest evaluated state; policy -1.
@@ -308,6 +340,11 @@ def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, 
     x_all = np.empty((N_CHUNKS, ND))
     xn_all = np.empty((N_CHUNKS, u_max, ND))
     c_all = np.empty((N_CHUNKS, u_max))
+    nb_ = BLOCK_STATES + WIDTH if BLOCK else 1      # the block form's scratch: terms, next states, costs, best
+    xs_all = np.empty((N_CHUNKS, chunk_max if BLOCK else 1))
+    terms_all = np.empty((N_CHUNKS, N_TERMS, nb_))
+    xb_all, cb_all, best_all = np.empty((N_CHUNKS, nb_)), np.empty((N_CHUNKS, nb_)), np.empty((N_CHUNKS, nb_))
+    bu_all = np.empty((N_CHUNKS, nb_), np.int64)
     for i in range(n_states):
         j_all[n_stages, i] = j_terminal[i]
     j_next = np.empty(n_states)
@@ -335,8 +372,15 @@ def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, 
                     f += i_d * stride[d]
                     pts[r, d] = values[d, i_d]
                 flat[r] = f
-            _evaluate(k, pts, m, n_controls[k], data, params, j_next, l_next, grid, big, k == n_stages - 1,
-                      fin, x_all[ch], xn_all[ch], c_all[ch], out_u, out_j, out_l)
+            if BLOCK:
+                xs = xs_all[ch]
+                for r in range(m):
+                    xs[r] = pts[r, 0]
+                _evaluate_block(k, xs, m, n_controls[k], data, params, j_next, grid, big, terms_all[ch], xb_all[ch],
+                                cb_all[ch], best_all[ch], bu_all[ch], out_u, out_j)
+            else:
+                _evaluate(k, pts, m, n_controls[k], data, params, j_next, l_next, grid, big, k == n_stages - 1,
+                          fin, x_all[ch], xn_all[ch], c_all[ch], out_u, out_j, out_l)
             for r in range(m):
                 j_all[k, flat[r]] = out_j[r]
                 policy[k, flat[r]] = out_u[r]

@@ -41,12 +41,23 @@ re-optimise at the true, off-grid state (default), or apply the grid policy inte
 nothing about what x, u or the cost mean. Kernels are compiled once per transition and cached across processes
 (:mod:`dp.kernels`) in ``$DP_KERNEL_CACHE`` (default ``$XDG_CACHE_HOME/dp-kernels`` or ``~/.cache/dp-kernels``),
 which grows by a module for every edited transition and every set of argument types; deleting it is safe.
+
+A 1-D problem may also give its transition in block form (:class:`StateBlock`, DynaProg's split of a model into a
+state part and a control part): ``states(k, xs, m, data, params, terms)`` fills the model's own rows
+``terms[:, r]`` (float64[n_terms, >= m]) at the states ``xs[r]``, r < m, once per block of states, and
+``controls(k, u, terms, m, data, params, x_next, cost)`` fills ``x_next[r]`` and ``cost[r]`` (float64, a
+multiple of 8 entries) of control u at those m states. The backward pass then runs control by control over a
+block of states, eight states in the vector lanes (controls outer, states inner: the state part is computed once
+per state, the lookup of J_{k+1} vectorised across states). It must give what ``transition`` gives, number for
+number; the forward pass, the checks and the other kernels call ``transition``. With the same numbers the engine
+returns the same J, policy and optimum as without it (the states keep the first control of least total).
 """
 
 from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import Callable, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -62,6 +73,15 @@ SCALE_SAMPLES = 9            # states per stage sampled for the cost scale
 BIG_RETRY = 1e6              # a default big that leaves the problem infeasible is tried once more this much larger
 FORWARD = ("reoptimize", "policy", "policy-nearest")
 EDGE = 1e-9                  # a next state this many grid steps beyond the grid is on its edge
+
+
+class StateBlock(NamedTuple):
+    """A 1-D transition's block form (see the module docstring): two numba ``@njit`` functions and the number of
+    rows of their ``terms`` scratch."""
+
+    states: Callable
+    controls: Callable
+    n_terms: int
 
 
 @dataclass
@@ -123,10 +143,13 @@ class DP:
     costing big/2 or more counts as infeasible, so when the default leaves the problem infeasible, :meth:`solve`
     solves once more with ``BIG_RETRY`` (1e6) x that big and returns that solution if it is feasible. A given
     ``big`` (finite, > 0) is used as it is. ``state_names``: one per grid, for :meth:`Solution.state`.
+    ``block``: the transition's block form (a :class:`StateBlock` or the tuple (states, controls, n_terms); 1-D
+    only), which the backward pass then runs.
     """
 
     def __init__(self, grids, transition, n_controls, data, params, store: str = "float64", *,
-                 controls=None, big: float | None = None, parallel: bool | None = None, state_names=None):
+                 controls=None, big: float | None = None, parallel: bool | None = None, state_names=None,
+                 block: StateBlock | None = None):
         self.grids = (grids,) if isinstance(grids, UniformGrid) else tuple(grids)
         if not 1 <= len(self.grids) <= 3 or not all(isinstance(g, UniformGrid) for g in self.grids):
             raise ValueError("the state grid is a tuple of 1 to 3 UniformGrid")
@@ -140,6 +163,7 @@ class DP:
         self.shape = tuple(g.n for g in self.grids)
         self.n_states = int(np.prod(self.shape))
         self.transition = transition
+        self.block = None if block is None else _state_block(block, self.ndim)
         self.n_controls = _counts(n_controls)
         self.controls = ControlGrids.of(controls) if controls is not None else None
         if self.controls is not None and self.n_controls.max() > self.controls.n:
@@ -156,8 +180,8 @@ class DP:
         self._kernels()                     # checks the transition; compiles nothing yet
         self._values, self._geo = _grid_arrays(self.grids)
 
-    def _kernels(self, levelset: bool = False):
-        return kernels.load(self.transition, self.ndim, self.parallel, levelset, self._argtypes)
+    def _kernels(self, levelset: bool = False, block=None):
+        return kernels.load(self.transition, self.ndim, self.parallel, levelset, self._argtypes, block)
 
     @property
     def n_stages(self) -> int:
@@ -289,7 +313,7 @@ class DP:
         j_all = np.empty((k_n + 1, self.n_states), dtype=self.dtype)
         policy = np.empty((k_n, self.n_states), dtype=self.policy_dtype)
         l_all = np.empty((k_n + 1, self.n_states) if levelset else (1, 1), dtype=self.dtype)
-        k = self._kernels(levelset)
+        k = self._kernels(levelset, None if levelset else self.block)
         kernels.compiled_call(k.backward, self.n_controls, self.data, self.params, self._geo, self._values, jt, j_all,
                               policy, big, box, l_all, final)
         if levelset:
@@ -376,6 +400,13 @@ def _grid_arrays(grids) -> tuple[np.ndarray, np.ndarray]:
                     [-np.inf if g.clamp else -EDGE for g in grids],
                     [np.inf if g.clamp else g.n - 1 + EDGE for g in grids]], dtype=np.float64)
     return values, geo
+
+
+def _state_block(block, ndim: int) -> StateBlock:
+    """``block`` (a :class:`StateBlock` or the tuple (states, controls, n_terms)) checked."""
+    if ndim != 1 or _length(block) != 3 or not int(block[2]) >= 1:
+        raise ValueError("block: (states, controls, n_terms >= 1) of a problem of one state")
+    return StateBlock(block[0], block[1], int(block[2]))
 
 
 def _counts(n_controls) -> np.ndarray:

@@ -39,7 +39,7 @@ HELPERS = tuple(TEMPLATE.with_name(f"{m}.py") for m in re.findall(r"^from dp\.(\
                                                                   re.MULTILINE))
 MARKERS = {"transition": "transition = None  # @transition", "ndim": "ND = 1  # @ndim",
            "parallel": "PARALLEL = True  # @parallel", "levelset": "LEVELSET = False  # @levelset",
-           "cache": "CACHE = False  # @cache"}
+           "cache": "CACHE = False  # @cache", "block": "BLOCK = False  # @block", "n_terms": "N_TERMS = 1  # @n_terms"}
 
 _LOADED: dict = {}
 
@@ -110,27 +110,33 @@ def cache_dir() -> Path | None:
     return Path(base) / "dp-kernels"
 
 
-def load(transition, ndim: int, parallel: bool, levelset: bool = False, argtypes: str = "") -> types.ModuleType:
-    """The kernel module for ``transition`` with ``ndim`` states (compiled on first use of each kernel).
+def load(transition, ndim: int, parallel: bool, levelset: bool = False, argtypes: str = "",
+         block=None) -> types.ModuleType:
+    """The kernel module for ``transition`` with ``ndim`` states (compiled on first use of each kernel); ``block``:
+    the transition's block form (:class:`dp.engine.StateBlock`) that the backward pass then runs, or None.
 
     ``argtypes`` names the numba types of the problem's data, parameters and storage: each set of argument types
     gets a module of its own, so that no cached kernel holds two specialisations. (A cache entry holding a second
     specialisation, compiled after the first in one process, can crash another process that loads both: its
     symbol names depend on the compiling process's history, as in numba issues 10128 and 10486.)
     """
-    key = (transition, ndim, parallel, levelset, argtypes)
+    key = (transition, ndim, parallel, levelset, argtypes, block)
     if key not in _LOADED:
-        if not isinstance(transition, CPUDispatcher):
-            raise TypeError("the transition must be a numba @njit function")
-        _LOADED[key] = _cached_module(transition, *key[1:]) or _uncached_module(transition, *key[1:4])
+        functions = (transition,) if block is None else (transition, block.states, block.controls)
+        if not all(isinstance(f, CPUDispatcher) for f in functions):
+            raise TypeError("the transition (and its block form) must be numba @njit functions")
+        _LOADED[key] = _cached_module(*key) or _uncached_module(transition, ndim, parallel, levelset, block)
     return _LOADED[key]
 
 
-def _source(ndim: int, parallel: bool, levelset: bool, cache: bool, transition_line: str) -> str:
+def _source(ndim: int, parallel: bool, levelset: bool, cache: bool, transition_line: str, block=None,
+            block_line: str = "") -> str:
     text = TEMPLATE.read_text()
-    for marker, line in ((MARKERS["transition"], transition_line), (MARKERS["ndim"], f"ND = {int(ndim)}"),
-                         (MARKERS["parallel"], f"PARALLEL = {bool(parallel)}"),
-                         (MARKERS["levelset"], f"LEVELSET = {bool(levelset)}"), (MARKERS["cache"], f"CACHE = {cache}")):
+    lines = ((MARKERS["transition"], transition_line), (MARKERS["ndim"], f"ND = {int(ndim)}"),
+             (MARKERS["parallel"], f"PARALLEL = {bool(parallel)}"), (MARKERS["levelset"], f"LEVELSET = {bool(levelset)}"),
+             (MARKERS["cache"], f"CACHE = {cache}"), (MARKERS["block"], f"BLOCK = {block is not None}{block_line}"),
+             (MARKERS["n_terms"], f"N_TERMS = {1 if block is None else int(block.n_terms)}"))
+    for marker, line in lines:
         if marker not in text:
             raise RuntimeError(f"kernel template lacks the marker line {marker!r}")
         text = text.replace(marker, line)
@@ -180,12 +186,13 @@ def _hash_sources(h, py) -> None:
         h.update(seen[path])
 
 
-def _fingerprint(transition, text: str) -> str:
+def _fingerprint(functions, text: str) -> str:
     h = hashlib.sha256(text.encode())
     h.update(nb.__version__.encode())
     for helper in HELPERS:
         h.update(helper.read_bytes())
-    _hash_sources(h, transition.py_func)
+    for fn in functions:
+        _hash_sources(h, fn.py_func)
     return h.hexdigest()[:16]
 
 
@@ -212,19 +219,22 @@ def njit_cached(**options):
     return wrap
 
 
-def _variant(ndim: int, parallel: bool, levelset: bool) -> str:
-    return f"{ndim}d_{'par' if parallel else 'ser'}{'_ls' if levelset else ''}"
+def _variant(ndim: int, parallel: bool, levelset: bool, block=None) -> str:
+    return f"{ndim}d_{'par' if parallel else 'ser'}{'_ls' if levelset else ''}{'_blk' if block is not None else ''}"
 
 
-def _cached_module(transition, ndim: int, parallel: bool, levelset: bool,
-                   argtypes: str = "") -> types.ModuleType | None:
+def _cached_module(transition, ndim: int, parallel: bool, levelset: bool, argtypes: str = "",
+                   block=None) -> types.ModuleType | None:
     where = cache_dir()
-    name = _import_name(transition)
-    if where is None or name is None:
+    names = [_import_name(f) for f in ((transition,) if block is None else (transition, block.states, block.controls))]
+    if where is None or None in names:
         return None
-    module, attr = name
-    text = _source(ndim, parallel, levelset, True, f"from {module} import {attr} as transition")
-    stem = f"dpk_{attr}_{_variant(ndim, parallel, levelset)}_{_fingerprint(transition, text + argtypes)}"
+    module, attr = names[0]
+    block_line = "" if block is None else "".join(f"\nfrom {m} import {a} as {role}" for (m, a), role in
+                                                  zip(names[1:], ("block_states", "block_controls")))
+    text = _source(ndim, parallel, levelset, True, f"from {module} import {attr} as transition", block, block_line)
+    functions = (transition,) if block is None else (transition, block.states, block.controls)
+    stem = f"dpk_{attr}_{_variant(ndim, parallel, levelset, block)}_{_fingerprint(functions, text + argtypes)}"
     path = where / f"{stem}.py"
     try:
         where.mkdir(parents=True, exist_ok=True)
@@ -244,9 +254,12 @@ def _cached_module(transition, ndim: int, parallel: bool, levelset: bool,
     return mod
 
 
-def _uncached_module(transition, ndim: int, parallel: bool, levelset: bool) -> types.ModuleType:
-    mod = types.ModuleType(f"dpk_uncached_{id(transition):x}_{_variant(ndim, parallel, levelset)}")
+def _uncached_module(transition, ndim: int, parallel: bool, levelset: bool, block=None) -> types.ModuleType:
+    mod = types.ModuleType(f"dpk_uncached_{id(transition):x}_{_variant(ndim, parallel, levelset, block)}")
     mod.transition = transition
-    text = _source(ndim, parallel, levelset, False, "pass  # transition: set on the module before this text runs")
+    if block is not None:
+        mod.block_states, mod.block_controls = block.states, block.controls
+    text = _source(ndim, parallel, levelset, False, "pass  # transition: set on the module before this text runs",
+                   block)
     exec(compile(text, str(TEMPLATE), "exec"), mod.__dict__)
     return mod

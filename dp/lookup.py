@@ -1,4 +1,5 @@
-"""``best_1d``: the best control of one state of a 1-D problem, eight controls at a time (SIMD).
+"""``best_1d``: the best control of one state of a 1-D problem, eight controls at a time (SIMD); ``best_block``:
+one control at a block of states, eight states at a time.
 
 The engine's inner loop over a state's controls (locate each next state on the grid, interpolate the cost-to-go,
 keep the least total), written as LLVM vector code: numba's LLVM vectorises neither this argmin (a reduction that
@@ -150,4 +151,60 @@ def best_1d(typingctx, j, xn, c, nu, lo, inv_step, n, s_min, s_max, big):
         arrays = [_data(context, builder, t, v) for t, v in zip(signature.args[:3], (j_a, xn_a, c_a))]
         best, best_u = _loop(builder, *arrays, nu_v, grid)
         return context.make_tuple(builder, signature.return_type, _pick(builder, best, best_u))
+    return sig, codegen
+
+
+def _state_loop(builder, j, xp, cp, bp, bup, m, u, grid):
+    """The loop over a block's states, eight a step: each lane's state keeps control u where its total beats the
+    best so far (``bp``, ``bup``: read and written)."""
+    entry = builder.block
+    head, body, done = (builder.append_basic_block(f"best_block.{n}") for n in ("head", "body", "done"))
+    builder.branch(head)
+    builder.position_at_end(head)
+    r, lanes = builder.phi(_I64), builder.phi(_VI)
+    r.add_incoming(ir.Constant(_I64, 0), entry)
+    lanes.add_incoming(ir.Constant(_VI, list(range(WIDTH))), entry)
+    builder.cbranch(builder.icmp_signed("<", r, m), body, done)
+    builder.position_at_end(body)
+
+    def at(p, vtype):
+        return builder.bitcast(builder.gep(p, [r]), vtype.as_pointer())
+
+    x = builder.load(at(xp, _VF), align=8)
+    cost = builder.load(at(cp, _VF), align=8)
+    cost = builder.select(builder.icmp_signed("<", lanes, _splat(builder, m, _VI)), cost, _vf(INF))
+    valid, total = _totals(builder, j, x, cost, grid)
+    best, best_u = builder.load(at(bp, _VF), align=8), builder.load(at(bup, _VI), align=8)
+    better = builder.and_(valid, builder.fcmp_ordered("<", total, best))
+    builder.store(builder.select(better, total, best), at(bp, _VF), align=8)
+    builder.store(builder.select(better, _splat(builder, u, _VI), best_u), at(bup, _VI), align=8)
+    r.add_incoming(builder.add(r, ir.Constant(_I64, WIDTH)), builder.block)
+    lanes.add_incoming(builder.add(lanes, _vi(WIDTH)), builder.block)
+    builder.branch(head)
+    builder.position_at_end(done)
+
+
+@nb.extending.intrinsic
+def best_block(typingctx, j, xn, c, best, best_u, m, u, lo, inv_step, n, s_min, s_max, big):
+    """Control u at each of a block's states 0..m-1 (the states in the lanes, eight at a time): total = c[r] +
+    J(xn[r]) as :func:`best_1d` computes it; where it is below best[r] (and valid), best[r] = total and
+    best_u[r] = u. Called with u = 0, 1, ... in order, this keeps the first control of least total, as the loop
+    over one state's controls does (the same totals, bit for bit). ``xn``, ``c``, ``best`` (float64) and
+    ``best_u`` (int64) are C-contiguous and hold a multiple of WIDTH states (the lanes beyond m are read and
+    written back unchanged)."""
+    f64, i64 = nb.types.float64, nb.types.int64
+    arrays_ok = all(isinstance(a, nb.types.Array) and a.layout == "C" and a.ndim == 1 for a in (j, xn, c, best, best_u))
+    if not (arrays_ok and j.dtype in (f64, nb.types.float32) and xn.dtype == c.dtype == best.dtype == f64
+            and best_u.dtype == i64):
+        return None
+    sig = nb.types.none(j, xn, c, best, best_u, i64, i64, f64, f64, i64, f64, f64, f64)
+
+    def codegen(context, builder, signature, args):
+        m_v, u_v, lo_v, inv_v, n_v, smin_v, smax_v, big_v = args[5:]
+        top = builder.sub(n_v, ir.Constant(_I64, 1))
+        grid = [_splat(builder, v, _VF) for v in (lo_v, inv_v)] + [_splat(builder, top, _VI)] + [
+            _splat(builder, v, _VF) for v in (smin_v, smax_v, big_v)]
+        arrays = [_data(context, builder, t, v) for t, v in zip(signature.args[:5], args[:5])]
+        _state_loop(builder, *arrays, m_v, u_v, grid)
+        return context.get_dummy_value()
     return sig, codegen

@@ -132,7 +132,7 @@ def solve_once(vehicle, cycle: DriveCycle, soe0: float, soc: np.ndarray, setting
         problem = ARCHITECTURES[vehicle.architecture].build(vehicle, cycle, soc, settings, temp_c, wear_as_per_as,
                                                             heat_as_per_j)
     dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, settings.store,
-            big=DP_BIG, state_names=problem.state_names)
+            big=DP_BIG, state_names=problem.state_names, block=problem.block)
     j_terminal = terminal_cost(grid, soe0, settings)
     bounds = problem.soe_bounds(soe0, lo) if settings.prune else None
     return dp.solve(soe0, j_terminal, bounds), problem

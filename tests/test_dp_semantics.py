@@ -119,9 +119,9 @@ def test_fingerprint_follows_the_transitions_helpers_in_other_files(tmp_path, mo
     monkeypatch.syspath_prepend(str(tmp_path))
     import fp_model
 
-    before = kernels._fingerprint(fp_model.transition, "template")
+    before = kernels._fingerprint((fp_model.transition,), "template")
     (tmp_path / "fp_helper.py").write_text("import numba\n@numba.njit\ndef helper(x):\n    return 3.0 * x\n")
-    assert kernels._fingerprint(fp_model.transition, "template") != before
+    assert kernels._fingerprint((fp_model.transition,), "template") != before
     assert kernels._import_name(fp_model.transition) == ("fp_model", "transition")
 
 
@@ -159,9 +159,9 @@ def test_fingerprint_follows_the_templates_own_helpers(tmp_path, monkeypatch):
     helper = tmp_path / "unmanaged.py"
     helper.write_text("# version 1\n")
     monkeypatch.setattr(kernels, "HELPERS", (helper,))
-    before = kernels._fingerprint(steer, "template")
+    before = kernels._fingerprint((steer,), "template")
     helper.write_text("# version 2\n")
-    assert kernels._fingerprint(steer, "template") != before
+    assert kernels._fingerprint((steer,), "template") != before
     monkeypatch.undo()
     imported = re.findall(r"^from dp\.(\w+) import", kernels.TEMPLATE.read_text(), re.MULTILINE)
     assert sorted(h.name for h in kernels.HELPERS) == sorted(f"{m}.py" for m in imported) == ["lookup.py",

@@ -82,7 +82,7 @@ class DPPlanner:
         problem = self.form.dp_problem(pv, soc0, s.dt_s, s.soe_step_pct, step)
         grid = self.grid_for(soe0)
         dp = DP(grid, problem.transition, problem.n_controls, problem.data, problem.constants, "float64",
-                big=DP_BIG, state_names=problem.state_names)
+                big=DP_BIG, state_names=problem.state_names, block=problem.block)
         try:
             sol = dp.solve(soe0, terminal.cost(grid.values))
         except Infeasible as exc:

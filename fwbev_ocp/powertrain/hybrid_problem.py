@@ -19,7 +19,7 @@ from dp.kernels import compiled_call
 from ..cycles import DriveCycle
 from ..models.thermal import PackThermal
 from ..vehicles.hv import HV
-from . import hybrid, hybrid_dp
+from . import hybrid, hybrid_block, hybrid_dp
 from .hybrid import MODE_BRAKING, MODE_MOTORING, MODE_STANDSTILL, Stages
 
 INF = np.inf
@@ -141,6 +141,11 @@ class HybridProblem:
     def transition(self):
         return hybrid_dp.transition
 
+    @property
+    def block(self):
+        """The transition's block form (:mod:`.hybrid_block`: the same numbers, a faster backward pass)."""
+        return hybrid_block.BLOCK
+
     def step(self, k: int, soe: float, u: int):
         """Everything control u does at stage k (:data:`~.hybrid_dp.Step`)."""
         return compiled_call(hybrid_dp.step, k, float(soe), int(u), self.data, self.constants)
@@ -255,6 +260,8 @@ class HybridSocProblem:
     @property
     def transition(self):
         return hybrid_dp.transition_soc
+
+    block = None            # two states: the engine's block form is 1-D only
 
     @property
     def n_controls(self) -> np.ndarray:

@@ -60,6 +60,8 @@ class UltracapProblem:
     def transition(self):
         return ultracap_dp.transition
 
+    block = None            # no block form (the engine runs the transition state by state)
+
     def step(self, k: int, soe: float, u: int):
         return compiled_call(ultracap_dp.step, k, float(soe), int(u), self.data, self.constants)
 
