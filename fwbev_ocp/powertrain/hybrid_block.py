@@ -36,7 +36,7 @@ ROWS = tuple(hybrid_state_outputs._fields) + ("eta_forward", "eta_reverse", "ome
  ETA_F, ETA_R, OMEGA_OUT, X0, COST0, N_BELOW) = range(len(ROWS))
 
 
-@njit_cached(error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="always")
 def _terms_state(terms, r):
     """The state terms of the block's state r as :func:`.hybrid_dp.state_at` returned them."""
     t = terms
@@ -45,7 +45,7 @@ def _terms_state(terms, r):
                                 t[IN_WINDOW, r])
 
 
-@njit_cached(error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="always")
 def _store_state(terms, r, s):
     t = terms
     t[E_J, r], t[OMEGA_FW, r], t[P_FW_LOSS, r], t[ENGAGEABLE, r] = s.e_j, s.omega_fw_rad_s, s.p_fw_loss_w, s.engageable
@@ -56,25 +56,28 @@ def _store_state(terms, r, s):
 
 @njit_cached(error_model="numpy", inline="never")
 def states_block(k, xs, m, data, constants, terms):
-    """The state part of stage k at the SOEs ``xs[r]``, r < m (the engine's block contract)."""
+    """The state part of stage k at the SOEs ``xs[r]``, r < m (the engine's block contract): one loop per part,
+    so that the generated state terms run in the vector lanes."""
     d, c = data[k], constants[0]
     q = hd.step_scalars(d, c)
+    for r in range(m):
+        _store_state(terms, r, hd.state_at(d, xs[r], c))
+    for r in range(m):
+        r_out, w_fw = terms[R_OUT, r], q.r_min * terms[OMEGA_FW, r]
+        terms[ETA_F, r] = hd.eta_at(c.eta_forward, r_out, c.r_min, c.r_max)
+        terms[ETA_R, r] = hd.eta_at(c.eta_reverse, r_out, c.r_min, c.r_max)
+        terms[OMEGA_OUT, r] = q.omega_drs_rad_s if q.omega_drs_rad_s > w_fw else w_fw
     n_below = 0
     for r in range(m):
-        s = hd.state_at(d, xs[r], c)
-        _store_state(terms, r, s)
-        eta_f = hd.eta_at(c.eta_forward, s.r_out, c.r_min, c.r_max)
-        eta_r = hd.eta_at(c.eta_reverse, s.r_out, c.r_min, c.r_max)
-        terms[ETA_F, r], terms[ETA_R, r] = eta_f, eta_r
-        w_fw = q.r_min * s.omega_fw_rad_s
-        terms[OMEGA_OUT, r] = q.omega_drs_rad_s if q.omega_drs_rad_s > w_fw else w_fw
+        s = _terms_state(terms, r)
         below = s.in_window == 0.0
         dec = hd.decision(d, 0, s.engageable != 0.0, below, c)
         if below:
             n_below += 1
-            terms[X0, r], terms[COST0, r] = _below(s, q, dec, eta_f, eta_r)
+            terms[X0, r], terms[COST0, r] = _below(s, q, dec, terms[ETA_F, r], terms[ETA_R, r])
         else:
-            terms[X0, r], terms[COST0, r] = hd._next_decision(s, q, dec, dec.charge_as, eta_f, eta_r)
+            terms[X0, r], terms[COST0, r] = hd._next_decision(s, q, dec, dec.charge_as, terms[ETA_F, r],
+                                                              terms[ETA_R, r])
     terms[N_BELOW, 0] = n_below
 
 

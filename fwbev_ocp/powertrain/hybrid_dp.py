@@ -49,7 +49,7 @@ Step = namedtuple("Step", ["soe_next", "cost_as", "feasible", "clutch_a", "t_em_
                            "p_fw_loss_w"])
 
 
-@njit_cached(error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="always")
 def eta_at(table, r, r_min, r_max):
     """The tabulated CVT efficiency at ratio r (linear; clamped to the ratio range)."""
     n = table.size
@@ -65,7 +65,7 @@ def eta_at(table, r, r_min, r_max):
     return table[i] * (1.0 - w) + table[i + 1] * w
 
 
-@njit_cached(error_model="numpy", inline="never")
+@njit_cached(error_model="numpy", inline="always")
 def state_at(d, soe, c):
     """The state terms (:func:`.hybrid.state_terms`) of the step with record ``d`` at flywheel SOE ``soe``."""
     return hybrid_state(soe, d.omega_drs_rad_s, d.omega_next_rad_s, c.dt_s, c.inertia_kgm2,
