@@ -13,6 +13,7 @@ REPO = Path(__file__).resolve().parent.parent
 LAYERS = [
     ("fwbev_ocp.errors", 0), ("fwbev_ocp.paths", 0), ("fwbev_ocp.strict_yaml", 0), ("fwbev_ocp.io", 0),
     ("fwbev_ocp.processes", 0), ("fwbev_ocp.cli", 0), ("fwbev_ocp.params", 0), ("fwbev_ocp.ratios", 0),
+    ("fwbev_ocp.plotting", 0),
     ("fwbev_ocp.models", 1), ("fwbev_ocp.cycles", 1), ("fwbev_ocp.transmission", 1), ("fwbev_ocp.roads", 1),
     ("fwbev_ocp.forecast", 1), ("fwbev_ocp.ageing", 1), ("fwbev_ocp.vehicles.metrics", 1),
     ("fwbev_ocp.vehicles.thesis_tables", 1), ("fwbev_ocp.vehicles.trace_figures", 1),
