@@ -133,7 +133,8 @@ def _source(ndim: int, parallel: bool, levelset: bool, cache: bool, transition_l
             block_line: str = "") -> str:
     text = TEMPLATE.read_text()
     lines = ((MARKERS["transition"], transition_line), (MARKERS["ndim"], f"ND = {int(ndim)}"),
-             (MARKERS["parallel"], f"PARALLEL = {bool(parallel)}"), (MARKERS["levelset"], f"LEVELSET = {bool(levelset)}"),
+             (MARKERS["parallel"], f"PARALLEL = {bool(parallel)}"),
+             (MARKERS["levelset"], f"LEVELSET = {bool(levelset)}"),
              (MARKERS["cache"], f"CACHE = {cache}"), (MARKERS["block"], f"BLOCK = {block is not None}{block_line}"),
              (MARKERS["n_terms"], f"N_TERMS = {1 if block is None else int(block.n_terms)}"))
     for marker, line in lines:
