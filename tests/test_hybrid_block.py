@@ -76,8 +76,9 @@ def test_the_engine_with_the_block_form_gives_the_same_solution(hv, cycles_dir, 
     prob = _problem(hv, "ece15", cycles_dir, settings)
     grid = UniformGrid(0.0, 1.0, 1001)
     jt = terminal_cost(grid, 0.5, settings)
+    bounds = prob.soe_bounds(0.5, 0.0)
     a, b = (DP(grid, prob.transition, prob.n_controls, prob.data, prob.constants, "float32", big=DP_BIG,
-               parallel=parallel, block=block).solve(0.5, jt, prob.soe_bounds(0.5, 0.0)) for block in (None, prob.block))
+               parallel=parallel, block=block).solve(0.5, jt, bounds) for block in (None, prob.block))
     assert np.array_equal(a.cost_to_go, b.cost_to_go) and np.array_equal(a.policy, b.policy)
     assert np.array_equal(a.u, b.u) and a.stage_cost_sum == b.stage_cost_sum
     assert (a.policy > 0).sum() > 1000            # engaged controls chosen at many states

@@ -65,6 +65,8 @@ def base_text():
     (("  ratio: {value: 7.93, source: \"thesis 3.4 (single-speed transmission)\"}\n", ""),
      r"set\.yaml: missing value final_drive\.ratio; allowed: a number in \[1, 30\]"),
     (("source: \"thesis Table 4\"}", "source: \"my guess\"}"), r"vehicle\.kerb_mass_kg needs a source"),
+    (("source: \"thesis Table 4\"}", "source: \"thesis  \"}"), r"vehicle\.kerb_mass_kg needs a source"),
+    (("source: \"thesis Table 4\"}", "source: \"assumption: \"}"), r"vehicle\.kerb_mass_kg needs a source"),
     (("loss_model: {value: parametric", "loss_model: {value: lookup"),
      r"electric_machine\.loss_model = 'lookup' is not allowed; allowed: one of parametric, map"),
     (("ocv_v: {value: [3.35, ", "ocv_v: {value: ["), r"battery\.ocv_v has 12 values but battery\.soc_points has 13"),

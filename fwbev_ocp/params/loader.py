@@ -170,11 +170,19 @@ def _merge(raw: dict, data: dict, path: Path, default_source: str | None, sectio
                 value = entry["value"]
             else:
                 source, value = default_source, entry
-            if not isinstance(source, str) or not source.startswith(schema.SOURCE_PREFIXES) or \
-                    len(source.split(":", 1)[-1].strip()) == 0:
+            if not _source_ok(source):
                 raise UserError(f"{kwhere}: {section}.{key} needs a source beginning with one of "
                                 f"{', '.join(repr(p) for p in schema.SOURCE_PREFIXES)} (an assumption with its reason)")
             target[key] = {"value": value, "source": source, "where": kwhere}
+
+
+def _source_ok(source) -> bool:
+    """A source is one of :data:`schema.SOURCE_PREFIXES` followed by a reference (``thesis Table 4``; not
+    ``thesis `` alone)."""
+    if not isinstance(source, str):
+        return False
+    prefix = next((p for p in schema.SOURCE_PREFIXES if source.startswith(p)), None)
+    return prefix is not None and source[len(prefix):].strip() != ""
 
 
 def _check_value(f: schema.Field, value: Any, name: str, where: str) -> Any:
