@@ -169,3 +169,23 @@ def test_a_directory_is_never_a_parameter_file(tmp_path, monkeypatch):
     given = run_cli("fwbev_ocp.params", "show", "./somedir", cwd=tmp_path)
     assert given.returncode == 2 and given.stderr.count("\n") == 1
     assert "somedir: is a directory, not a parameter file" in given.stderr
+
+
+def test_a_set_extends_its_own_architecture_or_the_bev(tmp_path):
+    """A bev set extending the hv set would take the hybrid's EM and drop its flywheel sections without a word."""
+    bad = write(tmp_path, "architecture: bev\nextends: hv\n", "mixed.yaml")
+    with pytest.raises(UserError, match=r"mixed\.yaml: a bev set cannot extend a hv set \('hv'\)"):
+        load(bad)
+    good = write(tmp_path, "architecture: hv\nextends: hv\nflywheel:\n  speed_max_rpm: {value: 31000, source: "
+                 "\"assumption: a test\"}\n", "child.yaml")
+    assert load(good)["flywheel"]["speed_max_rpm"] == 31000
+
+
+def test_an_overlay_names_no_other_architecture_and_extends_nothing(tmp_path):
+    other = write(tmp_path, "architecture: hv\nbattery:\n  n_series: 100\n", "over_hv.yaml")
+    with pytest.raises(UserError, match=r"over_hv\.yaml: an overlay for the hv vehicle applied to a bev set"):
+        load("bev", overlays=[other])
+    assert load("hv", overlays=[other])["battery"]["n_series"] == 100       # its own architecture: fine
+    extending = write(tmp_path, "extends: bev\nbattery:\n  n_series: 100\n", "over_ext.yaml")
+    with pytest.raises(UserError, match=r"over_ext\.yaml: an overlay changes values .* extends nothing"):
+        load("bev", overlays=[extending])

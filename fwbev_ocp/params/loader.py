@@ -31,6 +31,8 @@ from . import schema
 
 DATA_DIR = Path(__file__).with_name("data")
 TOP_KEYS = ("architecture", "extends", "description")
+#: the architecture every other one builds on: a set may extend a set of its own architecture or of this one
+BASE_ARCHITECTURE = "bev"
 
 
 def _read_yaml(path: Path) -> LineDict:
@@ -97,9 +99,7 @@ class ParamSet:
         files = list(self.files)
         for overlay in overlays:
             path = Path(overlay)
-            data = _read_yaml(path)
-            for top in TOP_KEYS:
-                data.pop(top, None)
+            data = _overlay_data(path, self.architecture)
             _merge(raw, data, path, default_source=f"override: {path.name}", sections=_schema(self.architecture))
             files.append(str(path))
         for text in sets:
@@ -107,6 +107,20 @@ class ParamSet:
         values, sources = _validate(raw, self.architecture, "+".join(files) or self.name)
         return ParamSet(self.name, self.architecture, self.description, values, sources, files, self.origin,
                         self.overlays + [str(o) for o in overlays], self.sets + list(sets))
+
+
+def _overlay_data(path: Path, architecture: str) -> dict:
+    """An overlay file's sections; UserError if it names another architecture or extends a set (an overlay changes
+    values of the set it is applied to)."""
+    data = _read_yaml(path)
+    arch = data.pop("architecture", architecture)
+    if arch != architecture:
+        raise UserError(f"{path}: an overlay for the {arch} vehicle applied to a {architecture} set")
+    if "extends" in data:
+        raise UserError(f"{path}: an overlay changes values of the set it is applied to and extends nothing; "
+                        "'extends' belongs in a parameter set (--params)")
+    data.pop("description", None)
+    return data
 
 
 def _schema(architecture: str) -> dict[str, dict[str, schema.Field]]:
@@ -343,7 +357,11 @@ def _load_raw(path: Path, seen: tuple[Path, ...] = ()) -> tuple[dict, str, str, 
     raw: dict = {}
     files: list[str] = []
     if parent is not None:
-        raw, _, _, files = _load_raw(_parent_file(path, data, parent), seen + (path.resolve(),))
+        raw, parent_arch, _, files = _load_raw(_parent_file(path, data, parent), seen + (path.resolve(),))
+        if parent_arch not in (arch, BASE_ARCHITECTURE):
+            raise UserError(f"{path}: a {arch} set cannot extend a {parent_arch} set ({parent!r}): the sections of "
+                            f"the {parent_arch} vehicle beyond the {BASE_ARCHITECTURE}'s would be dropped; extend "
+                            f"{BASE_ARCHITECTURE} or a {arch} set")
     _merge(raw, data, path, default_source=None, sections=_schema(arch))
     return raw, arch, description, files + [str(path)]
 
