@@ -71,6 +71,9 @@ def base_text():
      r"electric_machine\.loss_model = 'lookup' is not allowed; allowed: one of parametric, map"),
     (("ocv_v: {value: [3.35, ", "ocv_v: {value: ["), r"battery\.ocv_v has 12 values but battery\.soc_points has 13"),
     (("regen:", "regen_x:"), r"unknown section 'regen_x'"),
+    (("cell_voltage_max_v: {value: 4.2", "cell_voltage_max_v: {value: 4.0"),
+     r"battery\.ocv_v \(3\.35-4\.1\d* V\) must lie within the cell's cut-off voltages"),
+    (("ocv_v: {value: [3.35, ", "ocv_v: {value: [3.99, "), r"battery\.ocv_v must not fall as the SOC rises"),
 ])
 def test_strict_validation_names_file_key_and_range(tmp_path, edit, pattern):
     text = base_text()

@@ -284,6 +284,12 @@ def _cross_checks(v: dict, raw: dict, origin: str) -> None:
             "must be below battery.cell_voltage_max_v")
     require(b["soc_points"][0] == 0.0 and b["soc_points"][-1] == 1.0, "battery", "soc_points",
             "must run from 0 to 1")
+    ocv = b["ocv_v"]
+    require(all(a <= c for a, c in zip(ocv, ocv[1:])), "battery", "ocv_v", "must not fall as the SOC rises")
+    require(b["cell_voltage_min_v"] <= min(ocv) and max(ocv) <= b["cell_voltage_max_v"], "battery", "ocv_v",
+            f"({min(ocv):g}-{max(ocv):g} V) must lie within the cell's cut-off voltages "
+            f"(battery.cell_voltage_min_v {b['cell_voltage_min_v']:g} V, cell_voltage_max_v "
+            f"{b['cell_voltage_max_v']:g} V)")
     em = v["electric_machine"]
     require(em["loss_model"] != "map" or em["map_motor_csv"] != "", "electric_machine", "map_motor_csv",
             "must name a CSV file when loss_model is 'map'")

@@ -93,8 +93,8 @@ BATTERY = {
     "n_series": F("int", 1, 1000, "cells in series"),
     "n_parallel": F("int", 1, 100, "cells in parallel"),
     "cell_capacity_ah": F("float", 0.5, 1000, "cell capacity C_bat (eq 126)"),
-    "cell_voltage_max_v": F("float", 1, 5, "cell charge cut-off voltage"),
-    "cell_voltage_min_v": F("float", 1, 5, "cell discharge cut-off voltage"),
+    "cell_voltage_max_v": F("float", 1, 5, "cell charge cut-off voltage (the OCV table must lie below it)"),
+    "cell_voltage_min_v": F("float", 1, 5, "cell discharge cut-off voltage (the OCV table must lie above it)"),
     "cell_nominal_voltage_v": F("float", 1, 5, "cell nominal voltage (reported: the pack's nominal voltage n_s x "
                                 "this; the models use the OCV table)"),
     "discharge_current_limit_a": F("float", 1, 5000, "pack pulse discharge current limit i_bat,max (eq 142)"),
