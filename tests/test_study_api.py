@@ -193,7 +193,7 @@ def test_other_studies_check_their_inputs_before_computing(tmp_path):
         MPC(cycles=["builtin:ece15"], value_above=2.0, value_below=1.0)
     design = tmp_path / "d.yaml"
     design.write_text("configuration: three_regime\nefficiencies: [0.9, 0.9]\n")
-    with pytest.raises(UserError, match="efficiencies: a mapping"):
+    with pytest.raises(UserError, match=r"d\.yaml:2: efficiencies = \[0\.9, 0\.9\]: a mapping"):
         Transmission(design=str(design))
     with pytest.raises(UserError, match="architecture 'bev'"):
         BEVStudy(params="hv")
