@@ -78,7 +78,7 @@ def test_the_engine_with_the_block_form_gives_the_same_solution(hv, cycles_dir, 
     jt = terminal_cost(grid, 0.5, settings)
     bounds = prob.soe_bounds(0.5, 0.0)
     a, b = (DP(grid, prob.transition, prob.n_controls, prob.data, prob.constants, "float32", big=DP_BIG,
-               parallel=parallel, block=block).solve(0.5, jt, bounds) for block in (None, prob.block))
+               parallel=parallel, block=block).solve(0.5, jt, bounds) for block in (None, hybrid_block.BLOCK))
     assert np.array_equal(a.cost_to_go, b.cost_to_go) and np.array_equal(a.policy, b.policy)
     assert np.array_equal(a.u, b.u) and a.stage_cost_sum == b.stage_cost_sum
     assert (a.policy > 0).sum() > 1000            # engaged controls chosen at many states
