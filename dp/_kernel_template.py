@@ -1,5 +1,6 @@
 """The DP engine's numba kernels, as a template: :mod:`dp.kernels` writes one module per (transition, number of
-states, serial/parallel, level-set) from this text, and numba caches that module's compiled code across processes.
+states, serial/parallel, level-set) from this text, and numba caches that module's compiled code across processes
+(record types named in its symbols by their layout since dp.kernels' _record_mangling).
 
 Do not import this file directly. The marker lines below are replaced: ``transition`` by the import of the
 user's transition, ``ND`` by the number of states (a compile-time constant: the code for the dimensions beyond ND

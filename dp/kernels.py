@@ -34,6 +34,25 @@ from numba.core.caching import FunctionCache
 from numba.core.registry import CPUDispatcher
 
 TEMPLATE = Path(__file__).with_name("_kernel_template.py")
+
+
+def _record_mangling(self):
+    """numba's symbol name of a structured (record) type from its layout, not from a counter of this process.
+
+    numba names a record type in the symbols of compiled code by a number it counts up per process
+    (``Record._code``), so two processes that compile a function for two different record types can give both
+    specialisations the same symbol; a third process that loads both from the cache then runs one with the other's
+    code (numba issues 10128 and 10486). The hybrid's stage data are records whose length depends on the vehicle
+    (the charge table's), and the DP's block form solved the second of two vehicles wrongly that way. Named by a
+    digest of the record's layout, two record types share a symbol only if they are the same type.
+    """
+    return type(self).__name__, (int(hashlib.sha256(self.name.encode()).hexdigest()[:15], 16),)
+
+
+nb.types.Record.mangling_args = property(_record_mangling)
+#: part of the cache keys (:class:`_DependentCache`): entries compiled before record types were named by layout are
+#: not loaded
+RECORD_NAMES = "record types named by layout"
 #: the dp modules the template imports (``from dp.<name> import``): part of the kernel fingerprint
 HELPERS = tuple(TEMPLATE.with_name(f"{m}.py") for m in re.findall(r"^from dp\.(\w+) import", TEMPLATE.read_text(),
                                                                   re.MULTILINE))
@@ -206,7 +225,7 @@ class _DependentCache(FunctionCache):
     def _index_key(self, sig, codegen):
         h = hashlib.sha256()
         _hash_sources(h, self._py_func)
-        return super()._index_key(sig, codegen) + (h.hexdigest(),)
+        return super()._index_key(sig, codegen) + (h.hexdigest(), RECORD_NAMES)
 
 
 def njit_cached(**options):

@@ -194,3 +194,21 @@ def test_kernels_are_compiled_once_and_loaded_from_the_cache_by_the_next_process
     assert runs[0]["cost"] == runs[1]["cost"]
     assert Path(runs[0]["module"]).parent == tmp_path
     print(f"first process {runs[0]['seconds']:.1f} s (compiling), second {runs[1]['seconds']:.1f} s (cached)")
+
+
+MANGLING = """
+import numpy as np, numba as nb
+import dp.kernels  # noqa: F401  (names record types by their layout)
+for n in range({others}):                      # other record types first: numba's counter moves on
+    nb.typeof(np.zeros(1, dtype=[("a", "f8"), ("b", "f8", (n + 3,))]))
+print(nb.typeof(np.zeros(1, dtype=[("mode", "i8"), ("levels", "f8", (2,))])).dtype.mangling_args)
+"""
+
+
+def test_a_record_type_has_the_same_symbol_name_in_every_process():
+    """numba named record types in compiled code's symbols by a per-process counter, so a third process loading the
+    cached code of two processes ran one record type's code on the other's data (the hybrid's block form solved a
+    second vehicle as infeasible); named by layout, the name is the same whatever the process compiled before."""
+    names = {subprocess.run([sys.executable, "-c", MANGLING.format(others=k)], capture_output=True, text=True,
+                            check=True).stdout for k in (0, 3)}
+    assert len(names) == 1, names

@@ -19,7 +19,7 @@ from dp.kernels import compiled_call
 from ..cycles import DriveCycle
 from ..models.thermal import PackThermal
 from ..vehicles.hv import HV
-from . import hybrid, hybrid_dp
+from . import hybrid, hybrid_block, hybrid_dp
 from .hybrid import MODE_BRAKING, MODE_MOTORING, MODE_STANDSTILL, Stages
 
 INF = np.inf
@@ -141,12 +141,10 @@ class HybridProblem:
     def transition(self):
         return hybrid_dp.transition
 
-    #: the transition's block form for ``DP(..., block=)`` (:mod:`.hybrid_block`: the same numbers, a faster
-    #: backward pass), or None. None: off, because cached block kernels compiled in different processes for two
-    #: record types of the stage data (two vehicles: the charge tables' length differs) gave a wrong, infeasible
-    #: solve in a process that loaded both (docs/dp_speed.md); ``HybridProblem.block = hybrid_block.BLOCK`` turns
-    #: it on (tests/test_hybrid_block.py solves with it)
-    block = None
+    @property
+    def block(self):
+        """The transition's block form (:mod:`.hybrid_block`: the same numbers, a faster backward pass)."""
+        return hybrid_block.BLOCK
 
     def step(self, k: int, soe: float, u: int):
         """Everything control u does at stage k (:data:`~.hybrid_dp.Step`)."""
