@@ -23,7 +23,8 @@ import numpy as np
 
 from dp.kernels import njit_cached
 
-from . import hybrid_dp as hd
+from .hybrid_dp import (_next, _next_decision, absorbed_cvt_torque, decision, engaged_em_torque, eta_at, state_at,
+                        step_scalars)
 from ._generated_hybrid import hybrid_state_outputs
 from .hybrid import MODE_MOTORING
 
@@ -59,24 +60,24 @@ def states_block(k, xs, m, data, constants, terms):
     """The state part of stage k at the SOEs ``xs[r]``, r < m (the engine's block contract): one loop per part,
     so that the generated state terms run in the vector lanes."""
     d, c = data[k], constants[0]
-    q = hd.step_scalars(d, c)
+    q = step_scalars(d, c)
     for r in range(m):
-        _store_state(terms, r, hd.state_at(d, xs[r], c))
+        _store_state(terms, r, state_at(d, xs[r], c))
     for r in range(m):
         r_out, w_fw = terms[R_OUT, r], q.r_min * terms[OMEGA_FW, r]
-        terms[ETA_F, r] = hd.eta_at(c.eta_forward, r_out, c.r_min, c.r_max)
-        terms[ETA_R, r] = hd.eta_at(c.eta_reverse, r_out, c.r_min, c.r_max)
+        terms[ETA_F, r] = eta_at(c.eta_forward, r_out, c.r_min, c.r_max)
+        terms[ETA_R, r] = eta_at(c.eta_reverse, r_out, c.r_min, c.r_max)
         terms[OMEGA_OUT, r] = q.omega_drs_rad_s if q.omega_drs_rad_s > w_fw else w_fw
     n_below = 0
     for r in range(m):
         s = _terms_state(terms, r)
         below = s.in_window == 0.0
-        dec = hd.decision(d, 0, s.engageable != 0.0, below, c)
+        dec = decision(d, 0, s.engageable != 0.0, below, c)
         if below:
             n_below += 1
             terms[X0, r], terms[COST0, r] = _below(s, q, dec, terms[ETA_F, r], terms[ETA_R, r])
         else:
-            terms[X0, r], terms[COST0, r] = hd._next_decision(s, q, dec, dec.charge_as, terms[ETA_F, r],
+            terms[X0, r], terms[COST0, r] = _next_decision(s, q, dec, dec.charge_as, terms[ETA_F, r],
                                                               terms[ETA_R, r])
     terms[N_BELOW, 0] = n_below
 
@@ -86,7 +87,7 @@ def _below(s, q, dec, eta_f, eta_r):
     """(next SOE, cost) of a state below the window under decision ``dec`` (``fill_controls``'s spin-up loop)."""
     if dec.charge_as == INF:
         return np.nan, INF
-    out = hd._next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, dec.charge_as, eta_f, eta_r)
+    out = _next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, dec.charge_as, eta_f, eta_r)
     return out.soe_next, out.cost_as
 
 
@@ -98,18 +99,18 @@ def controls_block(k, u, terms, m, data, constants, x_next, cost):
             x_next[r], cost[r] = terms[X0, r], terms[COST0, r]
         return
     d, c = data[k], constants[0]
-    q = hd.step_scalars(d, c)
+    q = step_scalars(d, c)
     if d.mode == MODE_MOTORING:
-        t_em = hd.engaged_em_torque(u, q.em_step_nm, q.t_max_nm)
+        t_em = engaged_em_torque(u, q.em_step_nm, q.t_max_nm)
         t_cvt, charge = q.t_drs_nm - t_em, d.charge_levels_as[u - 1]
     else:
-        t_em, t_cvt, charge = 0.0, hd.absorbed_cvt_torque(u, q.em_step_nm, q.t_drs_nm), d.charge_idle_as
+        t_em, t_cvt, charge = 0.0, absorbed_cvt_torque(u, q.em_step_nm, q.t_drs_nm), d.charge_idle_as
     _engaged(q, t_em, t_cvt, charge, terms, m, x_next, cost)
     if terms[N_BELOW, 0] > 0.0:
         for r in range(m):
             if terms[IN_WINDOW, r] == 0.0:
                 s = _terms_state(terms, r)
-                dec = hd.decision(d, u, s.engageable != 0.0, True, c)
+                dec = decision(d, u, s.engageable != 0.0, True, c)
                 x_next[r], cost[r] = _below(s, q, dec, terms[ETA_F, r], terms[ETA_R, r])
 
 
