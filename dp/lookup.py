@@ -100,6 +100,13 @@ def _pick(builder, best, best_u):
     return m, builder.select(builder.fcmp_ordered("==", m, ir.Constant(_F64, INF)), ir.Constant(_I64, -1), u)
 
 
+def _grid(builder, lo, inv_step, n, s_min, s_max, big):
+    """The grid's scalars in every lane, as :func:`_totals` takes them (the last cell index n - 1)."""
+    top = builder.sub(n, ir.Constant(_I64, 1))
+    return [_splat(builder, v, _VF) for v in (lo, inv_step)] + [_splat(builder, top, _VI)] + [
+        _splat(builder, v, _VF) for v in (s_min, s_max, big)]
+
+
 def _data(context, builder, arrtype, value):
     return cgutils.create_struct_proxy(arrtype)(context, builder, value=value).data
 
@@ -145,9 +152,7 @@ def best_1d(typingctx, j, xn, c, nu, lo, inv_step, n, s_min, s_max, big):
 
     def codegen(context, builder, signature, args):
         j_a, xn_a, c_a, nu_v, lo_v, inv_v, n_v, smin_v, smax_v, big_v = args
-        top = builder.sub(n_v, ir.Constant(_I64, 1))
-        grid = [_splat(builder, v, _VF) for v in (lo_v, inv_v)] + [_splat(builder, top, _VI)] + [
-            _splat(builder, v, _VF) for v in (smin_v, smax_v, big_v)]
+        grid = _grid(builder, lo_v, inv_v, n_v, smin_v, smax_v, big_v)
         arrays = [_data(context, builder, t, v) for t, v in zip(signature.args[:3], (j_a, xn_a, c_a))]
         best, best_u = _loop(builder, *arrays, nu_v, grid)
         return context.make_tuple(builder, signature.return_type, _pick(builder, best, best_u))
@@ -201,9 +206,7 @@ def best_block(typingctx, j, xn, c, best, best_u, m, u, lo, inv_step, n, s_min, 
 
     def codegen(context, builder, signature, args):
         m_v, u_v, lo_v, inv_v, n_v, smin_v, smax_v, big_v = args[5:]
-        top = builder.sub(n_v, ir.Constant(_I64, 1))
-        grid = [_splat(builder, v, _VF) for v in (lo_v, inv_v)] + [_splat(builder, top, _VI)] + [
-            _splat(builder, v, _VF) for v in (smin_v, smax_v, big_v)]
+        grid = _grid(builder, lo_v, inv_v, n_v, smin_v, smax_v, big_v)
         arrays = [_data(context, builder, t, v) for t, v in zip(signature.args[:5], args[:5])]
         _state_loop(builder, *arrays, m_v, u_v, grid)
         return context.get_dummy_value()
