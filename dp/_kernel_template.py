@@ -40,7 +40,7 @@ ZERO_INDEX, ZERO_WEIGHT = (0,) * ND, (0.0,) * ND  # tuples are built from these 
 N_CHUNKS = 64 if PARALLEL else 1  # the states of a stage are split into chunks; scratch buffers once per chunk
 INF = np.inf
 SIMD = ND == 1 and not LEVELSET   # the loop over a state's controls as vector code (dp/lookup.py, the same result)
-BLOCK_STATES = 128                # the states a block-form transition evaluates at a time (its terms stay in L1)
+BLOCK_STATES = 1024               # at most the states a block-form transition evaluates at a time (its terms in L2)
 
 if not BLOCK:                     # a transition without a block form: placeholders, never called
     @nb.njit(cache=CACHE)
@@ -251,6 +251,38 @@ def _evaluate(k, pts, m, nu, data, params, j_next, l_next, grid, big, last, fin,
         out_u[r], out_j[r], out_l[r] = best_u, best, l_min
 
 
+@nb.njit(cache=CACHE)
+def _even(m, most):
+    """The size of the parts when m items are split into as few parts of at most ``most`` as can be, all of about
+    the same size."""
+    parts = (m + most - 1) // most
+    return max((m + parts - 1) // max(parts, 1), 1)
+
+
+@nb.njit(cache=CACHE)
+def _chunk_size(count, threads):
+    """The states of a chunk when a stage's ``count`` states are split for ``threads`` threads: N_CHUNKS chunks,
+    or for a block-form transition fewer, so that a chunk holds a whole block where there are enough states for
+    every thread (each call of ``block_controls`` has a fixed cost)."""
+    size = (count + N_CHUNKS - 1) // N_CHUNKS
+    if BLOCK:
+        threads = threads if PARALLEL else 1
+        size = max(size, min(BLOCK_STATES, (count + threads - 1) // threads))
+    return max(size, 1)
+
+
+@nb.njit(cache=CACHE)
+def _finite_span(c, m):
+    """(first, end): c[r] is infinite for r < first and for end <= r < m (first = end = m if all are)."""
+    first = 0
+    while first < m and c[first] == INF:
+        first += 1
+    end = m
+    while end > first and c[end - 1] == INF:
+        end -= 1
+    return first, end
+
+
 @nb.njit(cache=CACHE, inline="never")
 def _evaluate_block(k, xs, m, nu, data, params, j_next, grid, big, terms, xn, c, best, best_u, out_u, out_j):
     """What :func:`_evaluate` gives (1-D, bit for bit) through the transition's block form, BLOCK_STATES states at a
@@ -258,14 +290,18 @@ def _evaluate_block(k, xs, m, nu, data, params, j_next, grid, big, terms, xn, c,
     the block) and :func:`dp.lookup.best_block` (each state keeps u where its total is the least so far)."""
     lo, inv_step, shape, _, s_min, s_max = _geometry(grid)
     terms, xn, c, best, best_u = unmanaged(terms), unmanaged(xn), unmanaged(c), unmanaged(best), unmanaged(best_u)
-    for b0 in range(0, m, BLOCK_STATES):
-        mb = min(BLOCK_STATES, m - b0)
+    size = _even(m, BLOCK_STATES)
+    for b0 in range(0, m, size):
+        mb = min(size, m - b0)
         block_states(k, xs[b0:b0 + mb], mb, data, params, terms)
         for r in range(_padded(mb)):
             best[r], best_u[r] = INF, -1
         for u in range(nu):
             block_controls(k, u, terms, mb, data, params, xn, c)
-            best_block(j_next, xn, c, best, best_u, mb, u, lo[0], inv_step[0], shape[0], s_min[0], s_max[0], big)
+            first, end = _finite_span(c, mb)
+            if first < end:
+                best_block(j_next, xn, c, best, best_u, first - first % WIDTH, end, u, lo[0], inv_step[0], shape[0],
+                           s_min[0], s_max[0], big)
         for r in range(mb):
             out_u[b0 + r] = best_u[r] if best[r] < 0.5 * big else -1
             out_j[b0 + r] = best[r]
@@ -317,8 +353,9 @@ def _fill_outside(jrow, prow, lrow, bk, grid):
 
 
 @nb.njit(parallel=PARALLEL, cache=CACHE, nogil=True)
-def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, big, box, l_all, fin):
-    """J_k and the policy on the grid for k = N-1..0 (J_N = ``j_terminal``; L_N exact from ``final``)."""
+def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, big, box, l_all, fin, threads):
+    """J_k and the policy on the grid for k = N-1..0 (J_N = ``j_terminal``; L_N exact from ``final``); ``threads``:
+    numba's (the parallel kernel's chunks follow it)."""
     n_stages = n_controls.size
     n_states = j_all.shape[1]
     stride = np.empty(ND, np.int64)
@@ -331,7 +368,7 @@ def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, 
         count = 1
         for d in range(ND):
             count *= box[k, d, 1] - box[k, d, 0] + 1
-        chunk_max = max(chunk_max, (count + N_CHUNKS - 1) // N_CHUNKS)
+        chunk_max = max(chunk_max, _chunk_size(count, threads))
     # scratch buffers once per chunk for the whole recursion
     pts_all = np.empty((N_CHUNKS, chunk_max, ND))
     flat_all = np.empty((N_CHUNKS, chunk_max), np.int64)
@@ -360,8 +397,8 @@ def backward(n_controls, data, params, grid, values, j_terminal, j_all, policy, 
         for d in range(ND):
             span[d] = box[k, d, 1] - box[k, d, 0] + 1
             count *= span[d]
-        chunk_size = (count + N_CHUNKS - 1) // N_CHUNKS
-        for ch in nb.prange(N_CHUNKS):
+        chunk_size = _chunk_size(count, threads)
+        for ch in nb.prange((count + chunk_size - 1) // chunk_size):
             first = ch * chunk_size
             m = max(0, min(count, first + chunk_size) - first)
             pts, flat, out_u, out_j, out_l = pts_all[ch], flat_all[ch], u_all[ch], jv_all[ch], lv_all[ch]

@@ -315,7 +315,7 @@ class DP:
         l_all = np.empty((k_n + 1, self.n_states) if levelset else (1, 1), dtype=self.dtype)
         k = self._kernels(levelset, None if levelset else self.block)
         kernels.compiled_call(k.backward, self.n_controls, self.data, self.params, self._geo, self._values, jt, j_all,
-                              policy, big, box, l_all, final)
+                              policy, big, box, l_all, final, nb.get_num_threads())
         if levelset:
             l_all[k_n] = self._grid_final_level(final)
         return j_all, l_all, policy

@@ -14,9 +14,10 @@ Portable LLVM IR: on a machine without AVX-512, LLVM splits the vectors and the 
 The transition's buffers must hold a multiple of ``WIDTH`` controls (the lanes beyond ``nu`` are read, not used).
 """
 
+import llvmlite.binding as llvm
 import numba as nb
 from llvmlite import ir
-from numba.core import cgutils
+from numba.core import cgutils, config
 
 WIDTH = 8          # lanes: eight float64 fill one AVX-512 register
 SNAP = 1e-12       # a weight this close to 0 or 1 snaps to the grid point (exact on-grid reads; the template's too)
@@ -24,6 +25,17 @@ SNAP = 1e-12       # a weight this close to 0 or 1 snaps to the grid point (exac
 _F64, _I64, _I32 = ir.DoubleType(), ir.IntType(64), ir.IntType(32)
 _VF, _VI, _VB = ir.VectorType(_F64, WIDTH), ir.VectorType(_I64, WIDTH), ir.VectorType(ir.IntType(1), WIDTH)
 INF = float("inf")
+
+
+def _avx512() -> bool:
+    """Whether numba compiles for a CPU with AVX-512F (the host's unless ``NUMBA_CPU_NAME`` names another)."""
+    if config.CPU_NAME in (None, "host"):
+        return "+avx512f" in llvm.get_host_cpu_features().flatten()
+    return "+avx512f" in (config.CPU_FEATURES or "")
+
+
+#: ``best_block`` reads the cost-to-go of nearby cells by two vector loads and permutes (AVX-512 only)
+WINDOW = _avx512()
 
 
 def _vf(value):
@@ -73,16 +85,72 @@ def _cell(builder, s, top):
     return i, builder.select(on_point, _vf(0.0), w), on_point
 
 
-def _totals(builder, j, x, cost, grid):
-    """(valid, total) of eight controls: next state ``x``, stage cost ``cost`` (inf: skipped)."""
+def _gathers(builder, j, i, valid, on_point):
+    """The cost-to-go at the cells' two ends, j[i] (valid lanes) and j[i + 1] (valid lanes off a grid point)."""
+    return (_gather(builder, j, i, valid),
+            _gather(builder, j, builder.add(i, _vi(1)), builder.and_(valid, builder.not_(on_point))))
+
+
+def _reduce(builder, op, vec):
+    fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_I64, [_VI]), f"llvm.vector.reduce.{op}.v8i64")
+    return builder.call(fn, [vec])
+
+
+def _permute(builder, low, index, high):
+    """(low ++ high)[index & 15] per lane: AVX-512's two-table permute (vpermi2pd)."""
+    fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_VF, [_VF, _VI, _VF]),
+                                        "llvm.x86.avx512.vpermi2var.pd.512")
+    return builder.call(fn, [low, index, high])
+
+
+def _window(top):
+    """A reader of the two cell ends for lanes whose cells lie close together (a block's states under one control):
+    where every cell end the lanes need lies within 16 consecutive grid points, two vector loads and two permutes
+    read them; else the gathers. The same values either way (``_gathers``)."""
+    far = 1 << 62
+
+    def read(builder, j, i, valid, on_point):
+        need_b = builder.and_(valid, builder.not_(on_point))
+        first = _reduce(builder, "smin", builder.select(valid, i, _vi(far)))
+        last = _reduce(builder, "smax", builder.select(need_b, builder.add(i, _vi(1)),
+                                                       builder.select(valid, i, _vi(-far))))
+        top_s = builder.extract_element(top, ir.Constant(_I32, 0))
+        base = builder.select(builder.icmp_signed("<", first, builder.sub(top_s, ir.Constant(_I64, 15))), first,
+                              builder.sub(top_s, ir.Constant(_I64, 15)))
+        near = builder.and_(builder.icmp_signed("<=", builder.sub(last, base), ir.Constant(_I64, 15)),
+                            builder.icmp_signed(">=", base, ir.Constant(_I64, 0)))
+        fast, slow, join = (builder.append_basic_block(f"window.{n}") for n in ("fast", "slow", "join"))
+        builder.cbranch(near, fast, slow)
+        builder.position_at_end(fast)
+        low = builder.load(builder.bitcast(builder.gep(j, [base]), _VF.as_pointer()), align=8)
+        high = builder.load(builder.bitcast(builder.gep(j, [builder.add(base, ir.Constant(_I64, 8))]),
+                                            _VF.as_pointer()), align=8)
+        rel = builder.sub(i, _splat(builder, base, _VI))
+        fa, fb = _permute(builder, low, rel, high), _permute(builder, low, builder.add(rel, _vi(1)), high)
+        builder.branch(join)
+        builder.position_at_end(slow)
+        sa, sb = _gathers(builder, j, i, valid, on_point)
+        slow_end = builder.block
+        builder.branch(join)
+        builder.position_at_end(join)
+        a, b = builder.phi(_VF), builder.phi(_VF)
+        for phi, f, s_ in ((a, fa, sa), (b, fb, sb)):
+            phi.add_incoming(f, fast)
+            phi.add_incoming(s_, slow_end)
+        return a, b
+    return read
+
+
+def _totals(builder, j, x, cost, grid, read=_gathers):
+    """(valid, total) of eight controls: next state ``x``, stage cost ``cost`` (inf: skipped); ``read`` gives the
+    cost-to-go at the two ends of the lanes' cells."""
     lo, inv_step, top, s_min, s_max, big = grid
     s = builder.fmul(builder.fsub(x, lo), inv_step)
     inside = builder.and_(builder.fcmp_ordered(">=", s, s_min), builder.fcmp_ordered("<=", s, s_max))
     valid = builder.and_(inside, builder.not_(builder.fcmp_ordered("==", cost, _vf(INF))))
     i, w, on_point = _cell(builder, builder.select(valid, s, _vf(0.0)), top)
-    a = _min_big(builder, _gather(builder, j, i, valid), big)
-    b = _min_big(builder, _gather(builder, j, builder.add(i, _vi(1)), builder.and_(valid, builder.not_(on_point))),
-                 big)
+    a, b = read(builder, j, i, valid, on_point)
+    a, b = _min_big(builder, a, big), _min_big(builder, b, big)
     value = builder.select(on_point, a, builder.fadd(a, builder.fmul(w, builder.fsub(b, a))))
     return valid, builder.fadd(cost, value)
 
@@ -159,16 +227,17 @@ def best_1d(typingctx, j, xn, c, nu, lo, inv_step, n, s_min, s_max, big):
     return sig, codegen
 
 
-def _state_loop(builder, j, xp, cp, bp, bup, m, u, grid):
-    """The loop over a block's states, eight a step: each lane's state keeps control u where its total beats the
-    best so far (``bp``, ``bup``: read and written)."""
+def _state_loop(builder, j, xp, cp, bp, bup, first, m, u, grid):
+    """The loop over a block's states from ``first`` (a multiple of WIDTH) to m, eight a step: each lane's state
+    keeps control u where its total beats the best so far (``bp``, ``bup``: read and written)."""
+    start = builder.add(_splat(builder, first, _VI), ir.Constant(_VI, list(range(WIDTH))))
     entry = builder.block
     head, body, done = (builder.append_basic_block(f"best_block.{n}") for n in ("head", "body", "done"))
     builder.branch(head)
     builder.position_at_end(head)
     r, lanes = builder.phi(_I64), builder.phi(_VI)
-    r.add_incoming(ir.Constant(_I64, 0), entry)
-    lanes.add_incoming(ir.Constant(_VI, list(range(WIDTH))), entry)
+    r.add_incoming(first, entry)
+    lanes.add_incoming(start, entry)
     builder.cbranch(builder.icmp_signed("<", r, m), body, done)
     builder.position_at_end(body)
 
@@ -178,7 +247,8 @@ def _state_loop(builder, j, xp, cp, bp, bup, m, u, grid):
     x = builder.load(at(xp, _VF), align=8)
     cost = builder.load(at(cp, _VF), align=8)
     cost = builder.select(builder.icmp_signed("<", lanes, _splat(builder, m, _VI)), cost, _vf(INF))
-    valid, total = _totals(builder, j, x, cost, grid)
+    window = WINDOW and j.type.pointee == _F64
+    valid, total = _totals(builder, j, x, cost, grid, _window(grid[2]) if window else _gathers)
     best, best_u = builder.load(at(bp, _VF), align=8), builder.load(at(bup, _VI), align=8)
     better = builder.and_(valid, builder.fcmp_ordered("<", total, best))
     builder.store(builder.select(better, total, best), at(bp, _VF), align=8)
@@ -190,8 +260,9 @@ def _state_loop(builder, j, xp, cp, bp, bup, m, u, grid):
 
 
 @nb.extending.intrinsic
-def best_block(typingctx, j, xn, c, best, best_u, m, u, lo, inv_step, n, s_min, s_max, big):
-    """Control u at each of a block's states 0..m-1 (the states in the lanes, eight at a time): total = c[r] +
+def best_block(typingctx, j, xn, c, best, best_u, first, m, u, lo, inv_step, n, s_min, s_max, big):
+    """Control u at each of a block's states first..m-1 (``first`` a multiple of WIDTH; the states before it are
+    left as they are; the states in the lanes, eight at a time): total = c[r] +
     J(xn[r]) as :func:`best_1d` computes it; where it is below best[r] (and valid), best[r] = total and
     best_u[r] = u. Called with u = 0, 1, ... in order, this keeps the first control of least total, as the loop
     over one state's controls does (the same totals, bit for bit). ``xn``, ``c``, ``best`` (float64) and
@@ -202,12 +273,12 @@ def best_block(typingctx, j, xn, c, best, best_u, m, u, lo, inv_step, n, s_min, 
     if not (arrays_ok and j.dtype in (f64, nb.types.float32) and xn.dtype == c.dtype == best.dtype == f64
             and best_u.dtype == i64):
         return None
-    sig = nb.types.none(j, xn, c, best, best_u, i64, i64, f64, f64, i64, f64, f64, f64)
+    sig = nb.types.none(j, xn, c, best, best_u, i64, i64, i64, f64, f64, i64, f64, f64, f64)
 
     def codegen(context, builder, signature, args):
-        m_v, u_v, lo_v, inv_v, n_v, smin_v, smax_v, big_v = args[5:]
+        first_v, m_v, u_v, lo_v, inv_v, n_v, smin_v, smax_v, big_v = args[5:]
         grid = _grid(builder, lo_v, inv_v, n_v, smin_v, smax_v, big_v)
         arrays = [_data(context, builder, t, v) for t, v in zip(signature.args[:5], args[:5])]
-        _state_loop(builder, *arrays, m_v, u_v, grid)
+        _state_loop(builder, *arrays, first_v, m_v, u_v, grid)
         return context.get_dummy_value()
     return sig, codegen
