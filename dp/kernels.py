@@ -31,6 +31,7 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 from numba.core.caching import FunctionCache
+from numba.core.extending import _Intrinsic
 from numba.core.registry import CPUDispatcher
 
 TEMPLATE = Path(__file__).with_name("_kernel_template.py")
@@ -184,7 +185,8 @@ def _code_names(code) -> set[str]:
 
 
 def _source_files(py, seen: dict) -> None:
-    """Source files of the Python function ``py`` and of the jitted functions it calls by name, recursively."""
+    """Source files of the Python function ``py`` and of the jitted functions and numba intrinsics it calls by name,
+    recursively."""
     try:
         path = inspect.getsourcefile(py)
     except TypeError:
@@ -196,6 +198,8 @@ def _source_files(py, seen: dict) -> None:
         if isinstance(obj, CPUDispatcher) and obj.py_func is not py and ("fn", id(obj)) not in seen:
             seen[("fn", id(obj))] = b""
             _source_files(obj.py_func, seen)
+        elif isinstance(obj, _Intrinsic):          # its code generator's file (dp/lookup.py's vector loops)
+            _source_files(obj._defn, seen)
 
 
 def _hash_sources(h, py) -> None:

@@ -282,3 +282,56 @@ def best_block(typingctx, j, xn, c, best, best_u, first, m, u, lo, inv_step, n, 
         _state_loop(builder, *arrays, first_v, m_v, u_v, grid)
         return context.get_dummy_value()
     return sig, codegen
+
+
+def _table_loop(builder, table, xp, op, m, n, x_lo, x_hi):
+    """out[r] = the table's linear interpolation at x[r], r < m, eight a step (the lanes beyond m: not read)."""
+    top = builder.sub(n, ir.Constant(_I64, 1))
+    span, last = _splat(builder, builder.fsub(x_hi, x_lo), _VF), _splat(builder, builder.sitofp(top, _F64), _VF)
+    lo, top_v, m_v = _splat(builder, x_lo, _VF), _splat(builder, top, _VI), _splat(builder, m, _VI)
+    entry = builder.block
+    head, body, done = (builder.append_basic_block(f"table.{n_}") for n_ in ("head", "body", "done"))
+    builder.branch(head)
+    builder.position_at_end(head)
+    r, lanes = builder.phi(_I64), builder.phi(_VI)
+    r.add_incoming(ir.Constant(_I64, 0), entry)
+    lanes.add_incoming(ir.Constant(_VI, list(range(WIDTH))), entry)
+    builder.cbranch(builder.icmp_signed("<", r, m), body, done)
+    builder.position_at_end(body)
+    inside = builder.icmp_signed("<", lanes, m_v)
+    x = builder.load(builder.bitcast(builder.gep(xp, [r]), _VF.as_pointer()), align=8)
+    s = builder.fmul(builder.fdiv(builder.fsub(x, lo), span), last)
+    s = builder.select(builder.fcmp_ordered("<", s, _vf(0.0)), _vf(0.0), s)
+    s = builder.select(builder.fcmp_ordered(">", s, last), last, s)
+    i = builder.select(inside, builder.fptosi(s, _VI), _vi(0))
+    i = builder.select(builder.icmp_signed(">=", i, top_v), builder.sub(top_v, _vi(1)), i)
+    w = builder.fsub(s, builder.sitofp(i, _VF))
+    a, b = _gather(builder, table, i, inside), _gather(builder, table, builder.add(i, _vi(1)), inside)
+    value = builder.fadd(builder.fmul(a, builder.fsub(_vf(1.0), w)), builder.fmul(b, w))
+    builder.store(value, builder.bitcast(builder.gep(op, [r]), _VF.as_pointer()), align=8)
+    r.add_incoming(builder.add(r, ir.Constant(_I64, WIDTH)), builder.block)
+    lanes.add_incoming(builder.add(lanes, _vi(WIDTH)), builder.block)
+    builder.branch(head)
+    builder.position_at_end(done)
+
+
+@nb.extending.intrinsic
+def table_block(typingctx, table, x, out, m, x_lo, x_hi):
+    """out[r] = the linear interpolation of ``table`` (float64, n >= 2 points from x_lo to x_hi) at x[r] for r < m,
+    clamped to the table's range, eight states at a time: s = (x - x_lo) / (x_hi - x_lo) * (n - 1) clamped to
+    0..n-1, i = int(s) at most n - 2, w = s - i, table[i] (1 - w) + table[i + 1] w, these operations in this order
+    (no fused multiply-add): a scalar loop of them gives the same numbers bit for bit. ``x`` and ``out`` hold a
+    multiple of WIDTH entries (``out``'s beyond m are written)."""
+    f64, i64 = nb.types.float64, nb.types.int64
+    if not (all(isinstance(a, nb.types.Array) and a.ndim == 1 and a.dtype == f64 for a in (table, x, out))
+            and x.layout == out.layout == "C"):
+        return None
+    sig = nb.types.none(table, x, out, i64, f64, f64)
+
+    def codegen(context, builder, signature, args):
+        tab, xa, oa, m_v, lo_v, hi_v = args
+        n_v = cgutils.create_struct_proxy(signature.args[0])(context, builder, value=tab).nitems
+        pointers = [_data(context, builder, t, v) for t, v in zip(signature.args[:3], (tab, xa, oa))]
+        _table_loop(builder, *pointers, m_v, n_v, lo_v, hi_v)
+        return context.get_dummy_value()
+    return sig, codegen

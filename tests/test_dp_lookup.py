@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from dp import DP, UniformGrid
-from dp.lookup import SNAP, WIDTH, best_1d
+from dp.lookup import SNAP, WIDTH, best_1d, best_block, table_block
+from fwbev_ocp.powertrain.hybrid_dp import eta_at
 
 
 @nb.njit
@@ -116,3 +117,87 @@ def test_a_1d_solve_is_the_scalar_kernel_bit_for_bit(n_controls, store):
     assert np.array_equal(one.policy, two.policy[:, :, 0])
     assert np.array_equal(one.u, two.u) and one.stage_cost_sum == two.stage_cost_sum     # the forward pass too
     assert np.isinf(one.cost_to_go).any() and (one.policy < 0).any()   # infeasible states were met
+
+
+@nb.njit
+def scalar_block(j, xn, c, best, best_u, first, m, u, lo, inv_step, n, s_min, s_max, big):
+    """best_block's contract written out: each state r in first..m-1 keeps u where its total beats best[r]."""
+    for r in range(first, m):
+        total, _ = scalar_best(j, xn[r:r + 1].reshape(1, 1), c[r:r + 1], 1, lo, inv_step, n, s_min, s_max, big)
+        if total < best[r]:
+            best[r], best_u[r] = total, u
+
+
+@nb.njit
+def simd_block(j, xn, c, best, best_u, first, m, u, lo, inv_step, n, s_min, s_max, big):
+    best_block(j, xn, c, best, best_u, first, m, u, lo, inv_step, n, s_min, s_max, big)
+
+
+def block_case(rng):
+    """A block's next states under one control: close together and rising (a block of neighbouring states: the
+    cells lie within 16 grid points, read by loads and permutes), or scattered (gathers), near the grid's ends;
+    grids shorter than 16 points; costs infinite at the block's ends and here and there."""
+    n = int(rng.choice([3, 9, 15, 16, 17, 40, 200]))
+    lo, step = 0.5, 0.01
+    j = np.round(rng.normal(size=n) * 3, int(rng.integers(0, 2)))
+    j[rng.random(n) < 0.1] = np.inf
+    j[rng.random(n) < 0.05] = 2e9
+    m = int(rng.integers(1, 5 * WIDTH))
+    slots = -(-m // WIDTH) * WIDTH + WIDTH
+    if rng.random() < 0.6:
+        start = rng.uniform(-3.0, n + 2.0)
+        cells = start + np.cumsum(rng.uniform(0.0, rng.choice([0.5, 1.0, 2.5]), slots))
+    else:
+        cells = rng.uniform(-2.0, n + 1.0, slots)
+    on_point = rng.random(slots) < 0.2
+    cells[on_point] = np.round(cells[on_point])
+    x = lo + step * cells
+    c = np.round(rng.normal(size=slots) * 3, int(rng.integers(0, 2)))
+    c[rng.random(slots) < 0.1] = np.inf
+    c[:int(rng.integers(0, 3 * WIDTH))] = np.inf if rng.random() < 0.3 else c[0]
+    best = np.round(rng.normal(size=slots) * 3, 1)
+    best[rng.random(slots) < 0.3] = np.inf
+    best_u = rng.integers(-1, 9, slots)
+    first = WIDTH * int(rng.integers(0, -(-m // WIDTH)))
+    return j, x, c, best, best_u, first, m, 9, lo, 1.0 / step, n, -1e-9, n - 1 + 1e-9, 1e9
+
+
+def test_best_block_is_the_scalar_loop_bit_for_bit():
+    rng = np.random.default_rng(11)
+    updated = 0
+    for _ in range(20000):
+        case = block_case(rng)
+        want, got = [a.copy() for a in case[3:5]], [a.copy() for a in case[3:5]]
+        scalar_block(*case[:3], *want, *case[5:])
+        simd_block(*case[:3], *got, *case[5:])
+        assert np.array_equal(want[0], got[0]) and np.array_equal(want[1], got[1]), case
+        updated += int(np.sum(want[1] == 9))
+    assert updated > 50000                     # many states took the control
+
+
+@nb.njit(error_model="numpy")
+def scalar_table(table, x, out, m, x_lo, x_hi):
+    """table_block's arithmetic as a scalar loop: the hybrid's ``eta_at``, which its block form reads this way."""
+    for r in range(m):
+        out[r] = eta_at(table, x[r], x_lo, x_hi)
+
+
+@nb.njit
+def simd_table(table, x, out, m, x_lo, x_hi):
+    table_block(table, x, out, m, x_lo, x_hi)
+
+
+def test_table_block_is_the_scalar_interpolation_bit_for_bit():
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        n, m = int(rng.integers(2, 60)), int(rng.integers(1, 4 * WIDTH))
+        slots = -(-m // WIDTH) * WIDTH
+        table, (x_lo, x_hi) = rng.uniform(0.5, 1.0, n), np.sort(rng.uniform(0.2, 3.0, 2))
+        x = rng.uniform(x_lo - 0.3, x_hi + 0.3, slots)
+        pick = rng.random(slots)
+        x[pick < 0.1], x[pick > 0.9] = x_lo, x_hi
+        x[m:] = np.nan                          # the lanes beyond m are not read
+        want, got = np.zeros(slots), np.zeros(slots)
+        scalar_table(table, x, want, m, x_lo, x_hi)
+        simd_table(table, x, got, m, x_lo, x_hi)
+        assert np.array_equal(want[:m], got[:m])

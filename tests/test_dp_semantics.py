@@ -125,6 +125,36 @@ def test_fingerprint_follows_the_transitions_helpers_in_other_files(tmp_path, mo
     assert kernels._import_name(fp_model.transition) == ("fp_model", "transition")
 
 
+def test_fingerprint_follows_the_intrinsics_a_function_calls(tmp_path, monkeypatch):
+    # a numba intrinsic (dp.lookup's vector loops) is code generated in Python: editing its file must change the
+    # key of the functions that call it (hybrid_block.states_block calls dp.lookup.table_block)
+    (tmp_path / "fp_intrinsic.py").write_text(textwrap.dedent("""
+        from numba import types
+        from numba.extending import intrinsic
+
+        @intrinsic
+        def twice(typingctx, x):
+            def codegen(context, builder, signature, args):
+                return builder.fadd(args[0], args[0])
+            return types.float64(types.float64), codegen
+    """))
+    (tmp_path / "fp_caller.py").write_text(textwrap.dedent("""
+        import numba
+        from fp_intrinsic import twice
+
+        @numba.njit
+        def transition(k, x, data, params, x_next, cost):
+            x_next[0, 0] = twice(x[0])
+            cost[0] = 0.0
+    """))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import fp_caller
+
+    before = kernels._fingerprint((fp_caller.transition,), "template")
+    (tmp_path / "fp_intrinsic.py").write_text((tmp_path / "fp_intrinsic.py").read_text() + "# edited\n")
+    assert kernels._fingerprint((fp_caller.transition,), "template") != before
+
+
 def test_a_cached_function_recompiles_when_a_function_it_calls_in_another_file_changes(tmp_path):
     """njit_cached: a later process loads the cached machine code only while the callee's file is unchanged (a
     plain numba cache would keep running the old callee: numba's key is the function's own bytecode)."""

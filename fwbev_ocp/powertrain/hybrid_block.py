@@ -6,7 +6,8 @@ a block of states, so that the backward pass runs eight states at a time in the 
 of several problems):
 
 - :func:`states_block` evaluates, once per state, what :func:`.hybrid_dp.fill_controls` evaluates once per state:
-  the generated state terms (:func:`.hybrid_dp.state_at`), the two CVT efficiencies and control 0 (by
+  the generated state terms (:func:`.hybrid_dp.state_at`), the two CVT efficiencies (:func:`.hybrid_dp.eta_at`'s
+  arithmetic eight states at a time: :func:`dp.lookup.table_block`) and control 0 (by
   :func:`.hybrid_dp.decision`, through the generated transition);
 - :func:`controls_block` gives an engaged control u >= 1 at every state of the block. This loop is the generated
   transition part with clutch A engaged, specialised by hand for speed (the only hand-written copy of the step's
@@ -22,8 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 from dp.kernels import njit_cached
+from dp.lookup import table_block
 
-from .hybrid_dp import (_next, _next_decision, absorbed_cvt_torque, decision, engaged_em_torque, eta_at, state_at,
+from .hybrid_dp import (_next, _next_decision, absorbed_cvt_torque, decision, engaged_em_torque, state_at,
                         step_scalars)
 from ._generated_hybrid import hybrid_state_outputs
 from .hybrid import MODE_MOTORING
@@ -63,10 +65,10 @@ def states_block(k, xs, m, data, constants, terms):
     q = step_scalars(d, c)
     for r in range(m):
         _store_state(terms, r, state_at(d, xs[r], c))
+    table_block(c.eta_forward, terms[R_OUT], terms[ETA_F], m, c.r_min, c.r_max)    # eta_at, eight states a step
+    table_block(c.eta_reverse, terms[R_OUT], terms[ETA_R], m, c.r_min, c.r_max)
     for r in range(m):
-        r_out, w_fw = terms[R_OUT, r], q.r_min * terms[OMEGA_FW, r]
-        terms[ETA_F, r] = eta_at(c.eta_forward, r_out, c.r_min, c.r_max)
-        terms[ETA_R, r] = eta_at(c.eta_reverse, r_out, c.r_min, c.r_max)
+        w_fw = q.r_min * terms[OMEGA_FW, r]
         terms[OMEGA_OUT, r] = q.omega_drs_rad_s if q.omega_drs_rad_s > w_fw else w_fw
     n_below = 0
     for r in range(m):

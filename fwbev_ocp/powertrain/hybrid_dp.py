@@ -51,7 +51,8 @@ Step = namedtuple("Step", ["soe_next", "cost_as", "feasible", "clutch_a", "t_em_
 
 @njit_cached(error_model="numpy", inline="always")
 def eta_at(table, r, r_min, r_max):
-    """The tabulated CVT efficiency at ratio r (linear; clamped to the ratio range)."""
+    """The tabulated CVT efficiency at ratio r (linear; clamped to the ratio range). The block form reads it with
+    :func:`dp.lookup.table_block` (the same operations, eight states at a time; held to this by the tests)."""
     n = table.size
     s = (r - r_min) / (r_max - r_min) * (n - 1)
     if s < 0.0:
