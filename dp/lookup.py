@@ -1,5 +1,6 @@
 """``best_1d``: the best control of one state of a 1-D problem, eight controls at a time (SIMD); ``best_block``:
-one control at a block of states, eight states at a time.
+one control at a block of states, eight states at a time; ``table_block``: a uniform table's linear interpolation
+at eight points at a time (a block-form model's tables).
 
 The engine's inner loop over a state's controls (locate each next state on the grid, interpolate the cost-to-go,
 keep the least total), written as LLVM vector code: numba's LLVM vectorises neither this argmin (a reduction that
@@ -7,11 +8,15 @@ keeps an index) nor a loop that stores the totals beside gather loads from the c
 consecutive controls; the two cost-to-go values of each lane's cell are read with gather loads. Every lane computes
 what the scalar loop of ``dp/_kernel_template.py`` computes (``_axis``, ``_lerp1``: the same operations in the same
 order, no fused multiply-add), and the least total is picked as the scalar loop picks it (the first control with
-the least total), so the result is the scalar loop's, bit for bit (``tests/test_dp_lookup.py``).
+the least total), so the result is the scalar loop's, bit for bit (``tests/test_dp_lookup.py``). In
+``best_block`` the lanes are eight neighbouring states under one control, whose next states usually lie close
+together: where all the cells they need lie within 16 grid points, two vector loads and two permutes read them
+instead of the gathers (AVX-512 only, :data:`WINDOW`; the same values).
 
-Portable LLVM IR: on a machine without AVX-512, LLVM splits the vectors and the gathers into what the target has
-(the tests pass bit for bit with ``NUMBA_CPU_NAME=x86-64`` and ``haswell``; the speed there is not measured).
-The transition's buffers must hold a multiple of ``WIDTH`` controls (the lanes beyond ``nu`` are read, not used).
+Portable LLVM IR but for that permute: on a machine without AVX-512, LLVM splits the vectors and the gathers into
+what the target has (the tests pass bit for bit with ``NUMBA_CPU_NAME=x86-64`` and ``haswell``, where
+:data:`WINDOW` is off; the speed there is not measured). The transition's buffers must hold a multiple of
+``WIDTH`` controls (the lanes beyond ``nu`` are read, not used).
 """
 
 import llvmlite.binding as llvm

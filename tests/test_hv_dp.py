@@ -71,6 +71,23 @@ def test_replay_reproduces_the_dp_cost(hv, au):
     assert 0 < np.sum(trace["i_bat_a"] * 0.1) / sol.stage_cost_sum - 1 < 0.02
 
 
+def test_the_batched_steps_are_the_one_step_model_at_each_stage(hv, au):
+    # HybridProblem.steps (one compiled call for a replay) gives what step gives, output by output, stage by stage
+    cyc, _ = au
+    soc = np.full(cyc.steps(0.1)["v_mps"].size, 0.8825)
+    sol, problem = solve_once(hv, cyc, 0.1, soc, COARSE)
+    rng = np.random.default_rng(3)
+    soe = np.clip(sol.x[:-1, 0] + rng.normal(0, 0.05, sol.u.size), 0, 1)     # off the optimum: other branches
+    u = np.array([rng.integers(0, n) for n in problem.n_controls])
+    got = problem.steps(soe, u)
+    assert set(got) == set(hybrid_dp.Step._fields)
+    for k in range(u.size):
+        want = problem.step(k, soe[k], u[k])
+        for name in hybrid_dp.Step._fields:
+            assert got[name][k] == getattr(want, name) or (np.isnan(got[name][k]) and np.isnan(getattr(want, name)))
+    assert np.isinf(got["cost_as"]).any() and (got["clutch_a"] != got["clutch_a"][0]).any()
+
+
 def test_mode_rules(au):
     _, res = au
     tr = res.trace

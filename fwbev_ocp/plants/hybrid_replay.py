@@ -25,13 +25,10 @@ def replay(problem: HybridProblem, soe: np.ndarray, u: np.ndarray, soc0: float) 
     """Every flow of the hybrid along a control sequence (``soe`` at the start of each step, controls ``u``)."""
     hv, st = problem.hv, problem.stages
     n = u.size
-    cols = {k: np.zeros(n) for k in STEP_COLUMNS + ("engaged", "cost_dp_as")}
-    for k in range(n):
-        out = problem.step(k, soe[k], u[k])
-        for key in STEP_COLUMNS:
-            cols[key][k] = getattr(out, key)
-        cols["engaged"][k] = float(out.clutch_a == ENGAGED)
-        cols["cost_dp_as"][k] = out.cost_as
+    out = problem.steps(soe, u)
+    cols = {key: out[key].copy() for key in STEP_COLUMNS}
+    cols["engaged"] = (out["clutch_a"] == ENGAGED).astype(float)
+    cols["cost_dp_as"] = out["cost_as"].copy()
     cols["soe"] = np.asarray(soe[:n], dtype=float).copy()
     dt, w, mode = st.dt, st.w_drs, st.mode
     p_em, p_em_loss = hv.machine.electric_power_w(cols["t_em_nm"], w)

@@ -274,6 +274,24 @@ def step(k, soe, u, data, constants):
                 out.p_fw_loss_step_w)
 
 
+@nb.njit(cache=False, error_model="numpy")
+def steps(soe, u, data, constants, out):
+    """:func:`step` at every stage k < ``u.size`` from ``soe[k]`` under ``u[k]``: record k of ``out`` (a field of
+    float64 per :data:`Step` field, :data:`STEPS_DTYPE`) holds its outputs (one call for a whole replay)."""
+    for k in range(u.size):
+        s, r = step(k, soe[k], u[k], data, constants), out[k]
+        r.soe_next, r.cost_as, r.feasible, r.clutch_a, r.t_em_nm = s.soe_next, s.cost_as, s.feasible, s.clutch_a, \
+            s.t_em_nm
+        r.t_cvt_nm, r.engaged, r.slipping, r.p_fw_out_w, r.p_cvt_out_w = s.t_cvt_nm, s.engaged, s.slipping, \
+            s.p_fw_out_w, s.p_cvt_out_w
+        r.p_slip_w, r.t_friction_nm, r.spinning_up, r.p_fw_loss_w = s.p_slip_w, s.t_friction_nm, s.spinning_up, \
+            s.p_fw_loss_w
+
+
+#: the records :func:`steps` fills: every output of :data:`Step` as float64
+STEPS_DTYPE = np.dtype([(name, np.float64) for name in Step._fields])
+
+
 def control_counts(mode: np.ndarray, t_drs_nm: np.ndarray, n_em_levels: np.ndarray, em_step_nm: float) -> np.ndarray:
     """Controls per stage: 1 at standstill, 1 + EM levels while motoring, 1 + braking levels while braking."""
     n_brake = np.where(t_drs_nm < 0, np.ceil(-t_drs_nm / em_step_nm - 1e-12), 0)

@@ -150,6 +150,14 @@ class HybridProblem:
         """Everything control u does at stage k (:data:`~.hybrid_dp.Step`)."""
         return compiled_call(hybrid_dp.step, k, float(soe), int(u), self.data, self.constants)
 
+    def steps(self, soe: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`step` at every stage k < ``u.size`` from ``soe[k]`` under ``u[k]``: each output of
+        :data:`~.hybrid_dp.Step` by name, as float64 per stage."""
+        out = np.zeros(u.size, dtype=hybrid_dp.STEPS_DTYPE)
+        compiled_call(hybrid_dp.steps, np.ascontiguousarray(soe[:u.size], dtype=float), np.ascontiguousarray(
+            u, dtype=np.int64), self.data, self.constants, out)
+        return {name: out[name] for name in hybrid_dp.Step._fields}
+
     def command_of(self, k: int, u: int) -> Command:
         """The command that control u of stage k stands for (-1: none feasible, the safe rule)."""
         d = self.data[k]
