@@ -22,6 +22,7 @@ LAYERS = [
     ("fwbev_ocp.powertrain", 3),
     ("fwbev_ocp.plants", 4), ("fwbev_ocp.benchmark", 4), ("fwbev_ocp.control", 4), ("dp", 4),
     ("dp.kernels", 0),      # compiling and caching numba code (no model in it): a utility every layer may use
+    ("dp.lookup", 0),       # LLVM vector loops (imports nothing of the project): a block form's tables use them
     ("fwbev_ocp.plants.calibration", 5), ("fwbev_ocp.plants.bv_fit", 5), ("fwbev_ocp.study", 5),
     ("fwbev_ocp.sweep", 5), ("fwbev_ocp", 5),
     ("studies", 6), ("cycles", 0),
