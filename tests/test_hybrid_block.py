@@ -41,6 +41,38 @@ def mismatches(n_controls, data, constants, values, block_rows):
     return bad, finite, below
 
 
+@nb.njit
+def step_mismatches(n_controls, data, constants, values):
+    """(mismatched pairs, pairs with a finite cost, pairs below the window): the transition's next SOE and cost of
+    every control, state and stage against :func:`.hybrid_dp.step` (the generated control part, all outputs)."""
+    u_max = n_controls.max()
+    xn, c, x = np.empty((u_max, 1)), np.empty(u_max), np.empty(1)
+    bad, finite, below = 0, 0, 0
+    for k in range(n_controls.size):
+        for r in range(values.size):
+            x[0] = values[r]
+            hybrid_dp.transition(k, x, data, constants, xn, c)
+            for u in range(n_controls[k]):
+                st = hybrid_dp.step(k, values[r], u, data, constants)
+                want = st.cost_as if st.feasible != 0.0 and np.isfinite(st.soe_next) else np.inf
+                if want == np.inf or c[u] == np.inf:
+                    bad += want != c[u]
+                    continue
+                finite += 1
+                below += st.spinning_up != 0.0
+                bad += abs(c[u] - want) > 1e-9 * (1.0 + abs(want)) or abs(xn[u, 0] - st.soe_next) > 1e-12
+    return bad, finite, below
+
+
+def test_the_transition_is_the_one_step_model_at_every_state_and_control(hv, cycles_dir):
+    """A cold start's grid (from the flywheel at rest: the spin-up controls below the window) on ECE-15 and the
+    window on US06: the engine's transition (:func:`.hybrid_dp.fill_controls`) against the step the replay uses."""
+    for name, lo in (("ece15", hv.flywheel.soe_at_rest), ("us06", 0.0)):
+        prob = _problem(hv, name, cycles_dir, Settings(soe_step_pct=1.0))
+        bad, finite, below = step_mismatches(prob.n_controls, prob.data, prob.constants, np.linspace(lo, 1.0, 40))
+        assert bad == 0 and finite > 1000 and (below > 100) == (lo < 0)
+
+
 def _problem(vehicle, cycle_name, cycles_dir, settings, soc=0.6):
     cyc = load_cycle(cycle_name, cycles_dir)
     n = cyc.steps(settings.dt_s)["v_mps"].size

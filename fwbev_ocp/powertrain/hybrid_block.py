@@ -25,7 +25,7 @@ import numpy as np
 from dp.kernels import njit_cached
 from dp.lookup import table_block
 
-from .hybrid_dp import (_next, _next_decision, absorbed_cvt_torque, decision, engaged_em_torque, state_at,
+from .hybrid_dp import (_next_decision, absorbed_cvt_torque, decision, engaged_em_torque, spin_up_next, state_at,
                         step_scalars)
 from ._generated_hybrid import hybrid_state_outputs
 from .hybrid import MODE_MOTORING
@@ -77,20 +77,11 @@ def states_block(k, xs, m, data, constants, terms):
         dec = decision(d, 0, s.engageable != 0.0, below, c)
         if below:
             n_below += 1
-            terms[X0, r], terms[COST0, r] = _below(s, q, dec, terms[ETA_F, r], terms[ETA_R, r])
+            terms[X0, r], terms[COST0, r] = spin_up_next(s, q, dec, dec.charge_as, terms[ETA_F, r], terms[ETA_R, r])
         else:
             terms[X0, r], terms[COST0, r] = _next_decision(s, q, dec, dec.charge_as, terms[ETA_F, r],
                                                               terms[ETA_R, r])
     terms[N_BELOW, 0] = n_below
-
-
-@njit_cached(error_model="numpy", inline="never")
-def _below(s, q, dec, eta_f, eta_r):
-    """(next SOE, cost) of a state below the window under decision ``dec`` (``fill_controls``'s spin-up loop)."""
-    if dec.charge_as == INF:
-        return np.nan, INF
-    out = _next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, dec.charge_as, eta_f, eta_r)
-    return out.soe_next, out.cost_as
 
 
 @njit_cached(error_model="numpy", inline="never")
@@ -113,7 +104,7 @@ def controls_block(k, u, terms, m, data, constants, x_next, cost):
             if terms[IN_WINDOW, r] == 0.0:
                 s = _terms_state(terms, r)
                 dec = decision(d, u, s.engageable != 0.0, True, c)
-                x_next[r], cost[r] = _below(s, q, dec, terms[ETA_F, r], terms[ETA_R, r])
+                x_next[r], cost[r] = spin_up_next(s, q, dec, dec.charge_as, terms[ETA_F, r], terms[ETA_R, r])
 
 
 @njit_cached(error_model="numpy", inline="never")

@@ -171,6 +171,16 @@ def _next_decision(s, q, dec, charge, eta_f, eta_r):
 
 
 @njit_cached(error_model="numpy", inline="never")
+def spin_up_next(s, q, dec, charge, eta_f, eta_r):
+    """(next SOE, cost) of a state below the flywheel's window (a cold start's spin-up) under decision ``dec`` with
+    battery charge ``charge``: (nan, inf) where the charge is infinite (the decision is not feasible)."""
+    if charge == INF:
+        return np.nan, INF
+    out = _next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, charge, eta_f, eta_r)
+    return out.soe_next, out.cost_as
+
+
+@njit_cached(error_model="numpy", inline="never")
 def blend(a, b, w):
     """a + w (b - a) for a charge (or a charge table's entry) between two SOC nodes; inf if either is; a at w = 0."""
     if w == 0.0:
@@ -195,11 +205,7 @@ def fill_controls(d, d_up, w, soe, c, x_next, cost):
         for u in range(d.n_controls):
             dec = decision(d, u, engageable, True, c)
             charge = blend(dec.charge_as, decision(d_up, u, engageable, True, c).charge_as, w)
-            if charge == INF:
-                cost[u] = INF
-                continue
-            out = _next(s, q, dec.clutch_a, dec.t_em_nm, dec.t_cvt_nm, charge, eta_f, eta_r)
-            x_next[u, 0], cost[u] = out.soe_next, out.cost_as
+            x_next[u, 0], cost[u] = spin_up_next(s, q, dec, charge, eta_f, eta_r)
         return
     dec = decision(d, 0, engageable, False, c)
     charge = blend(dec.charge_as, decision(d_up, 0, engageable, False, c).charge_as, w)
