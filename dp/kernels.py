@@ -142,7 +142,7 @@ def load(transition, ndim: int, parallel: bool, levelset: bool = False, argtypes
     """
     key = (transition, ndim, parallel, levelset, argtypes, block)
     if key not in _LOADED:
-        functions = (transition,) if block is None else (transition, block.states, block.controls)
+        functions = _functions(transition, block)
         if not all(isinstance(f, CPUDispatcher) for f in functions):
             raise TypeError("the transition (and its block form) must be numba @njit functions")
         _LOADED[key] = _cached_module(*key) or _uncached_module(transition, ndim, parallel, levelset, block)
@@ -243,6 +243,11 @@ def njit_cached(**options):
     return wrap
 
 
+def _functions(transition, block=None) -> tuple:
+    """The numba functions a kernel module calls: the transition and, with a block form, its two parts."""
+    return (transition,) if block is None else (transition, block.states, block.controls)
+
+
 def _variant(ndim: int, parallel: bool, levelset: bool, block=None) -> str:
     return f"{ndim}d_{'par' if parallel else 'ser'}{'_ls' if levelset else ''}{'_blk' if block is not None else ''}"
 
@@ -250,14 +255,14 @@ def _variant(ndim: int, parallel: bool, levelset: bool, block=None) -> str:
 def _cached_module(transition, ndim: int, parallel: bool, levelset: bool, argtypes: str = "",
                    block=None) -> types.ModuleType | None:
     where = cache_dir()
-    names = [_import_name(f) for f in ((transition,) if block is None else (transition, block.states, block.controls))]
+    functions = _functions(transition, block)
+    names = [_import_name(f) for f in functions]
     if where is None or None in names:
         return None
     module, attr = names[0]
     block_line = "" if block is None else "".join(f"\nfrom {m} import {a} as {role}" for (m, a), role in
                                                   zip(names[1:], ("block_states", "block_controls")))
     text = _source(ndim, parallel, levelset, True, f"from {module} import {attr} as transition", block, block_line)
-    functions = (transition,) if block is None else (transition, block.states, block.controls)
     stem = f"dpk_{attr}_{_variant(ndim, parallel, levelset, block)}_{_fingerprint(functions, text + argtypes)}"
     path = where / f"{stem}.py"
     try:
