@@ -151,6 +151,14 @@ def test_metric_patterns():
     assert mx.resolve({"a": {"b": 2}}, "a.b") == 2
     with pytest.raises(KeyError):
         mx.resolve({"a": {"b": 2}}, "a.c")
+    # a key with dots (a basic ratio) written as it is: matched by ANY, resolved by the longest key (was refused)
+    gears = [("gear_ratios", ("table11",), mx.ANY, ("G_m", "G_v"))]
+    assert mx.matches("gear_ratios.table11.0.25.G_m", gears) and mx.matches("gear_ratios.table11.4.G_v", gears)
+    assert not mx.matches("gear_ratios.table11.0.25", gears) and not mx.matches("gear_ratios.table11.0.25.G", gears)
+    tree = {"gear_ratios": {"table11": {"0.25": {"G_m": 1.5}, "-0.3333": {"G_m": 2.5}, "4": {"G_m": 3.5}}}}
+    assert [mx.resolve(tree, f"gear_ratios.table11.{r}.G_m") for r in ("0.25", "-0.3333", "4")] == [1.5, 2.5, 3.5]
+    with pytest.raises(KeyError, match="no key '0'"):
+        mx.resolve(tree, "gear_ratios.table11.0.5.G_m")
 
 
 def test_the_declared_metric_keys_are_the_keys_the_studies_write():
@@ -168,7 +176,9 @@ def test_the_declared_metric_keys_are_the_keys_the_studies_write():
             for v, y in (("bev", 8.0), ("hv", 10.0))}
     assert set(BatteryLife(cycles=["builtin:ece15"])._money(life)) == set(MONEY_KEYS)
     for study, metric in (("battery_life", "money.break_even_cost"), ("battery_life", "pareto.ece15.hv.x"),
-                          ("benchmark", "explorations.launch.ece15.increase")):
+                          ("benchmark", "explorations.launch.ece15.increase"),
+                          ("transmission", "sizing.energy_requird_kWh"), ("transmission", "flywheel_launch.oc_3.x"),
+                          ("transmission", "gear_ratios.table15.0.25.G_m")):
         assert not mx.matches(metric, study_class(study).METRICS), metric
 
 

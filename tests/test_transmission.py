@@ -197,6 +197,26 @@ def HV_PARAMS():
     return HV(load("hv"))
 
 
+def _leaf_paths(tree, prefix=""):
+    for key, value in tree.items():
+        path = f"{prefix}{key}"
+        yield from _leaf_paths(value, path + ".") if isinstance(value, dict) else [path]
+
+
+def _check_the_declared_metrics_are_the_written_ones(summary):
+    """Every value of the summary (but its notes, warnings and stage orders) is a declared metric, and every declared
+    key is written (a user design's gears: those of its configuration only); was any key below each table's name."""
+    from fwbev_ocp.study.transmission import Transmission
+    from fwbev_ocp.sweep import metrics as mx
+
+    text = ("table19_note", "warnings", "table19_stage_order")
+    written = [p for p in _leaf_paths(summary) if p.split(".")[0] not in text]
+    assert [p for p in written if not mx.matches(p, Transmission.METRICS)] == []
+    for pattern in Transmission.METRICS:
+        last = {p.rsplit(".", 1)[1] for p in written if mx.matches(p, [pattern])}
+        assert last <= set(pattern[-1]) and (pattern[:2] == ("user_design", "gears") or last == set(pattern[-1]))
+
+
 def test_transmission_study_cli(tmp_path):
     import html
     import json
@@ -209,6 +229,7 @@ def test_transmission_study_cli(tmp_path):
     r = run_cli("studies.transmission", "--design", str(design), "--out", str(out))
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())
+    _check_the_declared_metrics_are_the_written_ones(s)
     assert set(s["gear_ratios"]) == {"table11", "table12", "table13", "table14"}
     assert s["gear_ratios"]["table13"]["0.25"]["G_14"] == pytest.approx(0.0221, abs=1e-4)
     assert set(s["table19_max_variator_power_kW"]) == {"ic_1", "ic_2_dd_first", "ic_2_dd_second", "ic_3", "oc_1",

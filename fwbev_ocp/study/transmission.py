@@ -43,6 +43,19 @@ CONFIGS = {"single_regime": SingleRegimePSCVT, "three_regime": ThreeRegimePSCVT,
            "two_regime_dd_first": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, r, e, dd="first"),
            "two_regime_dd_second": lambda req, c, r, e: TwoRegimeNegativePSCVT(req, c, r, e, dd="second")}
 DT_S = 0.01
+#: the keys of the summary's tables (its metric paths, :attr:`Transmission.METRICS`; a test holds them to a run's)
+DESIGNS = tuple(TABLE19_KEYS)
+GEAR_TABLES = ("table11", "table12", "table13", "table14")
+GEAR_KEYS = ("G_m", "G_v", "G_14", "G_15", "G_star")
+DUAL_MODE_KEYS = ("r_min", "r_max_variator_only", "r_max_pscvt", "r_t_variator_only", "r_t_pscvt",
+                  "stage_range_variator_only", "stage_range_pscvt")
+LAUNCH_KEYS = ("max_variator_power_kW", "max_variator_torque_Nm", "max_input_power_kW", "energy_from_flywheel_kWh",
+               "final_flywheel_speed_rpm", "min_flywheel_speed_rpm", "window_min_flywheel_speed_rpm",
+               "leaves_flywheel_window")
+SIZING_KEYS = ("accel_0_100_s", "energy_required_kWh", "flywheel_capacity_kWh", "inertia_kgm2", "peak_power_kW",
+               "system_efficiency")
+SIZING_TABLES = ("table19_max_variator_power_kW", "table19_max_variator_torque_Nm", "table19_leaves_flywheel_window")
+PROFILE_KEYS = ("method", "em_scale", "max_accel_g", "base_speed_kph")
 
 
 @dataclass(frozen=True)
@@ -63,11 +76,15 @@ class Transmission(Study):
     default_params = "hv"
     PARAM_INPUTS = {"bev_params": ("--bev-params", "name", "bev",
                                    "parameter set of the BEV whose 0-100 km/h sizes the flywheel (default bev)")}
-    #: what summary.json holds (metric paths for studies.sweep; nested tables keyed by design and basic ratio)
-    METRICS = [("gear_ratios", ANY, ANY, ANY), ("dual_mode", ANY), ("dual_mode", ANY, ANY),
-               ("table19_max_variator_power_kW", ANY), ("table19_max_variator_torque_Nm", ANY),
-               ("flywheel_launch", ANY, ANY), ("sizing", ANY), ("sizing", ANY, ANY), ("sizing_own_bev", ANY),
-               ("sizing_own_bev", ANY, ANY), ("user_design", ANY)]
+    #: what summary.json holds (metric paths for studies.sweep; the gear tables keyed by basic ratio)
+    METRICS = [("gear_ratios", GEAR_TABLES, ANY, GEAR_KEYS), ("dual_mode", DUAL_MODE_KEYS),
+               ("table19_max_variator_power_kW", DESIGNS), ("table19_max_variator_torque_Nm", DESIGNS),
+               ("flywheel_launch", DESIGNS + ("user",), LAUNCH_KEYS),
+               ("sizing", SIZING_KEYS), ("sizing", SIZING_TABLES, DESIGNS), ("sizing", "profile", PROFILE_KEYS),
+               ("sizing_own_bev", SIZING_KEYS), ("sizing_own_bev", SIZING_TABLES, DESIGNS),
+               ("sizing_own_bev", "profile", ("method",)),
+               ("user_design", ("configuration", "coupling", "stage_order") + LAUNCH_KEYS),
+               ("user_design", "gears", GEAR_KEYS)]
 
     def prepare(self) -> None:
         self.bev_params = load_params(self.inputs["bev_params"], architecture="bev", option="--bev-params")

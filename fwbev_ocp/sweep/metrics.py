@@ -2,7 +2,8 @@
 
 A study declares the paths it writes as patterns (``METRICS`` in its module): tuples of segments, each a literal
 key, :data:`CYCLE` (one of the run's cycles; written ``{cycle}`` in a sweep file to mean every cycle of the case),
-:data:`ANY` (any key: nested tables whose keys depend on the run) or a collection of allowed keys. A sweep's
+:data:`ANY` (any key: nested tables whose keys depend on the run; such a key may hold dots, as a basic ratio
+``0.25`` does, and is written as it is) or a collection of allowed keys. A sweep's
 metric is valid when some pattern matches it segment by segment; a metric that still does not resolve in a
 case's summary is recorded as missing for that case.
 """
@@ -29,9 +30,18 @@ def _segment_ok(seg: str, spec) -> bool:
     return seg in spec
 
 
+def _matches(segs: list[str], pattern: tuple) -> bool:
+    if not pattern or not segs:
+        return not pattern and not segs
+    head, rest = pattern[0], pattern[1:]
+    if head == ANY:                        # a key may hold dots (a basic ratio "0.25"): one segment or more
+        return any(_matches(segs[n:], rest) for n in range(1, len(segs) - len(rest) + 1))
+    return _segment_ok(segs[0], head) and _matches(segs[1:], rest)
+
+
 def matches(metric: str, patterns: Iterable[tuple]) -> bool:
     segs = segments(metric)
-    return any(len(p) == len(segs) and all(_segment_ok(s, q) for s, q in zip(segs, p)) for p in patterns)
+    return any(_matches(segs, tuple(p)) for p in patterns)
 
 
 def suggestions(metric: str, patterns: Iterable[tuple]) -> str:
@@ -62,10 +72,12 @@ def expand(metric: str, cycles: list[str]) -> list[tuple[str, str | None]]:
 
 
 def resolve(summary: dict, path: str):
-    """The value at a dotted path of a summary (KeyError naming the first missing segment)."""
-    node = summary
-    for seg in segments(path):
-        if not isinstance(node, dict) or seg not in node:
-            raise KeyError(f"{path}: no key {seg!r}")
-        node = node[seg]
+    """The value at a dotted path of a summary (KeyError naming the first missing segment). A key that holds dots
+    is written as it is (``gear_ratios.table11.0.25.G_m``): at each level the longest run of segments that is a key."""
+    node, segs = summary, segments(path)
+    while segs:
+        n = next((n for n in range(len(segs), 0, -1) if isinstance(node, dict) and ".".join(segs[:n]) in node), 0)
+        if n == 0:
+            raise KeyError(f"{path}: no key {segs[0]!r}")
+        node, segs = node[".".join(segs[:n])], segs[n:]
     return node
