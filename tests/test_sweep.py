@@ -159,6 +159,9 @@ def test_metric_patterns():
     assert [mx.resolve(tree, f"gear_ratios.table11.{r}.G_m") for r in ("0.25", "-0.3333", "4")] == [1.5, 2.5, 3.5]
     with pytest.raises(KeyError, match="no key '0'"):
         mx.resolve(tree, "gear_ratios.table11.0.5.G_m")
+    from fwbev_ocp.sweep.report import metric_words          # a plot's title keeps the number whole (was "0, 25")
+    assert metric_words("gear_ratios.table11.0.25.G_m") == "gear_ratios, table11, 0.25: G m"
+    assert metric_words("gear_ratios.table11.-0.3333.G_v") == "gear_ratios, table11, -0.3333: G v"
 
 
 def test_the_declared_metric_keys_are_the_keys_the_studies_write():

@@ -10,6 +10,7 @@ case's summary is recorded as missing for that case.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Collection, Iterable
 
 CYCLE = "{cycle}"
@@ -18,6 +19,12 @@ ANY = "*"
 
 def segments(metric: str) -> list[str]:
     return metric.split(".")
+
+
+def keys_in_words(metric: str) -> list[str]:
+    """The keys of a metric path for a reader, a decimal number kept whole (``gear_ratios.table11.0.25.G_m`` ->
+    gear_ratios, table11, 0.25, G_m)."""
+    return re.findall(r"-?\d+\.\d+(?=\.|$)|[^.]+", metric)
 
 
 def _segment_ok(seg: str, spec) -> bool:

@@ -65,7 +65,7 @@ def words(key: str) -> str:
 def metric_words(metric: str, cycles: set[str] = frozenset()) -> str:
     """A metric path in words: its locating segments dropped, the vehicle or model it belongs to first
     (``cycles.{cycle}.hv.energy_Wh_per_km`` -> ``HV: energy per km [Wh/km]``)."""
-    segs = [s for s in metric.split(".") if s not in LOCATORS and s not in cycles]
+    segs = [s for s in mx.keys_in_words(metric) if s not in LOCATORS and s not in cycles]
     if not segs:
         return metric
     context = [WORDS.get(s, s) for s in segs[:-1]]
