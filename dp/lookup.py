@@ -232,36 +232,45 @@ def best_1d(typingctx, j, xn, c, nu, lo, inv_step, n, s_min, s_max, big):
     return sig, codegen
 
 
-def _state_loop(builder, j, xp, cp, bp, bup, first, m, u, grid):
-    """The loop over a block's states from ``first`` (a multiple of WIDTH) to m, eight a step: each lane's state
-    keeps control u where its total beats the best so far (``bp``, ``bup``: read and written)."""
+def _lanes_loop(builder, name, first, m, body):
+    """The loop r = first, first + WIDTH, ... while r < m, lanes = r + (0, 1, ..., WIDTH - 1): ``body(r, lanes)``
+    emits one step (eight states)."""
     start = builder.add(_splat(builder, first, _VI), ir.Constant(_VI, list(range(WIDTH))))
     entry = builder.block
-    head, body, done = (builder.append_basic_block(f"best_block.{n}") for n in ("head", "body", "done"))
+    head, step, done = (builder.append_basic_block(f"{name}.{n}") for n in ("head", "body", "done"))
     builder.branch(head)
     builder.position_at_end(head)
     r, lanes = builder.phi(_I64), builder.phi(_VI)
     r.add_incoming(first, entry)
     lanes.add_incoming(start, entry)
-    builder.cbranch(builder.icmp_signed("<", r, m), body, done)
-    builder.position_at_end(body)
-
-    def at(p, vtype):
-        return builder.bitcast(builder.gep(p, [r]), vtype.as_pointer())
-
-    x = builder.load(at(xp, _VF), align=8)
-    cost = builder.load(at(cp, _VF), align=8)
-    cost = builder.select(builder.icmp_signed("<", lanes, _splat(builder, m, _VI)), cost, _vf(INF))
-    window = WINDOW and j.type.pointee == _F64
-    valid, total = _totals(builder, j, x, cost, grid, _window(grid[2]) if window else _gathers)
-    best, best_u = builder.load(at(bp, _VF), align=8), builder.load(at(bup, _VI), align=8)
-    better = builder.and_(valid, builder.fcmp_ordered("<", total, best))
-    builder.store(builder.select(better, total, best), at(bp, _VF), align=8)
-    builder.store(builder.select(better, _splat(builder, u, _VI), best_u), at(bup, _VI), align=8)
+    builder.cbranch(builder.icmp_signed("<", r, m), step, done)
+    builder.position_at_end(step)
+    body(r, lanes)
     r.add_incoming(builder.add(r, ir.Constant(_I64, WIDTH)), builder.block)
     lanes.add_incoming(builder.add(lanes, _vi(WIDTH)), builder.block)
     builder.branch(head)
     builder.position_at_end(done)
+
+
+def _state_loop(builder, j, xp, cp, bp, bup, first, m, u, grid):
+    """The loop over a block's states from ``first`` (a multiple of WIDTH) to m, eight a step: each lane's state
+    keeps control u where its total beats the best so far (``bp``, ``bup``: read and written)."""
+    read = _window(grid[2]) if WINDOW and j.type.pointee == _F64 else _gathers
+
+    def step(r, lanes):
+        def at(p, vtype):
+            return builder.bitcast(builder.gep(p, [r]), vtype.as_pointer())
+
+        x = builder.load(at(xp, _VF), align=8)
+        cost = builder.load(at(cp, _VF), align=8)
+        cost = builder.select(builder.icmp_signed("<", lanes, _splat(builder, m, _VI)), cost, _vf(INF))
+        valid, total = _totals(builder, j, x, cost, grid, read)
+        best, best_u = builder.load(at(bp, _VF), align=8), builder.load(at(bup, _VI), align=8)
+        better = builder.and_(valid, builder.fcmp_ordered("<", total, best))
+        builder.store(builder.select(better, total, best), at(bp, _VF), align=8)
+        builder.store(builder.select(better, _splat(builder, u, _VI), best_u), at(bup, _VI), align=8)
+
+    _lanes_loop(builder, "best_block", first, m, step)
 
 
 @nb.extending.intrinsic
@@ -294,30 +303,21 @@ def _table_loop(builder, table, xp, op, m, n, x_lo, x_hi):
     top = builder.sub(n, ir.Constant(_I64, 1))
     span, last = _splat(builder, builder.fsub(x_hi, x_lo), _VF), _splat(builder, builder.sitofp(top, _F64), _VF)
     lo, top_v, m_v = _splat(builder, x_lo, _VF), _splat(builder, top, _VI), _splat(builder, m, _VI)
-    entry = builder.block
-    head, body, done = (builder.append_basic_block(f"table.{n_}") for n_ in ("head", "body", "done"))
-    builder.branch(head)
-    builder.position_at_end(head)
-    r, lanes = builder.phi(_I64), builder.phi(_VI)
-    r.add_incoming(ir.Constant(_I64, 0), entry)
-    lanes.add_incoming(ir.Constant(_VI, list(range(WIDTH))), entry)
-    builder.cbranch(builder.icmp_signed("<", r, m), body, done)
-    builder.position_at_end(body)
-    inside = builder.icmp_signed("<", lanes, m_v)
-    x = builder.load(builder.bitcast(builder.gep(xp, [r]), _VF.as_pointer()), align=8)
-    s = builder.fmul(builder.fdiv(builder.fsub(x, lo), span), last)
-    s = builder.select(builder.fcmp_ordered("<", s, _vf(0.0)), _vf(0.0), s)
-    s = builder.select(builder.fcmp_ordered(">", s, last), last, s)
-    i = builder.select(inside, builder.fptosi(s, _VI), _vi(0))
-    i = builder.select(builder.icmp_signed(">=", i, top_v), builder.sub(top_v, _vi(1)), i)
-    w = builder.fsub(s, builder.sitofp(i, _VF))
-    a, b = _gather(builder, table, i, inside), _gather(builder, table, builder.add(i, _vi(1)), inside)
-    value = builder.fadd(builder.fmul(a, builder.fsub(_vf(1.0), w)), builder.fmul(b, w))
-    builder.store(value, builder.bitcast(builder.gep(op, [r]), _VF.as_pointer()), align=8)
-    r.add_incoming(builder.add(r, ir.Constant(_I64, WIDTH)), builder.block)
-    lanes.add_incoming(builder.add(lanes, _vi(WIDTH)), builder.block)
-    builder.branch(head)
-    builder.position_at_end(done)
+
+    def step(r, lanes):
+        inside = builder.icmp_signed("<", lanes, m_v)
+        x = builder.load(builder.bitcast(builder.gep(xp, [r]), _VF.as_pointer()), align=8)
+        s = builder.fmul(builder.fdiv(builder.fsub(x, lo), span), last)
+        s = builder.select(builder.fcmp_ordered("<", s, _vf(0.0)), _vf(0.0), s)
+        s = builder.select(builder.fcmp_ordered(">", s, last), last, s)
+        i = builder.select(inside, builder.fptosi(s, _VI), _vi(0))
+        i = builder.select(builder.icmp_signed(">=", i, top_v), builder.sub(top_v, _vi(1)), i)
+        w = builder.fsub(s, builder.sitofp(i, _VF))
+        a, b = _gather(builder, table, i, inside), _gather(builder, table, builder.add(i, _vi(1)), inside)
+        value = builder.fadd(builder.fmul(a, builder.fsub(_vf(1.0), w)), builder.fmul(b, w))
+        builder.store(value, builder.bitcast(builder.gep(op, [r]), _VF.as_pointer()), align=8)
+
+    _lanes_loop(builder, "table", ir.Constant(_I64, 0), m, step)
 
 
 @nb.extending.intrinsic

@@ -105,17 +105,22 @@ def test_default_big_scales_with_the_costs_and_a_fixed_one_does_not():
     assert not np.array_equal(fixed[0].u, fixed[1].u)
 
 
-def test_fingerprint_follows_the_transitions_helpers_in_other_files(tmp_path, monkeypatch):
-    (tmp_path / "fp_helper.py").write_text("import numba\n@numba.njit\ndef helper(x):\n    return 2.0 * x\n")
-    (tmp_path / "fp_model.py").write_text(textwrap.dedent("""
+def _write_caller(path, module, callee):
+    """A transition module at ``path`` whose transition calls ``callee`` of ``module``."""
+    path.write_text(textwrap.dedent(f"""
         import numba
-        from fp_helper import helper
+        from {module} import {callee}
 
         @numba.njit
         def transition(k, x, data, params, x_next, cost):
-            x_next[0, 0] = helper(x[0])
+            x_next[0, 0] = {callee}(x[0])
             cost[0] = 0.0
     """))
+
+
+def test_fingerprint_follows_the_transitions_helpers_in_other_files(tmp_path, monkeypatch):
+    (tmp_path / "fp_helper.py").write_text("import numba\n@numba.njit\ndef helper(x):\n    return 2.0 * x\n")
+    _write_caller(tmp_path / "fp_model.py", "fp_helper", "helper")
     monkeypatch.syspath_prepend(str(tmp_path))
     import fp_model
 
@@ -138,15 +143,7 @@ def test_fingerprint_follows_the_intrinsics_a_function_calls(tmp_path, monkeypat
                 return builder.fadd(args[0], args[0])
             return types.float64(types.float64), codegen
     """))
-    (tmp_path / "fp_caller.py").write_text(textwrap.dedent("""
-        import numba
-        from fp_intrinsic import twice
-
-        @numba.njit
-        def transition(k, x, data, params, x_next, cost):
-            x_next[0, 0] = twice(x[0])
-            cost[0] = 0.0
-    """))
+    _write_caller(tmp_path / "fp_caller.py", "fp_intrinsic", "twice")
     monkeypatch.syspath_prepend(str(tmp_path))
     import fp_caller
 
